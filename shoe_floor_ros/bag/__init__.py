@@ -1,0 +1,1 @@
+"""rosbag2 (MCAP) reading and writing with rosbags: no rclpy, no DDS."""

@@ -1,0 +1,47 @@
+"""``shoe-floor analyze BAG --out DIR``: the offline pipeline over a bag (no DDS)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+from pathlib import Path
+
+from shoe_floor_ros.config import load_params_file
+
+DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "graph.yaml"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("analyze", help="run the core pipeline over a bag offline, write CSVs/report")
+    p.add_argument("bag")
+    p.add_argument("--out", default=None, help="output directory (CSV files, report.html)")
+    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="params file (thresholds, models)")
+    p.add_argument("--feet", nargs="*", default=["left", "right"])
+    p.add_argument("--stages", nargs="*", default=None, help="only these stages")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=run)
+
+
+def build_stages(params: dict, feet: list[str], only: list[str] | None = None) -> list:
+    from shoe_floor_ros.offline.stages import STAGE_MODULES
+
+    stages = []
+    for mod in STAGE_MODULES:
+        if only and mod not in only:
+            continue
+        stages += importlib.import_module(f"shoe_floor_ros.offline.stages.{mod}").build(params, feet)
+    return stages
+
+
+def run(args: argparse.Namespace) -> int:
+    from shoe_floor_ros.offline.pipeline import Pipeline
+
+    params = load_params_file(args.config) if args.config else {}
+    pipe = Pipeline(build_stages(params, args.feet, args.stages))
+    n = pipe.run_bag(args.bag, progress=not args.no_progress)
+    out = Path(args.out) if args.out else None
+    summary = pipe.finish(out)
+    print(f"analyzed {n} messages from {args.bag}" + (f"; wrote {out}" if out else ""))
+    print(json.dumps({"messages": n, **{k: v for k, v in summary.items() if v}}, default=str))
+    return 0

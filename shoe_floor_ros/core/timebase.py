@@ -1,0 +1,38 @@
+"""Time conversions between float seconds, integer nanoseconds and ROS ``Time`` fields.
+
+Stamps in this project are host-clock sample times (see docs/topics.md, "Clocks").
+"""
+
+from __future__ import annotations
+
+import math
+
+NS_PER_S = 1_000_000_000
+
+
+def sec_nsec_to_ns(sec: int, nanosec: int) -> int:
+    return int(sec) * NS_PER_S + int(nanosec)
+
+
+def ns_to_sec_nsec(ns: int) -> tuple[int, int]:
+    sec, nsec = divmod(int(ns), NS_PER_S)
+    return sec, nsec
+
+
+def s_to_ns(t_s: float) -> int:
+    if not math.isfinite(t_s):
+        raise ValueError(f"time is not finite: {t_s}")
+    return round(t_s * NS_PER_S)
+
+
+def ns_to_s(ns: int) -> float:
+    return ns / NS_PER_S
+
+
+def stamp_to_ns(stamp: object) -> int:
+    """Nanoseconds of anything with ``sec`` and ``nanosec`` (rclpy or rosbags Time)."""
+    return sec_nsec_to_ns(stamp.sec, stamp.nanosec)  # type: ignore[attr-defined]
+
+
+def stamp_to_s(stamp: object) -> float:
+    return ns_to_s(stamp_to_ns(stamp))

@@ -1,0 +1,61 @@
+"""alert_listener: example assistive-device subscriber. Prints each slip alert and its latency.
+
+Latency = receive time - trigger_stamp (the stamp of the sensor sample that caused the alert,
+host clock), i.e. sensing-to-actuation-decision time as an exoskeleton would see it. Subscribes
+to ``slip/alerts`` and ``rcof/alerts`` of each configured foot on the alert QoS (reliable,
+transient local, deep history) so no alert is lost.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rclpy.node import Node
+from shoe_floor_msgs.msg import SlipAlert
+
+from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.ros.params import declare_config
+from shoe_floor_ros.ros.qos import for_topic
+from shoe_floor_ros.ros.runner import run_node
+
+TYPE_NAMES = {SlipAlert.TYPE_PARTIAL_SLIP: "partial_slip", SlipAlert.TYPE_ONSET: "onset",
+              SlipAlert.TYPE_TERMINATION: "termination"}
+SOURCE_NAMES = {SlipAlert.SOURCE_MODEL: "model", SlipAlert.SOURCE_RCOF: "rcof",
+                SlipAlert.SOURCE_VISION: "vision"}
+
+
+@dataclass
+class AlertListenerConfig:
+    feet: tuple[str, ...] = ("left", "right")
+    topics: tuple[str, ...] = ("slip/alerts", "rcof/alerts")
+
+
+class AlertListener(Node):
+    def __init__(self, node_name: str = "alert_listener", namespace: str = "") -> None:
+        super().__init__(node_name, namespace=namespace)
+        self.cfg = declare_config(self, AlertListenerConfig)
+        self.count = 0
+        self._subs = [
+            self.create_subscription(SlipAlert, f"/{foot}/{t}", self._on_alert, for_topic(t))
+            for foot in self.cfg.feet for t in self.cfg.topics
+        ]
+
+    def _on_alert(self, msg: SlipAlert) -> None:
+        now_ns = self.get_clock().now().nanoseconds
+        latency_ms = (now_ns - stamp_to_ns(msg.trigger_stamp)) / 1e6
+        self.count += 1
+        print(f"[alert] {msg.foot} {TYPE_NAMES.get(msg.type, msg.type)} "
+              f"source={SOURCE_NAMES.get(msg.source, msg.source)} seq={msg.sequence} "
+              f"trigger={stamp_to_ns(msg.trigger_stamp) / 1e9:.6f} latency_ms={latency_ms:.3f} "
+              f"rcof={msg.rcof:.3f} slip_fraction={msg.slip_fraction:.2f}", flush=True)
+
+
+NODE_CLASS = AlertListener
+
+
+def main() -> int:
+    return run_node(AlertListener)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,198 @@
+"""``shoe-floor graph``: start the whole graph from one ROS 2 params file (no ros2 launch wheel).
+
+The params file holds, besides each node's ``ros__parameters``, a pseudo-node entry
+``/shoe_floor_graph`` that lists what to start::
+
+    /shoe_floor_graph:
+      ros__parameters:
+        nodes: ["ft_driver:/left/ft_driver", "rcof_monitor:/left/rcof_monitor"]
+        devices: ["emulate ft --protocol shoe --port 50100"]   # shoe-floor subcommands, optional
+
+``nodes`` entries are ``<type>:<fully qualified name>``; ``<type>`` is a module of
+:mod:`shoe_floor_ros.nodes` exposing ``NODE_CLASS`` and ``main``. By default each node runs in its
+own process (``--ros-args -r __node:=… -r __ns:=… --params-file FILE``); ``--single-process`` runs
+them all on one SingleThreadedExecutor (the stock MultiThreadedExecutor of rclpy 7.1 starves).
+Ctrl-C (SIGINT) or SIGTERM stops every child; children die with the launcher (PR_SET_PDEATHSIG);
+a child that exits on its own stops the graph with a clear message and a non-zero exit code.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from shoe_floor_ros.config import ConfigError, load_params_file
+
+GRAPH_KEY = "/shoe_floor_graph"
+_PR_SET_PDEATHSIG = 1
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    node_type: str
+    namespace: str
+    name: str
+
+    @property
+    def fqn(self) -> str:
+        return f"{self.namespace.rstrip('/')}/{self.name}"
+
+
+@dataclass(frozen=True)
+class GraphSpec:
+    params_file: Path
+    nodes: tuple[NodeSpec, ...]
+    devices: tuple[tuple[str, ...], ...]
+
+
+def parse_node(entry: str, source: Path) -> NodeSpec:
+    try:
+        node_type, fqn = entry.split(":", 1)
+    except ValueError:
+        raise ConfigError(f"{source}: node entry {entry!r} is not '<type>:/<ns>/<name>'") from None
+    fqn = fqn if fqn.startswith("/") else "/" + fqn
+    ns, _, name = fqn.rpartition("/")
+    if not name:
+        raise ConfigError(f"{source}: node entry {entry!r} has an empty node name")
+    try:
+        mod = importlib.import_module(f"shoe_floor_ros.nodes.{node_type}")
+    except ImportError as exc:
+        raise ConfigError(f"{source}: unknown node type {node_type!r} ({exc})") from None
+    if not hasattr(mod, "NODE_CLASS"):
+        raise ConfigError(f"{source}: shoe_floor_ros.nodes.{node_type} has no NODE_CLASS")
+    return NodeSpec(node_type, ns or "/", name)
+
+
+def load_graph(path: str | Path) -> GraphSpec:
+    path = Path(path)
+    params = load_params_file(path)
+    graph = params.get(GRAPH_KEY)
+    if graph is None:
+        raise ConfigError(f"{path}: no '{GRAPH_KEY}' entry listing the nodes to start")
+    nodes = graph.get("nodes") or []
+    if not isinstance(nodes, list) or not all(isinstance(n, str) for n in nodes):
+        raise ConfigError(f"{path}: {GRAPH_KEY}.nodes must be a list of '<type>:<fqn>' strings")
+    devices = graph.get("devices") or []
+    if not isinstance(devices, list) or not all(isinstance(d, str) for d in devices):
+        raise ConfigError(f"{path}: {GRAPH_KEY}.devices must be a list of command strings")
+    specs = tuple(parse_node(n, path) for n in nodes)
+    fqns = [s.fqn for s in specs]
+    dup = {f for f in fqns if fqns.count(f) > 1}
+    if dup:
+        raise ConfigError(f"{path}: node names used twice: {sorted(dup)}")
+    return GraphSpec(path, specs, tuple(tuple(shlex.split(d)) for d in devices))
+
+
+def _die_with_parent() -> None:
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+def node_command(spec: NodeSpec, params_file: Path) -> list[str]:
+    return [sys.executable, "-m", f"shoe_floor_ros.nodes.{spec.node_type}", "--ros-args",
+            "-r", f"__node:={spec.name}", "-r", f"__ns:={spec.namespace}",
+            "--params-file", str(params_file)]
+
+
+def device_command(argv: tuple[str, ...]) -> list[str]:
+    return [sys.executable, "-m", "shoe_floor_ros.cli.main", *argv]
+
+
+class Supervisor:
+    """Start child processes, watch them, stop them all."""
+
+    def __init__(self) -> None:
+        self.children: list[tuple[str, subprocess.Popen]] = []  # type: ignore[type-arg]
+
+    def start(self, label: str, cmd: list[str]) -> None:
+        proc = subprocess.Popen(cmd, preexec_fn=_die_with_parent)  # noqa: PLW1509
+        self.children.append((label, proc))
+        print(f"[graph] started {label} (pid {proc.pid})", flush=True)
+
+    def first_exited(self) -> tuple[str, int] | None:
+        for label, proc in self.children:
+            rc = proc.poll()
+            if rc is not None:
+                return label, rc
+        return None
+
+    def stop(self, timeout_s: float = 5.0) -> None:
+        for _, proc in self.children:
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + timeout_s
+        for _, proc in self.children:
+            try:
+                proc.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+def run_graph(path: str | Path, single_process: bool = False, duration_s: float | None = None) -> int:
+    """Start the graph of ``path``; return 0 on a requested stop, non-zero if a child died."""
+    spec = load_graph(path)
+    params_file = spec.params_file.resolve()
+    sup = Supervisor()
+    stop_requested = False
+
+    def _request_stop(*_: object) -> None:
+        nonlocal stop_requested
+        stop_requested = True
+
+    signal.signal(signal.SIGINT, _request_stop)
+    signal.signal(signal.SIGTERM, _request_stop)
+    try:
+        for argv in spec.devices:
+            sup.start(f"device '{' '.join(argv)}'", device_command(argv))
+        if single_process:
+            sup.start("all nodes (single process)",
+                      [sys.executable, "-m", "shoe_floor_ros.ros.single_process", str(params_file)])
+        else:
+            for node in spec.nodes:
+                sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file))
+        t_end = None if duration_s is None else time.monotonic() + duration_s
+        while not stop_requested:
+            exited = sup.first_exited()
+            if exited is not None:
+                label, rc = exited
+                print(f"[graph] ERROR: {label} exited with code {rc}; stopping the graph",
+                      file=sys.stderr, flush=True)
+                return rc or 1
+            if t_end is not None and time.monotonic() >= t_end:
+                break
+            time.sleep(0.05)
+        print("[graph] stopping", flush=True)
+        return 0
+    finally:
+        sup.stop()
+
+
+def spin_all(path: str | Path) -> int:
+    """Body of the single-process mode: every node of the graph on one SingleThreadedExecutor."""
+    from functools import partial
+
+    from shoe_floor_ros.ros.runner import spin_nodes
+
+    spec = load_graph(path)
+    factories = [
+        partial(importlib.import_module(f"shoe_floor_ros.nodes.{n.node_type}").NODE_CLASS,
+                node_name=n.name, namespace=n.namespace)
+        for n in spec.nodes
+    ]
+    return spin_nodes(factories, ["--ros-args", "--params-file", str(Path(path).resolve())])
+
+
+if __name__ == "__main__":  # pragma: no cover
+    os.environ.setdefault("PYTHONUNBUFFERED", "1")
+    sys.exit(run_graph(sys.argv[1]))

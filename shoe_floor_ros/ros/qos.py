@@ -1,0 +1,46 @@
+"""QoS profiles for the topic classes of :mod:`shoe_floor_ros.topics`.
+
+- ``sensor``: ``qos_profile_sensor_data`` (best effort, volatile, depth 5) for streams whose
+  newest sample matters; subscribers use the same so they match every publisher.
+- ``reliable``: reliable, keep-last 100 (events, steps, diagnostics, markers).
+- ``alert``: reliable, transient-local, keep-last 1000 so a late-joining or briefly busy
+  assistive device loses no alert.
+- ``latched``: reliable, transient-local, depth 1 (camera_info).
+"""
+
+from __future__ import annotations
+
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
+
+from shoe_floor_ros.topics import QosClass, topic
+
+ALERT_DEPTH = 1000
+
+
+def profile(qos: QosClass) -> QoSProfile:
+    if qos == "sensor":
+        return qos_profile_sensor_data
+    if qos == "reliable":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+    if qos == "alert":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=ALERT_DEPTH,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    if qos == "latched":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    raise ValueError(f"unknown QoS class {qos!r}")
+
+
+def for_topic(name: str) -> QoSProfile:
+    """QoS of a contract topic, by relative or absolute name."""
+    return profile(topic(name).qos)
