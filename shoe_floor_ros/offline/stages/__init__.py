@@ -1,8 +1,10 @@
 """Offline stages, in pipeline order. Each module defines ``build(params, feet) -> list[Stage]``.
 
-``params`` is the flat parameter dict per node FQN from the params file (see
-:func:`shoe_floor_ros.config.load_params_file`), so offline runs use the live graph's settings.
+``params`` maps node FQN patterns to flat parameter dicts (see
+:func:`shoe_floor_ros.config.load_params_file`), so offline runs use the live graph's settings
+(use :func:`shoe_floor_ros.config.node_params` with the node's FQN, e.g. ``/left/rcof_monitor``).
 """
 
-# order matters: a stage sees the outputs of the stages before it
-STAGE_MODULES: list[str] = []
+# Order matters: a stage sees the outputs of the stages before it. A module listed here that does
+# not exist yet is skipped by shoe_floor_ros.cli.analyze.build_stages.
+STAGE_MODULES: list[str] = ["rcof", "vision", "pressure", "slip", "report"]
