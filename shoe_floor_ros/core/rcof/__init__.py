@@ -1,0 +1,1 @@
+"""RCOF monitor core: gated RCOF, gait events, stance %, per-step summaries, filters (no rclpy)."""
