@@ -10,6 +10,11 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, TypeVar, get_type_hints
 
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterException,
+)
 from rclpy.node import Node
 
 from shoe_floor_ros.config import ConfigError, field_default
@@ -28,7 +33,13 @@ def declare_config(node: Node, cls: type[C], prefix: str = "") -> C:
             values[f.name] = declare_config(node, ftype, name + ".")  # type: ignore[arg-type]
             continue
         default = field_default(f)
-        param = node.declare_parameter(name, list(default) if isinstance(default, tuple) else default)
+        try:
+            param = node.declare_parameter(
+                name, list(default) if isinstance(default, tuple) else default)
+        except (ParameterException, InvalidParameterTypeException,
+                InvalidParameterValueException) as exc:
+            raise ConfigError(f"node {node.get_fully_qualified_name()}: parameter {name!r} "
+                              f"(default {default!r}): {exc}") from None
         val = param.value
         if isinstance(default, tuple):
             val = tuple(val) if val is not None else default
