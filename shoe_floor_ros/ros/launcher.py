@@ -13,7 +13,8 @@ The params file holds, besides each node's ``ros__parameters``, a pseudo-node en
 own process (``--ros-args -r __node:=… -r __ns:=… --params-file FILE``); ``--single-process`` runs
 them all on one SingleThreadedExecutor (the stock MultiThreadedExecutor of rclpy 7.1 starves).
 Ctrl-C (SIGINT) or SIGTERM stops every child; children die with the launcher (PR_SET_PDEATHSIG);
-a child that exits on its own stops the graph with a clear message and a non-zero exit code.
+a node that exits on its own stops the graph with a clear message and a non-zero exit code; a
+device that ends with code 0 has streamed all it had, and when every device has, the graph stops.
 """
 
 from __future__ import annotations
@@ -119,8 +120,10 @@ class Supervisor:
         self.children.append((label, proc))
         print(f"[graph] started {label} (pid {proc.pid})", flush=True)
 
-    def first_exited(self) -> tuple[str, int] | None:
+    def first_exited(self, ignore: set[str] = frozenset()) -> tuple[str, int] | None:  # type: ignore[assignment]
         for label, proc in self.children:
+            if label in ignore:
+                continue
             rc = proc.poll()
             if rc is not None:
                 return label, rc
@@ -162,10 +165,20 @@ def run_graph(path: str | Path, single_process: bool = False, duration_s: float 
             for node in spec.nodes:
                 sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file))
         t_end = None if duration_s is None else time.monotonic() + duration_s
+        devices = {label for label, _ in sup.children if label.startswith("device")}
+        finished: set[str] = set()
         while not stop_requested:
-            exited = sup.first_exited()
+            exited = sup.first_exited(ignore=finished)
             if exited is not None:
                 label, rc = exited
+                if label in devices and rc == 0:
+                    # a device that has streamed its whole recording ends the run when all have
+                    print(f"[graph] {label} finished", flush=True)
+                    finished.add(label)
+                    if finished == devices:
+                        print("[graph] all devices finished", flush=True)
+                        break
+                    continue
                 print(f"[graph] ERROR: {label} exited with code {rc}; stopping the graph",
                       file=sys.stderr, flush=True)
                 return rc or 1
