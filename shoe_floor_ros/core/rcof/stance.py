@@ -1,0 +1,48 @@
+"""Stance percentage S: 0 % at heel strike, 100 % at toe-off (seed 000 Sec. 4).
+
+Online the toe-off is not known yet, so S is estimated from the durations of previous complete
+stances (median of the last ``history`` ones; ``default_stance_s`` before any); offline S is exact.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+from numpy.typing import NDArray
+
+#: Default stance duration before any complete stance was seen [s]: about 60 % of a 1.1 s gait
+#: cycle, typical of level walking at a self-selected speed.
+DEFAULT_STANCE_S = 0.65
+
+
+class StanceEstimator:
+    """Online stance-% estimate from the median of previous complete stance durations."""
+
+    def __init__(self, default_stance_s: float = DEFAULT_STANCE_S, history: int = 3) -> None:
+        self.default_stance_s = float(default_stance_s) if default_stance_s > 0 else DEFAULT_STANCE_S
+        self._durations: deque[float] = deque(maxlen=max(1, int(history)))
+
+    @property
+    def expected_stance_s(self) -> float:
+        return float(np.median(self._durations)) if self._durations else self.default_stance_s
+
+    def add_stance(self, duration_s: float) -> None:
+        """Record a complete (non-partial) stance duration."""
+        if np.isfinite(duration_s) and duration_s > 0:
+            self._durations.append(float(duration_s))
+
+    def percent(self, t_s: float, heel_strike_s: float) -> float:
+        """Estimated S at ``t_s`` of a stance that began at ``heel_strike_s``, clamped to 0..100."""
+        s = 100.0 * (t_s - heel_strike_s) / self.expected_stance_s
+        return float(min(max(s, 0.0), 100.0))
+
+
+def exact_stance_percent(t_s: NDArray[np.float64], heel_strike_s: float,
+                         toe_off_s: float) -> NDArray[np.float64]:
+    """Exact S (offline) for samples of one stance, clamped to 0..100."""
+    dur = toe_off_s - heel_strike_s
+    t = np.asarray(t_s, dtype=np.float64)
+    if not dur > 0:
+        return np.zeros_like(t)
+    return np.clip(100.0 * (t - heel_strike_s) / dur, 0.0, 100.0)
