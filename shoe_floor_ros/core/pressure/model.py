@@ -38,7 +38,7 @@ class PressureModelParams:
     toe_mu: float
     toe_sigma: float
     legendre_order: int = 5
-    section_x_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    section_x_m: np.ndarray = field(default_factory=lambda: np.zeros(0))   # in B
     legendre_coefficients: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
     section_interpolation: str = "linear"
 
@@ -128,7 +128,7 @@ def evaluate_on_frame(params: PressureModelParams, frame: ContactFrame, grid: Gr
                                 params.heel_sigma, params.toe_scale_n, params.toe_mu,
                                 params.toe_sigma)
     f_nx = np.where(np.isfinite(f_nx) & (f_nx > 0), f_nx, 0.0)
-    g = evaluate_shape(u, params.coefficients_at(xc - frame.x_rear_m))
+    g = evaluate_shape(u, params.coefficients_at(xc))
     g = np.where(mask & np.isfinite(g), g, 0.0)
     n_in = int(mask.sum())
     if clamp_negative:
@@ -178,3 +178,33 @@ def field_cop(f: GridField) -> tuple[float, float]:
         return 0.0, 0.0
     xs, ys = f.grid.centres()
     return float((v * xs).sum() / tot), float((v * ys).sum() / tot)
+
+
+_GAUSS_U, _GAUSS_W = np.polynomial.legendre.leggauss(48)
+
+
+def evaluate_points(params: PressureModelParams, frame: ContactFrame, x_m: np.ndarray,
+                    y_m: np.ndarray, clamp_negative: bool = True) -> np.ndarray:
+    """The continuum model at points in B [Pa] (no grid): f_nx(x) g+(u) / integral_section g+.
+
+    The section integral is done by 48-point Gauss-Legendre in u; 0 outside the patch. Used to
+    sample synthetic PSECR readings from a known field.
+    """
+    x = np.asarray(x_m, float).ravel()
+    y = np.asarray(y_m, float).ravel()
+    u, width = frame.lateral_u(x, y)
+    inside = ((width > 0) & (np.abs(u) <= 1.0) & (x >= frame.x_rear_m)
+              & (x <= frame.x_rear_m + frame.length_m))
+    c = params.coefficients_at(x)                                     # (n, N+1)
+    V = np.polynomial.legendre.legvander(u, params.legendre_order)    # (n, N+1)
+    g = np.einsum("ni,ni->n", V, c)
+    Vq = np.polynomial.legendre.legvander(_GAUSS_U, params.legendre_order)
+    gq = Vq @ c.T                                                     # (48, n)
+    if clamp_negative:
+        g, gq = np.maximum(g, 0.0), np.maximum(gq, 0.0)
+    integ = 0.5 * (_GAUSS_W[:, None] * gq).sum(axis=0) * width       # integral over y of g+
+    f_nx = longitudinal_profile(x - frame.x_rear_m, frame.length_m, params.heel_scale_n,
+                                params.heel_mu, params.heel_sigma, params.toe_scale_n,
+                                params.toe_mu, params.toe_sigma)
+    ok = inside & (integ > 0)
+    return np.where(ok, f_nx * g / np.where(ok, integ, 1.0), 0.0).reshape(np.shape(x_m))

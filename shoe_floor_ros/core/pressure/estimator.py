@@ -1,0 +1,422 @@
+"""Normal-load estimator: PSECR + F/T + contact contour -> pressure field (seed 000 Sec. 3.1).
+
+Per frame:
+
+1. Contact frame B from the contour; PSECR units mapped from the shoe frame into B and grouped by
+   their transverse section (``section_index``), section x = mean x of its units.
+2. Lateral shape per section (Eq. 2): rows f_j = F_sj / (S_Cx K) with S_Cx the area under the
+   piecewise-linear profile C- E_1 .. E_nx C+ (Fig. 4b) and K = 1/(y+ - y-), then
+   ``lateral_refinements`` passes that replace the piecewise-linear section mean by the fitted
+   shape's own (F_j ~ m g(u_j), m by least squares): the rows become consistent with a_0 = 1.
+   Constrained least squares in :mod:`.legendre` (a_0 = 1, zero at both edges, Tikhonov term, so
+   n_x = 1 is solved with the minimum-norm coefficients and flagged). Only units with status OK,
+   a finite reading and inside the patch (|u| <= 1) are used.
+3. Longitudinal part (Eq. 1): s_H, s_T from the hindfoot and forefoot F/T normal forces; the peak
+   locations and sigma are fitted (damped Gauss-Newton, warm-started from the previous frame and
+   held to it by a weak prior) to the section loads q_k = m_k (y+ - y-) (proportional to f_nx(x_k))
+   and to the measured COP x (total wrench, COP_x = -M_y / F_z in the shoe frame, mapped into B).
+   Optional tie (``tie_peaks``): the paper's mu_H + mu_T = l_s, read as peak x-coordinates in B,
+   i.e. the heel peak lies as far from C1 as the toe peak from C2 (docs/pressure.md).
+4. Field on the grid (:mod:`.model`): negative lobes clamped, sections renormalised, the whole
+   field scaled so that its integral equals the measured total normal force exactly.
+
+Bad input never yields a number: a non-finite wrench or contour gives ``FLAG_BAD_INPUT`` and a
+zero field; a non-finite, dead or saturated unit is dropped and counted.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import IntFlag
+
+import numpy as np
+
+from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
+from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
+from shoe_floor_ros.core.pressure.legendre import MAX_ORDER, evaluate_shape, fit_sections
+from shoe_floor_ros.core.pressure.lognormal import SIGMA_MIN, longitudinal_profile
+from shoe_floor_ros.core.pressure.model import (
+    INTERPOLATIONS,
+    PressureModelParams,
+    contact_mask,
+    default_grid,
+    evaluate_on_frame,
+)
+
+STATUS_OK = 0   # PsecrReadings.STATUS_OK
+
+
+class PressureFlags(IntFlag):
+    """Mirrors ``PressureField.FLAG_*``."""
+
+    OK = 0
+    NO_CONTACT = 1
+    BAD_INPUT = 2
+    EDGE_OF_STANCE = 4
+    UNDERDETERMINED = 8
+
+
+@dataclass
+class PressureEstimatorConfig:
+    """Estimator settings (node parameters of ``pressure_estimator``)."""
+
+    cell_size_m: float = 0.005
+    legendre_order: int = 5
+    section_interpolation: str = "linear"     # linear | nearest
+    legendre_regularisation: float = 1e-4
+    lateral_refinements: int = 2
+    tie_peaks: bool = False                   # paper's mu_H + mu_T = l_s (read as peak positions)
+    fit_sigma: bool = True
+    sigma_default: float = 0.4                # Table 1's 0.4 read as the log-normal sigma
+    sigma_min: float = 0.05
+    sigma_max: float = 1.2
+    heel_peak_fraction_default: float = 0.2   # initial heel peak, fraction of l_s from C1
+    toe_peak_fraction_default: float = 0.75   # initial toe peak, fraction of l_s from C1
+    cop_tolerance_m: float = 0.002            # COP residual scale in the fit
+    prior_weight: float = 0.05                # weak pull to the previous frame's parameters
+    max_iterations: int = 12
+    min_total_force_n: float = 20.0           # below: no contact
+    edge_of_stance_fraction: float = 0.05     # paper drops the first/last 5 % of stance
+
+    def __post_init__(self) -> None:
+        if not (self.cell_size_m > 0 and math.isfinite(self.cell_size_m)):
+            raise ValueError(f"cell_size_m must be > 0, got {self.cell_size_m}")
+        if not 1 <= int(self.legendre_order) <= MAX_ORDER:
+            raise ValueError(f"legendre_order must be 1..{MAX_ORDER}, got {self.legendre_order}")
+        if self.section_interpolation not in INTERPOLATIONS:
+            raise ValueError(f"section_interpolation must be one of {INTERPOLATIONS}")
+        if not 0 < self.sigma_min <= self.sigma_default <= self.sigma_max:
+            raise ValueError("need 0 < sigma_min <= sigma_default <= sigma_max")
+        if self.legendre_regularisation <= 0:
+            raise ValueError("legendre_regularisation must be > 0")
+
+
+@dataclass
+class PsecrFrame:
+    """One PSECR frame (layout in the shoe frame, as carried by ``PsecrReadings``)."""
+
+    force_n: np.ndarray
+    status: np.ndarray
+    unit_x_m: np.ndarray
+    unit_y_m: np.ndarray
+    section_index: np.ndarray
+
+    @staticmethod
+    def empty() -> PsecrFrame:
+        z = np.zeros(0)
+        return PsecrFrame(z, np.zeros(0, np.uint8), z, z, np.zeros(0, int))
+
+
+@dataclass
+class ForceInput:
+    """Total wrench in the shoe frame (force on the shoe, F_z > 0 in contact) and the split."""
+
+    normal_force_n: float               # total F_z
+    moment_x_nm: float
+    moment_y_nm: float
+    heel_force_n: float                 # hindfoot sensor F_z  -> s_H
+    toe_force_n: float                  # forefoot sensor F_z  -> s_T
+
+
+@dataclass
+class PressureEstimate:
+    valid: bool
+    flags: int
+    field: GridField                    # pressure [Pa] in B, with the in-contact mask
+    total_force_n: float
+    cop_x_m: float                      # in B
+    cop_y_m: float
+    contact_length_m: float
+    params: PressureModelParams
+    contour_source: int = int(ContourSource.NONE)
+    measured_cop_x_m: float = 0.0       # from the wrench, in B
+    measured_cop_y_m: float = 0.0
+    used_units: int = 0
+    dropped_units: int = 0              # dead, saturated, non-finite
+    underdetermined_sections: int = 0
+    clamped_fraction: float = 0.0
+    iterations: int = 0
+    notes: list[str] = field(default_factory=list)
+
+
+def _zero_params(order: int) -> PressureModelParams:
+    return PressureModelParams(0.0, 0.0, 0.0, 0.4, 0.0, 0.4, order,
+                               np.zeros(0), np.zeros((0, order + 1)))
+
+
+def _sigmoid(t: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(-t))
+
+
+def _logit(p: float) -> float:
+    p = min(max(p, 1e-4), 1 - 1e-4)
+    return math.log(p / (1 - p))
+
+
+class PressureEstimator:
+    """Stateful per-foot estimator (warm start between frames). See the module docstring."""
+
+    def __init__(self, config: PressureEstimatorConfig | None = None) -> None:
+        self.cfg = config or PressureEstimatorConfig()
+        self._theta_prev: np.ndarray | None = None   # (logit x_H/l, logit x_T/l, log sigma)
+
+    def reset(self) -> None:
+        self._theta_prev = None
+
+    # ---------------------------------------------------------------- public
+    def estimate(self, polygon: ContactPolygon, forces: ForceInput, psecr: PsecrFrame,
+                 stance_fraction: float | None = None,
+                 grid: GridSpec | None = None) -> PressureEstimate:
+        cfg = self.cfg
+        order = int(cfg.legendre_order)
+        flags = PressureFlags.OK
+        if stance_fraction is not None and math.isfinite(stance_fraction) and (
+                stance_fraction < cfg.edge_of_stance_fraction
+                or stance_fraction > 1.0 - cfg.edge_of_stance_fraction):
+            flags |= PressureFlags.EDGE_OF_STANCE
+        src = int(polygon.source)
+        vals = [forces.normal_force_n, forces.moment_x_nm, forces.moment_y_nm,
+                forces.heel_force_n, forces.toe_force_n]
+        if not all(math.isfinite(float(v)) for v in vals):
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 "non-finite wrench")
+        if forces.normal_force_n < cfg.min_total_force_n:
+            self.reset()
+            return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
+                                 "normal force below the contact threshold")
+        if len(polygon.x_m) and not (np.all(np.isfinite(polygon.x_m))
+                                     and np.all(np.isfinite(polygon.y_m))):
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 "non-finite contour")
+        if not polygon.valid:
+            return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
+                                 "no contact contour")
+        frame = ContactFrame.from_polygon(polygon)
+        if grid is None:
+            grid = default_grid(polygon, cfg.cell_size_m)
+        fz = float(forces.normal_force_n)
+        mcx, mcy = frame.shoe_to_contact(-forces.moment_y_nm / fz, forces.moment_x_nm / fz)
+        cop_meas_x, cop_meas_y = float(mcx), float(mcy)
+
+        # ---- lateral (Eq. 2) per section
+        sec_x, coeffs, q, q_ok, under, used, dropped = self._lateral(frame, psecr, order)
+        if under.any():
+            flags |= PressureFlags.UNDERDETERMINED
+
+        # ---- longitudinal (Eq. 1)
+        s_h = max(float(forces.heel_force_n), 0.0)
+        s_t = max(float(forces.toe_force_n), 0.0)
+        notes: list[str] = []
+        if s_h + s_t <= 0.0:
+            s_h = s_t = 0.5 * fz
+            notes.append("no heel/toe split: s_H = s_T = F_z / 2")
+        mask, _, forced = contact_mask(frame, grid)
+        xc = grid.centres()[0][0] - frame.x_rear_m
+        col_w = mask.sum(axis=0).astype(float)
+        col_w = np.where(col_w > 0, 1.0, 0.0) if not forced else col_w
+        theta, iters = self._fit_longitudinal(frame.length_m, s_h, s_t, sec_x[q_ok] - frame.x_rear_m,
+                                              q[q_ok], np.clip(xc, 0, None), col_w,
+                                              cop_meas_x - frame.x_rear_m)
+        self._theta_prev = theta
+        params = self._params(theta, frame.length_m, s_h, s_t, order, sec_x, coeffs)
+        p, mask, info = evaluate_on_frame(params, frame, grid, total_force_n=fz)
+        fieldv = GridField(grid, p, mask)
+        tot = float(p.sum()) * grid.cell_area_m2
+        if not (np.all(np.isfinite(p)) and math.isfinite(tot)):
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 "non-finite field")
+        xs, ys = grid.centres()
+        cop_x = float((p * xs).sum() / p.sum()) if tot > 0 else 0.0
+        cop_y = float((p * ys).sum() / p.sum()) if tot > 0 else 0.0
+        if info.forced_cell:
+            notes.append("patch smaller than one cell: nearest cell carries the load")
+        if info.uniform_fallback:
+            notes.append("model integrates to 0 over the patch: uniform load")
+        return PressureEstimate(
+            True, int(flags), fieldv, tot, cop_x, cop_y, frame.length_m, params, src,
+            cop_meas_x, cop_meas_y, used, dropped, int(under.sum()), info.clamped_fraction,
+            iters, notes)
+
+    # ---------------------------------------------------------------- pieces
+    def _invalid(self, polygon: ContactPolygon, grid: GridSpec | None, flags: int, src: int,
+                 note: str) -> PressureEstimate:
+        if grid is None:
+            ok = (len(polygon.x_m) >= 3 and np.all(np.isfinite(polygon.x_m))
+                  and np.all(np.isfinite(polygon.y_m)) and polygon.area_m2 > 0)
+            grid = (default_grid(polygon, self.cfg.cell_size_m) if ok
+                    else GridSpec(0.0, 0.0, self.cfg.cell_size_m, 0, 0))
+        z = np.zeros(grid.shape)
+        length = polygon.length_m if np.all(np.isfinite(polygon.x_m)) else 0.0
+        return PressureEstimate(False, int(flags), GridField(grid, z, z.astype(bool)), 0.0, 0.0,
+                                0.0, float(length), _zero_params(int(self.cfg.legendre_order)),
+                                src, notes=[note])
+
+    def _lateral(self, frame: ContactFrame, psecr: PsecrFrame, order: int):  # type: ignore[no-untyped-def]
+        cfg = self.cfg
+        n = len(psecr.force_n)
+        if n == 0:
+            e = np.zeros(0)
+            return (e, np.zeros((0, order + 1)), e, e.astype(bool), e.astype(bool), 0, 0)
+        ux, uy = frame.shoe_to_contact(psecr.unit_x_m, psecr.unit_y_m)
+        force = np.asarray(psecr.force_n, float)
+        status = np.asarray(psecr.status)
+        geom_ok = np.isfinite(ux) & np.isfinite(uy)
+        good = geom_ok & np.isfinite(force) & (status == STATUS_OK) & (force >= 0)
+        dropped = int((~good).sum())
+        sec_ids = np.unique(np.asarray(psecr.section_index)[geom_ok])
+        sec_idx = np.asarray(psecr.section_index)
+        n_sec = len(sec_ids)
+        maxj = max((int((sec_idx == s).sum()) for s in sec_ids), default=0)
+        U = np.zeros((n_sec, maxj))
+        Y = np.zeros((n_sec, maxj))
+        F = np.zeros((n_sec, maxj))
+        V = np.zeros((n_sec, maxj), bool)
+        sec_x = np.zeros(n_sec)
+        for k, s in enumerate(sec_ids):
+            sel = np.flatnonzero((sec_idx == s) & geom_ok)
+            sec_x[k] = float(np.mean(ux[sel]))
+            m = len(sel)
+            Y[k, :m] = uy[sel]
+            F[k, :m] = np.where(good[sel], force[sel], 0.0)
+            V[k, :m] = good[sel]
+        y_minus, y_plus = frame.branches(sec_x)
+        width = y_plus - y_minus
+        in_x = (sec_x >= frame.x_rear_m) & (sec_x <= frame.x_rear_m + frame.length_m) & (width > 0)
+        safe_w = np.where(width > 0, width, 1.0)
+        U = -1.0 + 2.0 * (Y - y_minus[:, None]) / safe_w[:, None]
+        V &= in_x[:, None] & (np.abs(U) <= 1.0 + 1e-12)
+        U = np.clip(U, -1.0, 1.0)
+        used = int(V.sum())
+        # S_Cx: area under the piecewise-linear profile C- E_1..E_nx C+ (Fig. 4b)
+        s_cx = np.zeros(n_sec)
+        for k in range(n_sec):
+            if not V[k].any():
+                continue
+            yy = Y[k][V[k]]
+            ff = F[k][V[k]]
+            o = np.argsort(yy)
+            yy = np.concatenate([[y_minus[k]], yy[o], [y_plus[k]]])
+            ff = np.concatenate([[0.0], ff[o], [0.0]])
+            s_cx[k] = float(np.sum(0.5 * (ff[1:] + ff[:-1]) * np.diff(yy)))
+        has = V.any(axis=1) & (s_cx > 0)
+        mean_f = np.where(has, s_cx / safe_w, 1.0)            # S_Cx K
+        Vfit = V & has[:, None]
+        f = np.where(Vfit, F / mean_f[:, None], 0.0)
+        coeffs, under = fit_sections(U, f, Vfit, order, cfg.legendre_regularisation)
+        for _ in range(int(cfg.lateral_refinements)):
+            g = np.stack([evaluate_shape(U[k], coeffs[k]) for k in range(n_sec)]) if n_sec else U
+            g = np.where(Vfit, g, 0.0)
+            num = (np.where(Vfit, F, 0.0) * g).sum(axis=1)
+            den = (g * g).sum(axis=1)
+            upd = has & (num > 0) & (den > 0)
+            mean_f = np.where(upd, num / np.where(den > 0, den, 1.0), mean_f)
+            f = np.where(Vfit, F / mean_f[:, None], 0.0)
+            coeffs, under = fit_sections(U, f, Vfit, order, cfg.legendre_regularisation)
+        q = np.where(has, mean_f * width, 0.0)                # ~ A_unit * f_nx(x_k)
+        # an all-zero section inside the patch is a real "no load here" sample
+        q_ok = in_x & (V.any(axis=1))
+        under = under & V.any(axis=1)
+        return sec_x, coeffs, q, q_ok, under, used, dropped
+
+    def _theta_default(self) -> np.ndarray:
+        c = self.cfg
+        return np.array([_logit(c.heel_peak_fraction_default),
+                         _logit(c.toe_peak_fraction_default), math.log(c.sigma_default)])
+
+    def _decode(self, theta: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """theta (..., 3) -> (mu_H, mu_T, sigma) arrays."""
+        c = self.cfg
+        sig = np.clip(np.exp(theta[..., 2]), c.sigma_min, c.sigma_max)
+        l = max(length, 1e-6)
+        x_h = l * _sigmoid(theta[..., 0])
+        x_t = l * _sigmoid(theta[..., 1])
+        d_t = np.maximum(l - x_t, 1e-9)
+        if c.tie_peaks:   # x_H + x_T = l_s  <=>  heel peak from C1 = toe peak from C2
+            d_t = x_h
+        return np.log(np.maximum(x_h, 1e-9)) + sig ** 2, np.log(d_t) + sig ** 2, sig
+
+    def _fit_longitudinal(self, length: float, s_h: float, s_t: float, xk: np.ndarray,
+                          qk: np.ndarray, xcol: np.ndarray, wcol: np.ndarray,
+                          cop_meas: float) -> tuple[np.ndarray, int]:
+        cfg = self.cfg
+        prior = self._theta_prev if self._theta_prev is not None else self._theta_default()
+        free = [0, 1, 2]
+        if cfg.tie_peaks:
+            free.remove(1)
+        if not cfg.fit_sigma:
+            free.remove(2)
+        theta = prior.copy()
+        if not cfg.fit_sigma:
+            theta[2] = math.log(cfg.sigma_default)
+        if not free:
+            return theta, 0
+        qmax = float(np.max(qk)) if qk.size and np.max(qk) > 0 else 0.0
+        xall = np.concatenate([xk, xcol])
+        nk = xk.size
+
+        def residuals(th: np.ndarray) -> np.ndarray:   # th (B, 3) -> r (B, R)
+            mu_h, mu_t, sig = self._decode(th, length)
+            f = (s_h * _lnpdf(xall[None, :], mu_h[:, None], sig[:, None])
+                 + s_t * _lnpdf(length - xall[None, :], mu_t[:, None], sig[:, None]))
+            fk, fc = f[:, :nk], f[:, nk:] * wcol[None, :]
+            out = []
+            if qmax > 0:
+                num = (fk * qk[None, :]).sum(axis=1)
+                den = (fk * fk).sum(axis=1)
+                c = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+                out.append((c[:, None] * fk - qk[None, :]) / qmax)
+            tot = fc.sum(axis=1)
+            cop = np.where(tot > 0, (fc * xcol[None, :]).sum(axis=1) / np.where(tot > 0, tot, 1),
+                           0.5 * length)
+            out.append(((cop - cop_meas) / cfg.cop_tolerance_m)[:, None])
+            out.append(cfg.prior_weight * (th[:, free] - prior[free]))
+            return np.concatenate(out, axis=1)
+
+        lam = 1e-2
+        r = residuals(theta[None, :])[0]
+        cost = float(r @ r)
+        h = 1e-5
+        it = 0
+        for it in range(1, cfg.max_iterations + 1):   # noqa: B007 - iteration count is returned
+            pert = np.repeat(theta[None, :], len(free), axis=0)
+            pert[np.arange(len(free)), free] += h
+            rp = residuals(pert)
+            J = ((rp - r[None, :]) / h).T                     # (R, p)
+            A = J.T @ J
+            g = J.T @ r
+            improved = False
+            for _ in range(6):
+                step = np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-9), -g)
+                cand = theta.copy()
+                cand[free] += np.clip(step, -2.0, 2.0)
+                rc = residuals(cand[None, :])[0]
+                cc = float(rc @ rc)
+                if math.isfinite(cc) and cc < cost:
+                    theta, r, cost, lam = cand, rc, cc, max(lam / 3.0, 1e-6)
+                    improved = True
+                    break
+                lam *= 10.0
+            if not improved or float(np.max(np.abs(step))) < 1e-6:
+                break
+        return theta, it
+
+    def _params(self, theta: np.ndarray, length: float, s_h: float, s_t: float, order: int,
+                sec_x: np.ndarray, coeffs: np.ndarray) -> PressureModelParams:
+        mu_h, mu_t, sig = self._decode(theta, length)
+        return PressureModelParams(s_h, s_t, float(mu_h), float(sig), float(mu_t), float(sig),
+                                   order, sec_x, coeffs, self.cfg.section_interpolation)
+
+
+def _lnpdf(x: np.ndarray, mu: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """Broadcasting log-normal density, 0 for x <= 0 (the fit's batched twin of lognormal_pdf)."""
+    s = np.maximum(sigma, SIGMA_MIN)
+    pos = x > 0
+    xs = np.where(pos, x, 1.0)
+    z = (np.log(xs) - mu) / s
+    return np.where(pos, np.exp(-0.5 * z * z) / (xs * s * math.sqrt(2 * math.pi)), 0.0)
+
+
+__all__ = ["ForceInput", "PressureEstimate", "PressureEstimator", "PressureEstimatorConfig",
+           "PressureFlags", "PsecrFrame", "longitudinal_profile"]
