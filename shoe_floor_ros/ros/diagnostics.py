@@ -14,10 +14,11 @@ from rclpy.node import Node
 
 from shoe_floor_ros.ros.qos import for_topic
 
-OK = DiagnosticStatus.OK
-WARN = DiagnosticStatus.WARN
-ERROR = DiagnosticStatus.ERROR
-STALE = DiagnosticStatus.STALE
+# the rclpy constants are 1-byte ``bytes`` (b'\x02'); plain ints compare and pack cleanly
+OK = int.from_bytes(DiagnosticStatus.OK, "little")
+WARN = int.from_bytes(DiagnosticStatus.WARN, "little")
+ERROR = int.from_bytes(DiagnosticStatus.ERROR, "little")
+STALE = int.from_bytes(DiagnosticStatus.STALE, "little")
 
 
 @dataclass
