@@ -51,7 +51,8 @@ class ContactFrame:
         xq = np.asarray(x_m, float)
         flat = xq.reshape(-1, 1)
         xa, ya = self.x_m[None, :], self.y_m[None, :]
-        xb, yb = np.roll(self.x_m, -1)[None, :], np.roll(self.y_m, -1)[None, :]
+        xb = np.concatenate([self.x_m[1:], self.x_m[:1]])[None, :]
+        yb = np.concatenate([self.y_m[1:], self.y_m[:1]])[None, :]
         lo, hi = np.minimum(xa, xb), np.maximum(xa, xb)
         hit = (flat >= lo) & (flat <= hi)
         dx = xb - xa

@@ -31,11 +31,13 @@ from dataclasses import dataclass, field
 from enum import IntFlag
 
 import numpy as np
+from numba import njit
+from numpy.polynomial import legendre as npleg
 
 from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
 from shoe_floor_ros.core.grid import GridField, GridSpec
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
-from shoe_floor_ros.core.pressure.legendre import MAX_ORDER, evaluate_shape, fit_sections
+from shoe_floor_ros.core.pressure.legendre import MAX_ORDER, fit_sections
 from shoe_floor_ros.core.pressure.lognormal import SIGMA_MIN, longitudinal_profile
 from shoe_floor_ros.core.pressure.model import (
     INTERPOLATIONS,
@@ -77,6 +79,8 @@ class PressureEstimatorConfig:
     cop_tolerance_m: float = 0.002            # COP residual scale in the fit
     prior_weight: float = 0.05                # weak pull to the previous frame's parameters
     max_iterations: int = 12
+    step_tolerance: float = 1e-4              # stop when the parameter step is below this
+    use_numba: bool = True                    # False: the NumPy reference of the fit residuals
     min_total_force_n: float = 20.0           # below: no contact
     edge_of_stance_fraction: float = 0.05     # paper drops the first/last 5 % of stance
 
@@ -146,10 +150,6 @@ def _zero_params(order: int) -> PressureModelParams:
                                np.zeros(0), np.zeros((0, order + 1)))
 
 
-def _sigmoid(t: np.ndarray) -> np.ndarray:
-    return 1.0 / (1.0 + np.exp(-t))
-
-
 def _logit(p: float) -> float:
     p = min(max(p, 1e-4), 1 - 1e-4)
     return math.log(p / (1 - p))
@@ -161,6 +161,8 @@ class PressureEstimator:
     def __init__(self, config: PressureEstimatorConfig | None = None) -> None:
         self.cfg = config or PressureEstimatorConfig()
         self._theta_prev: np.ndarray | None = None   # (logit x_H/l, logit x_T/l, log sigma)
+        self._group_key: tuple[bytes, bytes] | None = None
+        self._group: tuple[np.ndarray, np.ndarray] | None = None
 
     def reset(self) -> None:
         self._theta_prev = None
@@ -212,7 +214,8 @@ class PressureEstimator:
         if s_h + s_t <= 0.0:
             s_h = s_t = 0.5 * fz
             notes.append("no heel/toe split: s_H = s_T = F_z / 2")
-        mask, _, forced = contact_mask(frame, grid)
+        mask_u = contact_mask(frame, grid)
+        mask, _, forced = mask_u
         xc = grid.centres()[0][0] - frame.x_rear_m
         col_w = mask.sum(axis=0).astype(float)
         col_w = np.where(col_w > 0, 1.0, 0.0) if not forced else col_w
@@ -221,7 +224,7 @@ class PressureEstimator:
                                               cop_meas_x - frame.x_rear_m)
         self._theta_prev = theta
         params = self._params(theta, frame.length_m, s_h, s_t, order, sec_x, coeffs)
-        p, mask, info = evaluate_on_frame(params, frame, grid, total_force_n=fz)
+        p, mask, info = evaluate_on_frame(params, frame, grid, total_force_n=fz, mask_u=mask_u)
         fieldv = GridField(grid, p, mask)
         tot = float(p.sum()) * grid.cell_area_m2
         if not (np.all(np.isfinite(p)) and math.isfinite(tot)):
@@ -265,22 +268,15 @@ class PressureEstimator:
         geom_ok = np.isfinite(ux) & np.isfinite(uy)
         good = geom_ok & np.isfinite(force) & (status == STATUS_OK) & (force >= 0)
         dropped = int((~good).sum())
-        sec_ids = np.unique(np.asarray(psecr.section_index)[geom_ok])
-        sec_idx = np.asarray(psecr.section_index)
-        n_sec = len(sec_ids)
-        maxj = max((int((sec_idx == s).sum()) for s in sec_ids), default=0)
-        U = np.zeros((n_sec, maxj))
-        Y = np.zeros((n_sec, maxj))
-        F = np.zeros((n_sec, maxj))
-        V = np.zeros((n_sec, maxj), bool)
-        sec_x = np.zeros(n_sec)
-        for k, s in enumerate(sec_ids):
-            sel = np.flatnonzero((sec_idx == s) & geom_ok)
-            sec_x[k] = float(np.mean(ux[sel]))
-            m = len(sel)
-            Y[k, :m] = uy[sel]
-            F[k, :m] = np.where(good[sel], force[sel], 0.0)
-            V[k, :m] = good[sel]
+        slot, slot_ok = self._grouping(np.asarray(psecr.section_index), geom_ok)
+        n_sec = slot.shape[0]
+        take = np.where(slot_ok, slot, 0)
+        Y = np.where(slot_ok, uy[take], 0.0)
+        F = np.where(slot_ok, np.where(good, force, 0.0)[take], 0.0)
+        V = slot_ok & good[take]
+        cnt = slot_ok.sum(axis=1)
+        sec_x = np.where(cnt > 0, np.where(slot_ok, ux[take], 0.0).sum(axis=1)
+                         / np.maximum(cnt, 1), 0.0)
         y_minus, y_plus = frame.branches(sec_x)
         width = y_plus - y_minus
         in_x = (sec_x >= frame.x_rear_m) & (sec_x <= frame.x_rear_m + frame.length_m) & (width > 0)
@@ -289,53 +285,57 @@ class PressureEstimator:
         V &= in_x[:, None] & (np.abs(U) <= 1.0 + 1e-12)
         U = np.clip(U, -1.0, 1.0)
         used = int(V.sum())
-        # S_Cx: area under the piecewise-linear profile C- E_1..E_nx C+ (Fig. 4b)
-        s_cx = np.zeros(n_sec)
-        for k in range(n_sec):
-            if not V[k].any():
-                continue
-            yy = Y[k][V[k]]
-            ff = F[k][V[k]]
-            o = np.argsort(yy)
-            yy = np.concatenate([[y_minus[k]], yy[o], [y_plus[k]]])
-            ff = np.concatenate([[0.0], ff[o], [0.0]])
-            s_cx[k] = float(np.sum(0.5 * (ff[1:] + ff[:-1]) * np.diff(yy)))
+        # S_Cx: area under the piecewise-linear profile C- E_1..E_nx C+ (Fig. 4b); unused rows
+        # are moved onto C+ with zero force, where they add no area
+        ys = np.where(V, Y, y_plus[:, None])
+        fs = np.where(V, F, 0.0)
+        o = np.argsort(ys, axis=1)
+        ys = np.take_along_axis(ys, o, axis=1)
+        fs = np.take_along_axis(fs, o, axis=1)
+        ys = np.concatenate([y_minus[:, None], ys, y_plus[:, None]], axis=1)
+        fs = np.concatenate([np.zeros((n_sec, 1)), fs, np.zeros((n_sec, 1))], axis=1)
+        s_cx = np.sum(0.5 * (fs[:, 1:] + fs[:, :-1]) * np.diff(ys, axis=1), axis=1)
         has = V.any(axis=1) & (s_cx > 0)
         mean_f = np.where(has, s_cx / safe_w, 1.0)            # S_Cx K
         Vfit = V & has[:, None]
-        f = np.where(Vfit, F / mean_f[:, None], 0.0)
-        coeffs, under = fit_sections(U, f, Vfit, order, cfg.legendre_regularisation)
+        Fv = np.where(Vfit, F, 0.0)
+        vander = npleg.legvander(U, order)                    # (S, J, N+1)
+        coeffs, under = fit_sections(U, Fv / mean_f[:, None], Vfit, order,
+                                     cfg.legendre_regularisation, vander)
         for _ in range(int(cfg.lateral_refinements)):
-            g = np.stack([evaluate_shape(U[k], coeffs[k]) for k in range(n_sec)]) if n_sec else U
-            g = np.where(Vfit, g, 0.0)
-            num = (np.where(Vfit, F, 0.0) * g).sum(axis=1)
+            g = np.where(Vfit, np.einsum("sji,si->sj", vander, coeffs), 0.0)
+            num = (Fv * g).sum(axis=1)
             den = (g * g).sum(axis=1)
             upd = has & (num > 0) & (den > 0)
             mean_f = np.where(upd, num / np.where(den > 0, den, 1.0), mean_f)
-            f = np.where(Vfit, F / mean_f[:, None], 0.0)
-            coeffs, under = fit_sections(U, f, Vfit, order, cfg.legendre_regularisation)
+            coeffs, under = fit_sections(U, Fv / mean_f[:, None], Vfit, order,
+                                         cfg.legendre_regularisation, vander)
         q = np.where(has, mean_f * width, 0.0)                # ~ A_unit * f_nx(x_k)
         # an all-zero section inside the patch is a real "no load here" sample
         q_ok = in_x & (V.any(axis=1))
         under = under & V.any(axis=1)
         return sec_x, coeffs, q, q_ok, under, used, dropped
 
+    def _grouping(self, sec_idx: np.ndarray, geom_ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(slot (S, J) unit indices, slot_ok (S, J)) grouping units by section; cached."""
+        key = (sec_idx.tobytes(), geom_ok.tobytes())
+        if self._group_key == key and self._group is not None:
+            return self._group
+        ids = np.unique(sec_idx[geom_ok])
+        members = [np.flatnonzero((sec_idx == s) & geom_ok) for s in ids]
+        maxj = max((len(m) for m in members), default=0)
+        slot = np.zeros((len(ids), maxj), int)
+        ok = np.zeros((len(ids), maxj), bool)
+        for k, m in enumerate(members):
+            slot[k, :len(m)] = m
+            ok[k, :len(m)] = True
+        self._group_key, self._group = key, (slot, ok)
+        return slot, ok
+
     def _theta_default(self) -> np.ndarray:
         c = self.cfg
         return np.array([_logit(c.heel_peak_fraction_default),
                          _logit(c.toe_peak_fraction_default), math.log(c.sigma_default)])
-
-    def _decode(self, theta: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """theta (..., 3) -> (mu_H, mu_T, sigma) arrays."""
-        c = self.cfg
-        sig = np.clip(np.exp(theta[..., 2]), c.sigma_min, c.sigma_max)
-        l = max(length, 1e-6)
-        x_h = l * _sigmoid(theta[..., 0])
-        x_t = l * _sigmoid(theta[..., 1])
-        d_t = np.maximum(l - x_t, 1e-9)
-        if c.tie_peaks:   # x_H + x_T = l_s  <=>  heel peak from C1 = toe peak from C2
-            d_t = x_h
-        return np.log(np.maximum(x_h, 1e-9)) + sig ** 2, np.log(d_t) + sig ** 2, sig
 
     def _fit_longitudinal(self, length: float, s_h: float, s_t: float, xk: np.ndarray,
                           qk: np.ndarray, xcol: np.ndarray, wcol: np.ndarray,
@@ -353,69 +353,167 @@ class PressureEstimator:
         if not free:
             return theta, 0
         qmax = float(np.max(qk)) if qk.size and np.max(qk) > 0 else 0.0
-        xall = np.concatenate([xk, xcol])
-        nk = xk.size
-
-        def residuals(th: np.ndarray) -> np.ndarray:   # th (B, 3) -> r (B, R)
-            mu_h, mu_t, sig = self._decode(th, length)
-            f = (s_h * _lnpdf(xall[None, :], mu_h[:, None], sig[:, None])
-                 + s_t * _lnpdf(length - xall[None, :], mu_t[:, None], sig[:, None]))
-            fk, fc = f[:, :nk], f[:, nk:] * wcol[None, :]
-            out = []
-            if qmax > 0:
-                num = (fk * qk[None, :]).sum(axis=1)
-                den = (fk * fk).sum(axis=1)
-                c = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-                out.append((c[:, None] * fk - qk[None, :]) / qmax)
-            tot = fc.sum(axis=1)
-            cop = np.where(tot > 0, (fc * xcol[None, :]).sum(axis=1) / np.where(tot > 0, tot, 1),
-                           0.5 * length)
-            out.append(((cop - cop_meas) / cfg.cop_tolerance_m)[:, None])
-            out.append(cfg.prior_weight * (th[:, free] - prior[free]))
-            return np.concatenate(out, axis=1)
+        fr = np.array(free, dtype=np.int64)
+        kern = _residuals_nb if cfg.use_numba else longitudinal_residuals
+        args = (fr, prior, float(length), float(s_h), float(s_t),
+                np.ascontiguousarray(xk, float), np.ascontiguousarray(qk, float), qmax,
+                np.ascontiguousarray(xcol, float), np.ascontiguousarray(wcol, float),
+                float(cop_meas), float(cfg.cop_tolerance_m), float(cfg.prior_weight),
+                float(cfg.sigma_min), float(cfg.sigma_max), bool(cfg.tie_peaks))
 
         lam = 1e-2
-        r = residuals(theta[None, :])[0]
+        r = kern(theta[None, :], *args)[0]
         cost = float(r @ r)
-        h = 1e-5
+        h = 1e-6
         it = 0
         for it in range(1, cfg.max_iterations + 1):   # noqa: B007 - iteration count is returned
             pert = np.repeat(theta[None, :], len(free), axis=0)
             pert[np.arange(len(free)), free] += h
-            rp = residuals(pert)
+            rp = kern(pert, *args)
             J = ((rp - r[None, :]) / h).T                     # (R, p)
             A = J.T @ J
             g = J.T @ r
+            # Gauss-Newton predicted gain ~ g^T A^-1 g: nothing left to gain -> converged
+            if float(g @ np.linalg.solve(A + 1e-12 * np.eye(len(free)), g)) < 1e-10 * (1.0 + cost):
+                break
             improved = False
+            step = np.zeros(len(free))
+            gain = 0.0
             for _ in range(6):
                 step = np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-9), -g)
                 cand = theta.copy()
                 cand[free] += np.clip(step, -2.0, 2.0)
-                rc = residuals(cand[None, :])[0]
+                rc = kern(cand[None, :], *args)[0]
                 cc = float(rc @ rc)
                 if math.isfinite(cc) and cc < cost:
+                    gain = cost - cc
                     theta, r, cost, lam = cand, rc, cc, max(lam / 3.0, 1e-6)
                     improved = True
                     break
                 lam *= 10.0
-            if not improved or float(np.max(np.abs(step))) < 1e-6:
+            if (not improved or float(np.max(np.abs(step))) < cfg.step_tolerance
+                    or gain < 1e-9 * (1.0 + cost)):
                 break
         return theta, it
 
     def _params(self, theta: np.ndarray, length: float, s_h: float, s_t: float, order: int,
                 sec_x: np.ndarray, coeffs: np.ndarray) -> PressureModelParams:
-        mu_h, mu_t, sig = self._decode(theta, length)
+        c = self.cfg
+        mu_h, mu_t, sig = _decode_one(float(theta[0]), float(theta[1]), float(theta[2]), length,
+                                      c.sigma_min, c.sigma_max, c.tie_peaks)
         return PressureModelParams(s_h, s_t, float(mu_h), float(sig), float(mu_t), float(sig),
                                    order, sec_x, coeffs, self.cfg.section_interpolation)
 
 
-def _lnpdf(x: np.ndarray, mu: np.ndarray, sigma: np.ndarray) -> np.ndarray:
-    """Broadcasting log-normal density, 0 for x <= 0 (the fit's batched twin of lognormal_pdf)."""
-    s = np.maximum(sigma, SIGMA_MIN)
+def _decode_one(t0: float, t1: float, t2: float, length: float, sigma_min: float,
+                sigma_max: float, tie: bool) -> tuple[float, float, float]:
+    """theta -> (mu_H, mu_T, sigma): peak x_H = l sigmoid(t0), toe peak x_T = l sigmoid(t1)."""
+    sig = min(max(math.exp(min(t2, 50.0)), sigma_min), sigma_max)
+    ls = max(length, 1e-6)
+    x_h = max(ls / (1.0 + math.exp(-t0)), 1e-9)
+    d_t = max(ls - ls / (1.0 + math.exp(-t1)), 1e-9)
+    if tie:     # x_H + x_T = l_s  <=>  heel peak from C1 = toe peak from C2
+        d_t = x_h
+    return math.log(x_h) + sig * sig, math.log(d_t) + sig * sig, sig
+
+
+def longitudinal_residuals(th: np.ndarray, free: np.ndarray, prior: np.ndarray, length: float,
+                           s_h: float, s_t: float, xk: np.ndarray, qk: np.ndarray, qmax: float,
+                           xcol: np.ndarray, wcol: np.ndarray, cop_meas: float, cop_tol: float,
+                           prior_w: float, sigma_min: float, sigma_max: float,
+                           tie: bool) -> np.ndarray:
+    """Residuals of the longitudinal fit for a batch of theta (B, 3) -> (B, R). NumPy reference.
+
+    r = [(c f_nx(x_k) - q_k) / q_max (k = 1..n, c the best common scale; only if q_max > 0),
+         (COP_x(model) - COP_x(measured)) / cop_tol, prior_w (theta_free - prior_free)].
+    COP_x(model) is the f_nx-weighted mean of the in-contact grid columns, which is exactly the
+    COP x of the field the model then puts on the grid (each column carries f_nx(x) c).
+    """
+    out = np.empty((th.shape[0], (xk.size if qmax > 0 else 0) + 1 + free.size))
+    for b in range(th.shape[0]):
+        mu_h, mu_t, sig = _decode_one(th[b, 0], th[b, 1], th[b, 2], length, sigma_min,
+                                      sigma_max, tie)
+        fk = s_h * _lnpdf(xk, mu_h, sig) + s_t * _lnpdf(length - xk, mu_t, sig)
+        fc = (s_h * _lnpdf(xcol, mu_h, sig) + s_t * _lnpdf(length - xcol, mu_t, sig)) * wcol
+        j = 0
+        if qmax > 0:
+            den = float(fk @ fk)
+            c = float(fk @ qk) / den if den > 0 else 0.0
+            out[b, :xk.size] = (c * fk - qk) / qmax
+            j = xk.size
+        tot = float(fc.sum())
+        cop = float(fc @ xcol) / tot if tot > 0 else 0.5 * length
+        out[b, j] = (cop - cop_meas) / cop_tol
+        out[b, j + 1:] = prior_w * (th[b, free] - prior[free])
+    return out
+
+
+def _lnpdf(x: np.ndarray, mu: float, sigma: float) -> np.ndarray:
+    """Log-normal density, 0 for x <= 0 (the fit's twin of lognormal_pdf)."""
+    s = max(sigma, SIGMA_MIN)
     pos = x > 0
     xs = np.where(pos, x, 1.0)
     z = (np.log(xs) - mu) / s
     return np.where(pos, np.exp(-0.5 * z * z) / (xs * s * math.sqrt(2 * math.pi)), 0.0)
+
+
+@njit(cache=True)
+def _residuals_nb(th, free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol,  # type: ignore[no-untyped-def]
+                  cop_meas, cop_tol, prior_w, sigma_min, sigma_max, tie):
+    """numba twin of :func:`longitudinal_residuals` (same algorithm, loops)."""
+    nk = xk.size if qmax > 0 else 0
+    out = np.empty((th.shape[0], nk + 1 + free.size))
+    inv = 1.0 / math.sqrt(2.0 * math.pi)
+    for b in range(th.shape[0]):
+        sig = min(max(math.exp(min(th[b, 2], 50.0)), sigma_min), sigma_max)
+        ls = max(length, 1e-6)
+        x_h = max(ls / (1.0 + math.exp(-th[b, 0])), 1e-9)
+        d_t = max(ls - ls / (1.0 + math.exp(-th[b, 1])), 1e-9)
+        if tie:
+            d_t = x_h
+        s = max(sig, 1e-3)
+        mu_h = math.log(x_h) + sig * sig
+        mu_t = math.log(d_t) + sig * sig
+        num = 0.0
+        den = 0.0
+        for k in range(nk):
+            f = 0.0
+            x = xk[k]
+            if x > 0:
+                z = (math.log(x) - mu_h) / s
+                f += s_h * math.exp(-0.5 * z * z) * inv / (x * s)
+            xt = length - x
+            if xt > 0:
+                z = (math.log(xt) - mu_t) / s
+                f += s_t * math.exp(-0.5 * z * z) * inv / (xt * s)
+            out[b, k] = f
+            num += f * qk[k]
+            den += f * f
+        c = num / den if den > 0 else 0.0
+        for k in range(nk):
+            out[b, k] = (c * out[b, k] - qk[k]) / qmax
+        tot = 0.0
+        mom = 0.0
+        for i in range(xcol.size):
+            if wcol[i] == 0:
+                continue
+            f = 0.0
+            x = xcol[i]
+            if x > 0:
+                z = (math.log(x) - mu_h) / s
+                f += s_h * math.exp(-0.5 * z * z) * inv / (x * s)
+            xt = length - x
+            if xt > 0:
+                z = (math.log(xt) - mu_t) / s
+                f += s_t * math.exp(-0.5 * z * z) * inv / (xt * s)
+            f *= wcol[i]
+            tot += f
+            mom += f * x
+        cop = mom / tot if tot > 0 else 0.5 * length
+        out[b, nk] = (cop - cop_meas) / cop_tol
+        for j in range(free.size):
+            out[b, nk + 1 + j] = prior_w * (th[b, free[j]] - prior[free[j]])
+    return out
 
 
 __all__ = ["ForceInput", "PressureEstimate", "PressureEstimator", "PressureEstimatorConfig",

@@ -50,11 +50,13 @@ def default_coefficients(order: int) -> np.ndarray:
 
 
 def fit_sections(u: np.ndarray, f: np.ndarray, valid: np.ndarray, order: int,
-                 regularisation: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
+                 regularisation: float = 1e-4,
+                 vander: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Fit a_0..a_N for many sections at once.
 
     ``u``, ``f``, ``valid``: (n_sections, max_units) unit positions u_j, normalised readings
     f_j = F_sj / (S_Cx K) and a mask of the rows to use (padding and bad units False).
+    ``vander``: ``legvander(u, order)`` if already computed.
     Returns ``(coefficients (n_sections, N+1), underdetermined (n_sections,) bool)``.
     """
     ec = edge_constraints(order)
@@ -66,8 +68,8 @@ def fit_sections(u: np.ndarray, f: np.ndarray, valid: np.ndarray, order: int,
     if k == 0 or n_sec == 0:
         return coeffs, under
     w = valid.astype(float)
-    uu = np.where(valid, u, 0.0)
-    V = npleg.legvander(uu, order)[..., 1:] * w[..., None]          # (S, J, N)
+    full = npleg.legvander(u, order) if vander is None else vander
+    V = full[..., 1:] * w[..., None]                                  # (S, J, N)
     b = (np.where(valid, f, 0.0) - 1.0) * w                          # minus a_0 P_0
     A = V @ ec.null_basis                                            # (S, J, k)
     rhs = b - V @ ec.particular                                      # (S, J)

@@ -115,11 +115,15 @@ def contact_mask(frame: ContactFrame, grid: GridSpec) -> tuple[np.ndarray, np.nd
 
 
 def evaluate_on_frame(params: PressureModelParams, frame: ContactFrame, grid: GridSpec,
-                      total_force_n: float | None = None,
-                      clamp_negative: bool = True) -> tuple[np.ndarray, np.ndarray, EvalInfo]:
-    """Pressure [Pa] (ny, nx) and mask; scaled to ``total_force_n`` when given (and > 0)."""
+                      total_force_n: float | None = None, clamp_negative: bool = True,
+                      mask_u: tuple[np.ndarray, np.ndarray, bool] | None = None,
+                      ) -> tuple[np.ndarray, np.ndarray, EvalInfo]:
+    """Pressure [Pa] (ny, nx) and mask; scaled to ``total_force_n`` when given (and > 0).
+
+    ``mask_u``: a precomputed :func:`contact_mask` of the same frame and grid.
+    """
     info = EvalInfo()
-    mask, u, info.forced_cell = contact_mask(frame, grid)
+    mask, u, info.forced_cell = mask_u if mask_u is not None else contact_mask(frame, grid)
     xc = grid.centres()[0][0]
     xl = np.clip(xc - frame.x_rear_m, 0.0, None)
     if info.forced_cell:
