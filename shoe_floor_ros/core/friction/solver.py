@@ -1,0 +1,232 @@
+"""Driver of the beam-spring friction solver: per-frame ramp (the paper) or stateful (live).
+
+Seed 000 Sec. 3.2, Algorithm 1; the kernel is in :mod:`.solver_numba` (default) and its plain
+reference :mod:`.solver_numpy`. Guarantees of the returned state (docs/friction.md, models.md
+Sec. 3), whatever the mode:
+
+- global slip exactly when |F_f| >= mu sum f_z^i (and |F_f| > 0): decided before solving, so
+  it never depends on convergence; every beam then slips with f_f^i = mu f_z^i F_f / |F_f|;
+- otherwise sum_i f_f^i = F_f within the reported ``residual_n`` (exact up to round-off once
+  the solver has converged);
+- |f_f^i| <= mu f_z^i for every beam (projected), slipping beams on the cone;
+- bounded work (``max_iterations`` sweeps per increment, ``max_ramp_steps`` increments) and
+  finite output for f_z = 0 beams, zero resultant, tiny mu, one-beam patches.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from shoe_floor_ros.core.friction import solver_numba, solver_numpy
+from shoe_floor_ros.core.friction.network import BeamNetwork
+
+BACKENDS = {"numba": solver_numba, "numpy": solver_numpy}
+
+
+@dataclass
+class FrictionSolverConfig:
+    """Accuracy / time knobs (bench: ``shoe-floor bench friction``)."""
+
+    relaxation: float = 1.3          # over-relaxation omega of the Gauss-Seidel step, (0, 2)
+    tolerance_n: float = 1e-5        # E_thresh: stop when max_i K_i |dp^i| of a sweep <= this [N]
+    max_iterations: int = 300        # sweeps per load increment
+    ramp_step_n: float = 5.0         # ramp mode: Delta F_f [N]
+    max_ramp_steps: int = 200        # ramp mode: cap on increments per frame
+    substeps: int = 1                # stateful mode: increments from the previous to this F_f
+    collective: bool = True          # collective (rigid-mode) step after each sweep
+    backend: str = "numba"           # "numba" or "numpy" (reference)
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.relaxation < 2.0):
+            raise ValueError(f"relaxation must be in (0, 2), got {self.relaxation}")
+        if not (self.tolerance_n > 0 and math.isfinite(self.tolerance_n)):
+            raise ValueError(f"tolerance_n must be > 0, got {self.tolerance_n}")
+        if self.max_iterations < 1 or self.max_ramp_steps < 1 or self.substeps < 1:
+            raise ValueError("max_iterations, max_ramp_steps and substeps must be >= 1")
+        if not (self.ramp_step_n > 0 and math.isfinite(self.ramp_step_n)):
+            raise ValueError(f"ramp_step_n must be > 0, got {self.ramp_step_n}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {self.backend!r}")
+
+
+@dataclass
+class FrictionResult:
+    """Converged state of one frame; per-beam arrays follow ``network``'s beam order."""
+
+    network: BeamNetwork
+    friction_x_n: np.ndarray     # f_f^i, force of the floor on the shoe at beam i [N]
+    friction_y_n: np.ndarray
+    deflection_x_m: np.ndarray   # delta^i = root - tip [m] (opposite to f_f for a stuck patch)
+    deflection_y_m: np.ndarray
+    stick: np.ndarray            # bool: |f_f^i| strictly inside the cone
+    global_slip: bool
+    applied_x_n: float           # F_f demand
+    applied_y_n: float
+    capacity_n: float            # mu sum f_z
+    mu: float
+    iterations: int              # sweeps, all increments
+    residual_n: float            # |sum f_f - F_f| (for global slip: |F_f| - capacity)
+    converged: bool
+
+    @property
+    def beam_count(self) -> int:
+        return self.network.n_beams
+
+    @property
+    def slip_fraction(self) -> float:
+        n = self.stick.size
+        return float(1.0 - self.stick.sum() / n) if n else 0.0
+
+    @property
+    def stick_fraction(self) -> float:
+        return 1.0 - self.slip_fraction
+
+    @property
+    def demand_n(self) -> float:
+        return math.hypot(self.applied_x_n, self.applied_y_n)
+
+    def max_deflection_m(self) -> float:
+        if self.stick.size == 0:
+            return 0.0
+        return float(np.max(np.hypot(self.deflection_x_m, self.deflection_y_m)))
+
+
+def is_global_slip(demand_n: float, capacity_n: float) -> bool:
+    """Global slip exactly when |F_f| >= mu sum f_z (a zero demand never slips)."""
+    return demand_n > 0.0 and demand_n >= capacity_n
+
+
+def _check_inputs(net: BeamNetwork, fx: float, fy: float, mu: float) -> None:
+    if not (math.isfinite(fx) and math.isfinite(fy)):
+        raise ValueError(f"friction demand is not finite: ({fx}, {fy})")
+    if not (math.isfinite(mu) and mu > 0):
+        raise ValueError(f"mu must be > 0, got {mu}")
+    if net.n_beams == 0:
+        raise ValueError("empty beam network (no contact)")
+    if not net.kb_n_per_m > 0:
+        raise ValueError("bending stiffness must be > 0")
+
+
+def _global_slip_state(net: BeamNetwork, fx: float, fy: float, mu: float,
+                       iterations: int = 0) -> FrictionResult:
+    demand = math.hypot(fx, fy)
+    cap = mu * net.fz_n
+    ex, ey = fx / demand, fy / demand
+    ffx, ffy = cap * ex, cap * ey
+    # the bending force saturates (seed 000 Sec. 3.2): k_b delta^i = -f_f^i
+    return FrictionResult(net, ffx, ffy, -ffx / net.kb_n_per_m, -ffy / net.kb_n_per_m,
+                          np.zeros(net.n_beams, dtype=bool), True, fx, fy, float(cap.sum()), mu,
+                          iterations, max(0.0, demand - float(cap.sum())), True)
+
+
+def _neighbour_sum(net: BeamNetwork, v: np.ndarray) -> np.ndarray:
+    """sum_j (v^j - v^i) over each beam's neighbours."""
+    counts = np.diff(net.nb_indptr)
+    owner = np.repeat(np.arange(net.n_beams), counts)
+    out = np.zeros(net.n_beams)
+    np.add.at(out, owner, v[net.nb_index] - v[owner])
+    return out
+
+
+def _state_from_tips(net: BeamNetwork, px: np.ndarray, py: np.ndarray, fx: float, fy: float,
+                     mu: float, iterations: int, err_n: float, tol_n: float,
+                     converged: bool) -> FrictionResult:
+    n, kb, ke = net.n_beams, net.kb_n_per_m, net.ke_n_per_m
+    ux = px.sum() / n - fx / (n * kb)
+    uy = py.sum() / n - fy / (n * kb)
+    dxm, dym = ux - px, uy - py
+    rx = kb * dxm + ke * _neighbour_sum(net, px)
+    ry = kb * dym + ke * _neighbour_sum(net, py)
+    cap = mu * net.fz_n
+    rn = np.hypot(rx, ry)
+    scale = np.where(rn > cap, cap / np.where(rn > 0, rn, 1.0), 1.0)
+    ffx, ffy = -rx * scale, -ry * scale
+    stick = rn < cap - 10.0 * tol_n
+    residual = math.hypot(float(ffx.sum()) - fx, float(ffy.sum()) - fy)
+    return FrictionResult(net, ffx, ffy, dxm, dym, stick, False, fx, fy, float(cap.sum()), mu,
+                          iterations, residual, converged)
+
+
+def solve_ramp_frame(net: BeamNetwork, fx_n: float, fy_n: float, mu: float,
+                     cfg: FrictionSolverConfig | None = None) -> FrictionResult:
+    """The paper's per-frame mode: from an undeformed patch, ramp F_f in steps Delta F_f."""
+    cfg = cfg or FrictionSolverConfig()
+    _check_inputs(net, fx_n, fy_n, mu)
+    demand = math.hypot(fx_n, fy_n)
+    if is_global_slip(demand, mu * net.total_normal_n):
+        return _global_slip_state(net, fx_n, fy_n, mu)
+    n_steps = min(cfg.max_ramp_steps, max(1, math.ceil(demand / cfg.ramp_step_n)))
+    px = np.zeros(net.n_beams)
+    py = np.zeros(net.n_beams)
+    kern = BACKENDS[cfg.backend]
+    it, err, unconv = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index,
+                                      net.kb_n_per_m, net.ke_n_per_m, 0.0, 0.0, fx_n, fy_n,
+                                      n_steps, mu, cfg.relaxation, cfg.tolerance_n,
+                                      cfg.max_iterations, cfg.collective)
+    return _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err), cfg.tolerance_n,
+                            unconv == 0)
+
+
+class StatefulFrictionSolver:
+    """Live mode: carries each beam's deflection from frame to frame (models.md Sec. 3 reading).
+
+    Beams are matched by their cell key in the contact frame; a beam entering contact starts
+    undeformed (delta = 0), a beam leaving is dropped. Each frame is one load increment (or
+    ``substeps``) from the previous frame's F_f, starting from the carried deflections.
+    """
+
+    def __init__(self, cfg: FrictionSolverConfig | None = None) -> None:
+        self.cfg = cfg or FrictionSolverConfig()
+        self.reset()
+
+    def reset(self) -> None:
+        self._keys = np.zeros(0, dtype=np.int64)
+        self._dx = np.zeros(0)
+        self._dy = np.zeros(0)
+        self._f_prev = (0.0, 0.0)
+        self._cell_size_m = 0.0
+
+    def _carried(self, net: BeamNetwork) -> tuple[np.ndarray, np.ndarray]:
+        keys = net.keys()
+        dx = np.zeros(net.n_beams)
+        dy = np.zeros(net.n_beams)
+        if self._keys.size and abs(net.grid.cell_size_m - self._cell_size_m) < 1e-12:
+            pos = np.searchsorted(self._keys, keys)
+            pos = np.clip(pos, 0, self._keys.size - 1)
+            hit = self._keys[pos] == keys
+            dx[hit] = self._dx[pos[hit]]
+            dy[hit] = self._dy[pos[hit]]
+        return dx, dy
+
+    def _store(self, res: FrictionResult) -> None:
+        keys = res.network.keys()
+        order = np.argsort(keys, kind="stable")
+        self._keys = keys[order]
+        self._dx = res.deflection_x_m[order].copy()
+        self._dy = res.deflection_y_m[order].copy()
+        self._f_prev = (res.applied_x_n, res.applied_y_n)
+        self._cell_size_m = res.network.grid.cell_size_m
+
+    def step(self, net: BeamNetwork, fx_n: float, fy_n: float, mu: float) -> FrictionResult:
+        cfg = self.cfg
+        _check_inputs(net, fx_n, fy_n, mu)
+        demand = math.hypot(fx_n, fy_n)
+        if is_global_slip(demand, mu * net.total_normal_n):
+            res = _global_slip_state(net, fx_n, fy_n, mu)
+            self._store(res)
+            return res
+        dx, dy = self._carried(net)
+        px, py = -dx, -dy                      # root at 0: tip = root - delta
+        kern = BACKENDS[cfg.backend]
+        f0x, f0y = self._f_prev
+        it, err, unconv = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index,
+                                          net.kb_n_per_m, net.ke_n_per_m, f0x, f0y, fx_n, fy_n,
+                                          cfg.substeps, mu, cfg.relaxation, cfg.tolerance_n,
+                                          cfg.max_iterations, cfg.collective)
+        res = _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err),
+                               cfg.tolerance_n, unconv == 0)
+        self._store(res)
+        return res

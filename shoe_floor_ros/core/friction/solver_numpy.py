@@ -1,0 +1,208 @@
+"""Plain NumPy / Python-loop reference of the beam-spring solver (seed 000 Algorithm 1).
+
+The same algorithm, statement for statement, as :mod:`.solver_numba` (a test checks they agree
+to 1e-9); it is the baseline of ``shoe-floor bench friction``. Formulation (docs/friction.md):
+unknowns are the beam tip positions p^i on the floor; the rigid sole top (beam roots) sits at
+U = mean(p) - F_f / (N k_b), which makes sum_i f_f^i = F_f hold exactly (the paper's evenly
+distributed boundary force f_d^i). Non-friction force on tip i:
+r^i = k_b (U - p^i) + k_e sum_j (p^j - p^i)  (bending f_b^i + boundary f_d^i + springs f_e^i),
+friction f_f^i = -r^i. One load increment minimises the convex energy
+
+    E(p) = 1/2 k_b sum |U - p^i|^2 + 1/2 k_e sum_edges |p^i - p^j|^2 + F_f . U
+           + sum_i mu f_z^i |p^i - p_ref^i|
+
+by projected (block) Gauss-Seidel with relaxation omega: per beam a step of length
+tau = omega / K_i, K_i = k_b (1 - 1/N) + k_e n_i (the block's curvature), q = p^i + tau r^i, then
+the Coulomb projection (the proximal map of tau mu f_z |.|): stick (p^i = p_ref^i) while
+|q - p_ref^i| <= tau mu f_z^i, else slip to p_ref^i + (q - p_ref^i)(1 - tau mu f_z^i / |q - p_ref^i|).
+With omega = 1 this is the exact block minimiser and the stick test is the paper's
+|f_e + f_b + f_d| < mu f_z; at a fixed point slipping beams have |f_f^i| = mu f_z^i.
+After each sweep an optional collective step moves all slipping beams together along the
+energy's Newton direction (accepted only if E decreases): the rigid mode that plain
+Gauss-Seidel converges slowly when most of the patch slips.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap: np.ndarray,
+           indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float, fx: float, fy: float) -> float:
+    """Incremental potential E(p) of one load increment (see the module docstring)."""
+    n = px.shape[0]
+    sx = 0.0
+    sy = 0.0
+    for i in range(n):
+        sx += px[i]
+        sy += py[i]
+    ux = sx / n - fx / (n * kb)
+    uy = sy / n - fy / (n * kb)
+    e = fx * ux + fy * uy
+    for i in range(n):
+        dx = ux - px[i]
+        dy = uy - py[i]
+        e += 0.5 * kb * (dx * dx + dy * dy)
+        for k in range(indptr[i], indptr[i + 1]):
+            j = nbr[k]
+            if j > i:
+                ex = px[j] - px[i]
+                ey = py[j] - py[i]
+                e += 0.5 * ke * (ex * ex + ey * ey)
+        sx_ = px[i] - prx[i]
+        sy_ = py[i] - pry[i]
+        e += cap[i] * math.sqrt(sx_ * sx_ + sy_ * sy_)
+    return e
+
+
+def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
+                    cap: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
+                    fx: float, fy: float, in_s: np.ndarray) -> None:
+    """Move all slipping beams by one common vector t (Newton step along that mode)."""
+    n = px.shape[0]
+    n_s = 0
+    for i in range(n):
+        dx = px[i] - prx[i]
+        dy = py[i] - pry[i]
+        if dx * dx + dy * dy > 0.0:
+            in_s[i] = 1
+            n_s += 1
+        else:
+            in_s[i] = 0
+    if n_s == 0 or n_s == n:
+        return
+    sx = 0.0
+    sy = 0.0
+    for i in range(n):
+        sx += px[i]
+        sy += py[i]
+    ux = sx / n - fx / (n * kb)
+    uy = sy / n - fy / (n * kb)
+    gx = 0.0
+    gy = 0.0
+    e_st = 0
+    for i in range(n):
+        if in_s[i] == 0:
+            continue
+        rx = kb * (ux - px[i])
+        ry = kb * (uy - py[i])
+        for k in range(indptr[i], indptr[i + 1]):
+            j = nbr[k]
+            rx += ke * (px[j] - px[i])
+            ry += ke * (py[j] - py[i])
+            if in_s[j] == 0:
+                e_st += 1
+        dx = px[i] - prx[i]
+        dy = py[i] - pry[i]
+        s = math.sqrt(dx * dx + dy * dy)
+        gx += rx - cap[i] * dx / s
+        gy += ry - cap[i] * dy / s
+    d = kb * n_s * (1.0 - n_s / n) + ke * e_st
+    if not d > 0.0:
+        return
+    tx = gx / d
+    ty = gy / d
+    e0 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
+    for _ in range(3):
+        for i in range(n):
+            if in_s[i] == 1:
+                px[i] += tx
+                py[i] += ty
+        e1 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
+        if e1 < e0:
+            return
+        for i in range(n):
+            if in_s[i] == 1:
+                px[i] -= tx
+                py[i] -= ty
+        tx *= 0.5
+        ty *= 0.5
+
+
+def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
+                    fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
+                    fx: float, fy: float, mu: float, omega: float, tol_n: float, max_iter: int,
+                    collective: bool) -> tuple[int, float]:
+    """One load increment at total friction (fx, fy), from reference tips (prx, pry).
+
+    Updates ``px, py`` in place; returns (sweeps, last sweep's max K_i |dp^i| [N]).
+    """
+    n = px.shape[0]
+    cap = np.empty(n)
+    for i in range(n):
+        cap[i] = mu * fz[i]
+    in_s = np.zeros(n, dtype=np.int64)
+    err = 0.0
+    it = 0
+    while it < max_iter:
+        it += 1
+        sx = 0.0
+        sy = 0.0
+        for i in range(n):
+            sx += px[i]
+            sy += py[i]
+        ux = sx / n - fx / (n * kb)
+        uy = sy / n - fy / (n * kb)
+        err = 0.0
+        for i in range(n):
+            kk = kb * (1.0 - 1.0 / n) + ke * (indptr[i + 1] - indptr[i])
+            if not kk > 0.0:
+                continue
+            rx = kb * (ux - px[i])
+            ry = kb * (uy - py[i])
+            for k in range(indptr[i], indptr[i + 1]):
+                j = nbr[k]
+                rx += ke * (px[j] - px[i])
+                ry += ke * (py[j] - py[i])
+            tau = omega / kk
+            dx = px[i] + tau * rx - prx[i]
+            dy = py[i] + tau * ry - pry[i]
+            dn = math.sqrt(dx * dx + dy * dy)
+            if dn <= tau * cap[i]:
+                nx_ = prx[i]
+                ny_ = pry[i]
+            else:
+                scale = 1.0 - tau * cap[i] / dn
+                nx_ = prx[i] + dx * scale
+                ny_ = pry[i] + dy * scale
+            ddx = nx_ - px[i]
+            ddy = ny_ - py[i]
+            step = kk * math.sqrt(ddx * ddx + ddy * ddy)
+            if step > err:
+                err = step
+            px[i] = nx_
+            py[i] = ny_
+            ux += ddx / n
+            uy += ddy / n
+        if err <= tol_n:
+            break
+        if collective:
+            collective_step(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy, in_s)
+    return it, err
+
+
+def solve_ramp(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarray,
+               nbr: np.ndarray, kb: float, ke: float, f0x: float, f0y: float, f1x: float,
+               f1y: float, n_steps: int, mu: float, omega: float, tol_n: float, max_iter: int,
+               collective: bool) -> tuple[int, float, int]:
+    """Ramp the total friction from F0 to F1 in ``n_steps`` equal increments (Algorithm 1, l. 2-4).
+
+    Returns (total sweeps, last increment's error [N], increments that hit ``max_iter``).
+    """
+    total = 0
+    err = 0.0
+    unconverged = 0
+    for s in range(1, n_steps + 1):
+        a = s / n_steps
+        fx = f0x + a * (f1x - f0x)
+        fy = f0y + a * (f1y - f0y)
+        prx = px.copy()
+        pry = py.copy()
+        it, err = solve_increment(px, py, prx, pry, fz, indptr, nbr, kb, ke, fx, fy, mu, omega,
+                                  tol_n, max_iter, collective)
+        total += it
+        if err > tol_n:
+            unconverged += 1
+    return total, err, unconverged

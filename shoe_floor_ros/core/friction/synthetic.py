@@ -1,0 +1,93 @@
+"""Synthetic contact patches and stance GRF profiles for tests and ``shoe-floor bench friction``.
+
+Not a simulator (that is ``shoe_floor_ros/sim``): just enough shape to exercise the beam-spring
+model the way seed 000 Sec. 4 describes the stance. A footprint of length l_s along x (contact
+frame B, seed 000 Sec. 3.1), pressure = longitudinal heel/toe log-normal terms (Eq. 1) times a
+lateral (1 - u^2) profile that is zero at both edges (the Eq. 2 edge constraints), scaled so that
+sum p c^2 equals the normal force.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from shoe_floor_ros.core.grid import GridField, GridSpec
+
+
+def _lognormal(x: np.ndarray, peak_m: float, sigma: float) -> np.ndarray:
+    mu = np.log(max(peak_m, 1e-6)) + sigma * sigma          # mode of a log-normal = exp(mu - s^2)
+    out = np.zeros_like(x)
+    pos = x > 0
+    out[pos] = np.exp(-(np.log(x[pos]) - mu) ** 2 / (2 * sigma * sigma)) / (x[pos] * sigma)
+    return out
+
+
+def footprint_field(length_m: float, width_m: float, cell_size_m: float, normal_force_n: float,
+                    heel_fraction: float = 1.0, sigma: float = 0.4,
+                    x0_m: float = 0.0) -> GridField:
+    """Pressure [Pa] over a rounded footprint ``length_m`` x ``width_m`` starting at ``x0_m``.
+
+    ``heel_fraction`` of the load is in a rear log-normal peak (at 30 % of the length), the rest
+    in a front one (toe, at 25 % from the front).
+    """
+    length_m = max(length_m, cell_size_m)
+    half_w = 0.5 * width_m
+    grid = GridSpec.covering(x0_m, x0_m + length_m, -half_w, half_w, cell_size_m)
+    xc, yc = grid.centres()
+    s = np.clip((xc - x0_m) / length_m, 0.0, 1.0)
+    # superellipse half-width: blunt heel and toe
+    hw = half_w * np.power(np.clip(1.0 - np.abs(2.0 * s - 1.0) ** 4, 0.0, 1.0), 0.25)
+    hw = np.maximum(hw, 0.5 * cell_size_m)
+    u = yc / hw
+    mask = (np.abs(u) < 1.0) & (xc > x0_m) & (xc < x0_m + length_m)
+    xl = xc - x0_m
+    fx = (heel_fraction * _lognormal(xl, 0.3 * length_m, sigma)
+          + (1.0 - heel_fraction) * _lognormal(length_m - xl, 0.25 * length_m, sigma))
+    p = np.where(mask, fx * np.clip(1.0 - u * u, 0.0, None) + 1e-3 * fx.max(), 0.0)
+    total = p.sum() * grid.cell_area_m2
+    if total > 0:
+        p *= normal_force_n / total
+    return GridField(grid, p, mask)
+
+
+@dataclass
+class StanceSample:
+    t_s: float                 # time since heel strike
+    fx_n: float                # friction demand on the shoe (braking < 0)
+    fy_n: float
+    fz_n: float
+    contact_length_m: float
+    heel_fraction: float
+
+
+def normal_walking_fz(t_s: np.ndarray, stance_s: float = 0.65, body_weight_n: float = 785.0
+                      ) -> np.ndarray:
+    """Double-hump vertical GRF of level walking (heel-strike and push-off peaks ~1.1 BW)."""
+    s = t_s / stance_s
+    f = 1.1 * np.exp(-((s - 0.22) / 0.12) ** 2) + 1.1 * np.exp(-((s - 0.78) / 0.12) ** 2)
+    f = np.maximum(f, 0.75 * np.sin(np.pi * np.clip(s, 0, 1)))
+    return body_weight_n * f * np.clip(s / 0.03, 0.05, 1.0) * np.clip((1 - s) / 0.03, 0.0, 1.0)
+
+
+def stance(rcof: np.ndarray, fz_n: np.ndarray, dt_s: float = 0.01, stance_s: float = 0.65,
+           lateral_ratio: float = 0.15) -> list[StanceSample]:
+    """Samples of a stance from an RCOF profile and a vertical force (demand = rcof * F_z).
+
+    The shear is braking (F_x < 0) in the first half and propulsive after, with a small lateral
+    part. The contact grows from the heel to full length by 25 % of stance, the load moves from
+    the heel to the toe.
+    """
+    out = []
+    for k, (r, fz) in enumerate(zip(rcof, fz_n, strict=True)):
+        t = k * dt_s
+        s = t / stance_s
+        length = 0.04 + (0.24 - 0.04) * min(1.0, s / 0.25)
+        heel = float(np.clip(1.0 - (s - 0.15) / 0.6, 0.0, 1.0))
+        sign = -1.0 if s < 0.5 else 1.0
+        shear = r * fz
+        fx = sign * shear / np.hypot(1.0, lateral_ratio)
+        out.append(StanceSample(t, float(fx), float(fx * lateral_ratio * sign), float(fz),
+                                length, heel))
+    return out
