@@ -12,6 +12,7 @@ uint8 flags
 uint8 contour_source           # ContactContour.SOURCE_*
 GridSpec grid
 float64[] pressure_pa          # per cell, row-major (GridSpec)
+uint8[] in_contact             # per cell, row-major: 1 inside the contact patch (the field's mask)
 float64 total_force_n
 float64 cop_x_m
 float64 cop_y_m
