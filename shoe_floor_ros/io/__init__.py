@@ -1,0 +1,1 @@
+"""Device transports (UDP on loopback; a serial reader implements the same interface)."""
