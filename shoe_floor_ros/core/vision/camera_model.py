@@ -82,8 +82,8 @@ class CameraModel:
             return np.zeros((0, 2))
         if any(self.distortion):
             crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 1e-9)
-            n = cv2.undistortPointsIter(uv.reshape(-1, 1, 2), self.camera_matrix, self.dist, None, None,
-                                        crit).reshape(-1, 2)
+            n = cv2.undistortPoints(uv.reshape(-1, 1, 2), self.camera_matrix, self.dist,
+                                    criteria=crit).reshape(-1, 2)
         else:
             n = np.column_stack([(uv[:, 0] - self.cx_px) / self.fx_px,
                                  (uv[:, 1] - self.cy_px) / self.fy_px])

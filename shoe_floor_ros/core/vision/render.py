@@ -237,14 +237,6 @@ def render_frame(pose: tuple[float, float, float], contact_polygon_shoe_m: np.nd
     lm_vis = (lm_drawn & (lm_px[:, 0] >= r_lm) & (lm_px[:, 0] < w - r_lm)
               & (lm_px[:, 1] >= r_lm) & (lm_px[:, 1] < h - r_lm))
 
-    if o.occlusion_px is not None:
-        u0, v0, u1, v1 = o.occlusion_px
-        cv2.rectangle(img, (int(u0), int(v0)), (int(u1), int(v1)), float(o.occlusion_level), -1)
-        for pts, r, flag in ((dot_px, r_dot, vis), (lm_px, r_lm, lm_vis)):
-            hit = ((pts[:, 0] > u0 - r) & (pts[:, 0] < u1 + r) & (pts[:, 1] > v0 - r)
-                   & (pts[:, 1] < v1 + r))
-            flag &= ~hit
-
     has_contact = contact_polygon_shoe_m is not None and len(contact_polygon_shoe_m) >= 3
     if has_contact:
         poly_shoe = np.asarray(contact_polygon_shoe_m, float).reshape(-1, 2)
@@ -273,6 +265,15 @@ def render_frame(pose: tuple[float, float, float], contact_polygon_shoe_m: np.nd
         contour_floor = np.zeros((0, 2))
         contour_px = np.zeros((0, 2))
         in_contact = np.zeros(n, bool)
+
+    if o.occlusion_px is not None:
+        u0, v0, u1, v1 = o.occlusion_px
+        cv2.rectangle(img, (int(u0), int(v0)), (int(u1), int(v1)), float(o.occlusion_level), -1)
+        # an occluder in front of the floor hides the laser line, dots and landmarks alike
+        for pts, r, flag in ((dot_px, r_dot, vis), (lm_px, r_lm, lm_vis)):
+            hit = ((pts[:, 0] > u0 - r) & (pts[:, 0] < u1 + r) & (pts[:, 1] > v0 - r)
+                   & (pts[:, 1] < v1 + r))
+            flag &= ~hit
 
     if o.lighting_amplitude:
         img *= lighting_gain(w, h, o.lighting_amplitude)

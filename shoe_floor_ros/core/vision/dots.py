@@ -1,0 +1,279 @@
+"""Dots and landmarks: sub-pixel centroids, registration, identification, deformation, stick/slip.
+
+Seed 000 Sec. 2 (Figs. 2(d), 10, 11): 3 mm black dots measure the sole's deformation and slip,
+25 black 6 mm landmarks localise them. Per frame:
+
+1. **Blobs**: dark pixels (``dot_threshold``) -> outer contours (``cv2.findContours``) and their
+   moments (on sparse ink this is several times cheaper than ``connectedComponentsWithStats``);
+   blobs are kept by area (dot or landmark size from the layout and the scale) and roundness,
+   away from the border.
+2. **Sub-pixel centroids** (``subpixel``): ``"binary"`` = the blob outline's centroid; ``"weighted"``
+   (default) = intensity-weighted centroid in a circular window, weight = local background (window
+   border mean) - grey level, minus a small floor, vectorised over all blobs; ``"moments"`` =
+   ``cv2.moments`` of the inverted patch per blob (reference, slower).
+3. **Registration**: landmark centres on the floor are matched to the layout's landmarks. With a
+   prior pose (last frame) by nearest neighbours; otherwise by pair-distance hypotheses (the
+   pattern is not symmetric, so two landmarks and their distance select a few candidate pairs),
+   scored by inliers. Correspondences -> ``cv2.estimateAffinePartial2D`` (RANSAC) to reject
+   outliers, then a rigid least-squares (Kabsch) fit = the sole pose in the floor frame.
+4. **Identification**: layout dots are predicted on the floor by the pose, plus each dot's last
+   deformation (so large but slowly growing deformations stay tracked); detections are assigned
+   by mutual nearest neighbours (``scipy.spatial.cKDTree``) within a gate of a fraction of the
+   dot pitch. Unmatched predicted dots in view are lost.
+5. **Deformation** = current - reference, reference = the layout position moved rigidly with the
+   sole (rigid motion removed), in the floor frame. **Stick/slip** per dot in contact: its speed
+   relative to the floor (same dot, previous frame) above ``slip_speed_threshold_m_s`` = slip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+from shoe_floor_ros.core.vision.sole_layout import SoleLayout, transform_points
+
+SUBPIXEL_METHODS = ("binary", "weighted", "moments")
+
+
+@dataclass
+class DotConfig:
+    dot_threshold: int = 40             # grey level below which a pixel is ink
+    subpixel: str = "weighted"          # binary | weighted | moments
+    min_area_fraction: float = 0.35     # of the nominal dot area
+    max_area_fraction: float = 2.0      # of the nominal landmark area
+    landmark_gate_m: float = 4.0e-3     # landmark match distance (tracking and hypotheses)
+    pair_tolerance_m: float = 1.5e-3    # pair-distance tolerance for hypotheses
+    max_hypothesis_pairs: int = 30      # detected pairs tried in the global search
+    min_landmarks: int = 3              # fewer matched landmarks: no pose
+    dot_gate_fraction: float = 0.4      # identification gate = this x dot pitch
+    slip_speed_threshold_m_s: float = 5.0e-3
+    max_frame_gap_s: float = 0.05       # older previous frame: no slip decision
+
+    def __post_init__(self) -> None:
+        if self.subpixel not in SUBPIXEL_METHODS:
+            raise ValueError(f"subpixel must be one of {SUBPIXEL_METHODS}, got {self.subpixel!r}")
+
+
+@dataclass
+class Blobs:
+    """Detected dark blobs, distorted image px."""
+
+    centres_px: np.ndarray   # (K, 2)
+    area_px: np.ndarray      # (K,)
+    is_landmark: np.ndarray  # (K,) bool
+
+
+def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark_radius_px: float,
+                 roi: tuple[int, int, int, int] | None = None) -> Blobs:
+    """Dark blobs of dot or landmark size with sub-pixel centres (see module docstring)."""
+    u0, v0 = 0, 0
+    full = img
+    if roi is not None:
+        u0, v0, u1, v1 = roi
+        img = img[v0:v1, u0:u1]
+    if img.size == 0:
+        return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
+    _, mask = cv2.threshold(img, cfg.dot_threshold, 255, cv2.THRESH_BINARY_INV)
+    # outer contours + their moments: much cheaper than labelling with statistics on sparse ink
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
+    mom = np.array([[m["m00"], m["m10"], m["m01"], m["mu20"], m["mu02"]]
+                    for m in map(cv2.moments, contours)]).reshape(-1, 5)
+    area = mom[:, 0]  # polygon through the boundary pixel centres: ~ pi (r - 0.5)^2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cents = mom[:, 1:3] / area[:, None]
+        # 1 for a disc, larger for elongated or ragged blobs
+        roundness = 2 * np.pi * (mom[:, 3] + mom[:, 4]) / (area * area)
+    a_dot = np.pi * max(dot_radius_px - 0.5, 0.5) ** 2
+    a_lm = np.pi * max(landmark_radius_px - 0.5, 0.5) ** 2
+    hh, ww = img.shape
+    r_eq = np.sqrt(np.maximum(area, 0) / np.pi) + 1.5
+    ok = ((area >= cfg.min_area_fraction * a_dot) & (area <= cfg.max_area_fraction * a_lm)
+          & (roundness < 1.6)
+          & (cents[:, 0] > r_eq) & (cents[:, 1] > r_eq)
+          & (cents[:, 0] < ww - 1 - r_eq) & (cents[:, 1] < hh - 1 - r_eq))
+    area, cents = area[ok], cents[ok] + np.array([u0, v0], float)
+    is_lm = area > np.pi * (0.5 * (dot_radius_px + landmark_radius_px) - 0.5) ** 2
+    if cfg.subpixel != "binary" and len(cents):
+        out = cents.copy()
+        for sel, r in ((~is_lm, dot_radius_px), (is_lm, landmark_radius_px)):
+            if sel.any():
+                fn = _weighted_centroids if cfg.subpixel == "weighted" else _moment_centroids
+                out[sel] = fn(full, cents[sel], r)
+        cents = out
+    return Blobs(cents, area, is_lm)
+
+
+def _patches(img: np.ndarray, centres: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray,
+                                                                       np.ndarray]:
+    """(K, P, P) float patches around rounded centres (edge-clamped) and their u, v grids."""
+    h, w = img.shape
+    off = np.arange(-half, half + 1)
+    cu = np.round(centres[:, 0]).astype(np.int64)
+    cv = np.round(centres[:, 1]).astype(np.int64)
+    uu = np.clip(cu[:, None] + off[None, :], 0, w - 1)
+    vv = np.clip(cv[:, None] + off[None, :], 0, h - 1)
+    p = img[vv[:, :, None], uu[:, None, :]].astype(np.float32)
+    return p, uu.astype(np.float32), vv.astype(np.float32)
+
+
+def _weighted_centroids(img: np.ndarray, centres: np.ndarray, radius_px: float) -> np.ndarray:
+    half = int(np.ceil(radius_px + 3))
+    p, uu, vv = _patches(img, centres, half)
+    border = np.concatenate([p[:, 0, :], p[:, -1, :], p[:, 1:-1, 0], p[:, 1:-1, -1]], axis=1)
+    bg = np.median(border, axis=1)
+    depth = np.maximum(bg - p.min(axis=(1, 2)), 1.0)
+    wgt = np.clip(bg[:, None, None] - p - 0.1 * depth[:, None, None], 0.0, None)
+    # circular window around the rough centre keeps neighbours and corners out
+    du = uu[:, None, :] - centres[:, 0, None, None]
+    dv = vv[:, :, None] - centres[:, 1, None, None]
+    wgt *= (du * du + dv * dv) <= (radius_px + 2.0) ** 2
+    s = wgt.sum(axis=(1, 2))
+    s = np.where(s > 0, s, 1.0)
+    cu = (wgt * uu[:, None, :]).sum(axis=(1, 2)) / s
+    cv = (wgt * vv[:, :, None]).sum(axis=(1, 2)) / s
+    return np.column_stack([cu, cv])
+
+
+def _moment_centroids(img: np.ndarray, centres: np.ndarray, radius_px: float) -> np.ndarray:
+    half = int(np.ceil(radius_px + 3))
+    out = centres.copy()
+    h, w = img.shape
+    for i, (u, v) in enumerate(centres):
+        iu, iv = round(u), round(v)
+        if iu - half < 0 or iv - half < 0 or iu + half >= w or iv + half >= h:
+            continue
+        patch = img[iv - half:iv + half + 1, iu - half:iu + half + 1]
+        inv = cv2.subtract(int(np.median(patch[0])), patch)  # saturating: background -> 0
+        m = cv2.moments(inv)
+        if m["m00"] > 0:
+            out[i] = (iu - half + m["m10"] / m["m00"], iv - half + m["m01"] / m["m00"])
+    return out
+
+
+# ----------------------------------------------------------------------------- registration
+Pose = tuple[float, float, float]
+
+
+def rigid_fit(src: np.ndarray, dst: np.ndarray) -> Pose:
+    """Least-squares rigid 2-D transform (Kabsch) with dst ~ R src + t, as (tx, ty, theta)."""
+    ms, md = src.mean(0), dst.mean(0)
+    a, b = src - ms, dst - md
+    sxx = float(np.sum(a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]))
+    sxy = float(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]))
+    th = float(np.arctan2(sxy, sxx))
+    c, s = np.cos(th), np.sin(th)
+    t = md - np.array([c * ms[0] - s * ms[1], s * ms[0] + c * ms[1]])
+    return (float(t[0]), float(t[1]), th)
+
+
+@dataclass
+class Registration:
+    pose: Pose | None
+    layout_index: np.ndarray    # (L,) matched layout landmark index
+    detected_index: np.ndarray  # (L,) matched detection index
+    rms_m: float
+
+    @property
+    def n_matched(self) -> int:
+        return len(self.layout_index)
+
+
+def _match(pred: np.ndarray, tree: cKDTree, gate: float) -> tuple[np.ndarray, np.ndarray]:
+    """Mutual nearest neighbours between predicted points and a tree of detections."""
+    d, j = tree.query(pred, k=1, distance_upper_bound=gate)
+    ok = np.isfinite(d)
+    i = np.flatnonzero(ok)
+    j = j[ok]
+    if len(i) == 0:
+        return i, j
+    # unique detections: keep the closest prediction for each detection
+    order = np.argsort(d[ok])
+    _, first = np.unique(j[order], return_index=True)
+    keep = order[first]
+    return i[keep], j[keep]
+
+
+def _refine(layout_lm: np.ndarray, det: np.ndarray, li: np.ndarray, di: np.ndarray,
+            cfg: DotConfig) -> Registration:
+    if len(li) < cfg.min_landmarks:
+        return Registration(None, li, di, float("inf"))
+    src, dst = layout_lm[li], det[di]
+    pose = rigid_fit(src, dst)
+    res = np.hypot(*(transform_points(src, pose) - dst).T)
+    if np.max(res) < 0.5 * cfg.landmark_gate_m:   # consistent already: no outlier search needed
+        return Registration(pose, li, di, float(np.sqrt(np.mean(res * res))))
+    if len(li) >= 3:
+        m, inl = cv2.estimateAffinePartial2D(src.reshape(-1, 1, 2), dst.reshape(-1, 1, 2),
+                                             method=cv2.RANSAC,
+                                             ransacReprojThreshold=cfg.landmark_gate_m / 2)
+        if m is not None and inl is not None:
+            keep = inl.ravel().astype(bool)
+            if keep.sum() >= cfg.min_landmarks:
+                li, di, src, dst = li[keep], di[keep], src[keep], dst[keep]
+    pose = rigid_fit(src, dst)
+    res = transform_points(src, pose) - dst
+    rms = float(np.sqrt(np.mean(np.sum(res * res, axis=1))))
+    return Registration(pose, li, di, rms)
+
+
+def register_landmarks(det_m: np.ndarray, layout: SoleLayout, cfg: DotConfig,
+                       prior: Pose | None = None) -> Registration:
+    """Sole pose from detected landmark centres on the floor [m] (see module docstring)."""
+    lm = layout.landmarks_m
+    empty = Registration(None, np.zeros(0, int), np.zeros(0, int), float("inf"))
+    if len(det_m) < cfg.min_landmarks:
+        return empty
+    tree = cKDTree(det_m)
+    if prior is not None:
+        li, di = _match(transform_points(lm, prior), tree, cfg.landmark_gate_m)
+        if len(li) >= max(cfg.min_landmarks, int(0.6 * len(det_m))):
+            reg = _refine(lm, det_m, li, di, cfg)
+            if reg.pose is not None:
+                return reg
+    # global search over pair-distance hypotheses
+    dl = np.hypot(lm[:, None, 0] - lm[None, :, 0], lm[:, None, 1] - lm[None, :, 1])
+    iu = np.triu_indices(len(lm), 1)
+    pair_d = dl[iu]
+    k = len(det_m)
+    dd = np.hypot(det_m[:, None, 0] - det_m[None, :, 0], det_m[:, None, 1] - det_m[None, :, 1])
+    a_idx, b_idx = np.triu_indices(k, 1)
+    # prefer well separated pairs (better conditioned), deterministic order
+    order = np.argsort(-dd[a_idx, b_idx])
+    step = max(1, len(order) // cfg.max_hypothesis_pairs)
+    best: tuple[int, np.ndarray, np.ndarray] = (0, np.zeros(0, int), np.zeros(0, int))
+    target = max(cfg.min_landmarks, int(0.8 * k))
+    for t in order[::step][: cfg.max_hypothesis_pairs]:
+        a, b = a_idx[t], b_idx[t]
+        cand = np.flatnonzero(np.abs(pair_d - dd[a, b]) < cfg.pair_tolerance_m)
+        for c in cand:
+            i, j = iu[0][c], iu[1][c]
+            for p, q in ((i, j), (j, i)):
+                pose = rigid_fit(lm[[p, q]], det_m[[a, b]])
+                li, di = _match(transform_points(lm, pose), tree, cfg.landmark_gate_m)
+                if len(li) > best[0]:
+                    best = (len(li), li, di)
+        if best[0] >= target:
+            break
+    return _refine(lm, det_m, best[1], best[2], cfg)
+
+
+def identify_dots(det_m: np.ndarray, pred_m: np.ndarray, gate_m: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Assign detections to predicted layout dots (mutual nearest neighbours within the gate).
+
+    Returns (layout dot index, detection index) arrays of equal length.
+    """
+    if len(det_m) == 0 or len(pred_m) == 0:
+        return np.zeros(0, int), np.zeros(0, int)
+    li, di = _match(pred_m, cKDTree(det_m), gate_m)
+    if len(li) == 0:
+        return li, di
+    # mutual: the detection's nearest prediction must be that dot
+    _, back = cKDTree(pred_m).query(det_m[di], k=1)
+    mutual = back == li
+    return li[mutual], di[mutual]
