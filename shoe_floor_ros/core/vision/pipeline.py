@@ -24,8 +24,9 @@ import numpy as np
 
 from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
 from shoe_floor_ros.core.vision.camera_model import CameraModel
-from shoe_floor_ros.core.vision.contour import ContourConfig, ContourResult, detect_contour
+from shoe_floor_ros.core.vision.contour import ContourConfig, detect_contour
 from shoe_floor_ros.core.vision.dots import (
+    Blobs,
     DotConfig,
     Pose,
     identify_dots,
@@ -146,7 +147,7 @@ class VisionPipeline:
             return None
         return (int(u0), int(v0), int(u1), int(v1))
 
-    def detect_blobs(self, img: np.ndarray, roi: tuple[int, int, int, int] | None = None):  # noqa: ANN201
+    def detect_blobs(self, img: np.ndarray, roi: tuple[int, int, int, int] | None = None) -> Blobs:
         return _detect_blobs(img, self.cfg.dots, self.dot_radius_px, self.landmark_radius_px, roi)
 
     # ------------------------------------------------------------------ main
@@ -206,7 +207,7 @@ class VisionPipeline:
         res.process_s = time.perf_counter() - t0
         return res
 
-    def _dots(self, blobs, pose: Pose, contour_floor: np.ndarray, stamp_ns: int) -> FrameResult:  # noqa: ANN001
+    def _dots(self, blobs: Blobs, pose: Pose, contour_floor: np.ndarray, stamp_ns: int) -> FrameResult:
         cam, lay, dcfg = self.camera, self.layout, self.cfg.dots
         n = lay.n_dots
         ref = transform_points(lay.dots_m, pose)
