@@ -1,0 +1,86 @@
+"""RCOF monitor results -> shoe_floor_msgs messages (RcofState, GaitEvent, StepSummary, SlipAlert).
+
+Builders take a namespace of message classes (``types.RcofState``, ``.GaitEvent``, ``.StepSummary``,
+``.SlipAlert``, ``.Header``, ``.Time``): rclpy classes in the node, rosbags typestore classes in the
+offline stage (:func:`rosbags_rcof_types`). Times: the core works in seconds relative to a
+reference stamp ``t0_ns``; ``stamp_ns = t0_ns + round(t_s * 1e9)``.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+from typing import Any
+
+from shoe_floor_ros.core.rcof.gait_events import HEEL_STRIKE, GaitEvent
+from shoe_floor_ros.core.rcof.monitor import RcofAlert, RcofSample
+from shoe_floor_ros.core.rcof.steps import StepSummaryData
+from shoe_floor_ros.core.timebase import ns_to_sec_nsec
+
+PHASE_SWING, PHASE_STANCE = 0, 1
+TYPE_ONSET = 2      # SlipAlert.TYPE_ONSET: RCOF above ACOF = global slip predicted (seed 000 Sec. 4)
+SOURCE_RCOF = 2     # SlipAlert.SOURCE_RCOF
+
+
+def to_ns(t0_ns: int, t_s: float) -> int:
+    return int(t0_ns) + round(t_s * 1e9)
+
+
+def _time(types: Any, ns: int) -> Any:
+    sec, nsec = ns_to_sec_nsec(ns)
+    return types.Time(sec=sec, nanosec=nsec)
+
+
+def _header(types: Any, ns: int, frame_id: str) -> Any:
+    return types.Header(stamp=_time(types, ns), frame_id=frame_id)
+
+
+def build_rcof_state(types: Any, stamp_ns: int, frame_id: str, s: RcofSample) -> Any:
+    """RcofState stamped with the input sample's stamp; rcof is 0 (never NaN) when not valid."""
+    return types.RcofState(header=_header(types, stamp_ns, frame_id), valid=bool(s.valid),
+                           rcof=float(s.rcof) if s.valid else 0.0, normal_force_n=float(s.normal_force_n),
+                           shear_force_n=float(s.shear_force_n), stance_percent=float(s.stance_percent),
+                           gait_phase=PHASE_STANCE if s.in_stance else PHASE_SWING)
+
+
+def build_gait_event(types: Any, t0_ns: int, frame_id: str, foot: str, ev: GaitEvent) -> Any:
+    return types.GaitEvent(header=_header(types, to_ns(t0_ns, ev.t_s), frame_id), type=int(ev.kind),
+                           foot=foot, normal_force_n=float(ev.normal_force_n), step_index=int(ev.step_index))
+
+
+def build_step_summary(types: Any, t0_ns: int, frame_id: str, foot: str, st: StepSummaryData) -> Any:
+    """StepSummary; header.stamp = the toe-off time."""
+    to_ns_ = to_ns(t0_ns, st.toe_off_s)
+    return types.StepSummary(
+        header=_header(types, to_ns_, frame_id), foot=foot, step_index=int(st.step_index),
+        heel_strike=_time(types, to_ns(t0_ns, st.heel_strike_s)), toe_off=_time(types, to_ns_),
+        stance_duration_s=float(st.stance_duration_s),
+        peak_rcof_weight_acceptance=float(st.peak_rcof_weight_acceptance),
+        peak_rcof_weight_acceptance_time_s=float(st.peak_rcof_weight_acceptance_time_s),
+        peak_rcof_stance=float(st.peak_rcof_stance),
+        peak_rcof_stance_time_s=float(st.peak_rcof_stance_time_s),
+        available_cof=float(st.available_cof), margin=float(st.margin),
+        slip_probability=float(st.slip_probability), partial=bool(st.partial))
+
+
+def build_rcof_alert(types: Any, publish_ns: int, trigger_ns: int, frame_id: str, foot: str,
+                     a: RcofAlert) -> Any:
+    """SlipAlert (TYPE_ONSET, SOURCE_RCOF); header.stamp = publish time, trigger_stamp = sample stamp."""
+    return types.SlipAlert(
+        header=_header(types, publish_ns, frame_id), trigger_stamp=_time(types, trigger_ns), type=TYPE_ONSET,
+        foot=foot, source=SOURCE_RCOF, evidence_mask=SOURCE_RCOF, rcof=float(a.rcof), rcof_valid=True,
+        available_cof=float(a.available_cof), slip_fraction=0.0, confidence=float(a.confidence),
+        sequence=int(a.sequence))
+
+
+def rosbags_rcof_types() -> Any:
+    """The message classes the builders need, from the rosbags typestore (offline)."""
+    from shoe_floor_ros.bag.typestore import typestore
+
+    ts = typestore().types
+    return SimpleNamespace(
+        RcofState=ts["shoe_floor_msgs/msg/RcofState"], GaitEvent=ts["shoe_floor_msgs/msg/GaitEvent"],
+        StepSummary=ts["shoe_floor_msgs/msg/StepSummary"], SlipAlert=ts["shoe_floor_msgs/msg/SlipAlert"],
+        Header=ts["std_msgs/msg/Header"], Time=ts["builtin_interfaces/msg/Time"])
+
+
+EVENT_NAMES = {HEEL_STRIKE: "heel_strike", 2: "toe_off"}
