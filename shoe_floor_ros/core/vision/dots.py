@@ -78,7 +78,11 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
         return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
     _, mask = cv2.threshold(img, cfg.dot_threshold, 255, cv2.THRESH_BINARY_INV)
     # outer contours + their moments: much cheaper than labelling with statistics on sparse ink
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    # CCOMP, outer boundaries only: a dot inside a hole of a large dark region (frame border,
+    # vignetting) stays a top-level blob, unlike with RETR_EXTERNAL
+    contours, hier = cv2.findContours(mask, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
+    if contours:
+        contours = [c for c, hh in zip(contours, hier[0]) if hh[3] < 0]
     if not contours:
         return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
     mom = np.array([[m["m00"], m["m10"], m["m01"], m["mu20"], m["mu02"]]
