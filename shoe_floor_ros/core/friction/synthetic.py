@@ -60,6 +60,7 @@ class StanceSample:
     fz_n: float
     contact_length_m: float
     heel_fraction: float
+    contact_x0_m: float = 0.0      # rear edge of the contact in the frame fixed at heel strike
 
 
 def normal_walking_fz(t_s: np.ndarray, stance_s: float = 0.65, body_weight_n: float = 785.0
@@ -77,17 +78,85 @@ def stance(rcof: np.ndarray, fz_n: np.ndarray, dt_s: float = 0.01, stance_s: flo
 
     The shear is braking (F_x < 0) in the first half and propulsive after, with a small lateral
     part. The contact grows from the heel to full length by 25 % of stance, the load moves from
-    the heel to the toe.
+    the heel to the toe, and from 60 % of stance the heel lifts (the rear edge moves forward).
     """
     out = []
     for k, (r, fz) in enumerate(zip(rcof, fz_n, strict=True)):
         t = k * dt_s
         s = t / stance_s
         length = 0.04 + (0.24 - 0.04) * min(1.0, s / 0.25)
+        x0 = 0.16 * float(np.clip((s - 0.6) / 0.4, 0.0, 1.0))
         heel = float(np.clip(1.0 - (s - 0.15) / 0.6, 0.0, 1.0))
         sign = -1.0 if s < 0.5 else 1.0
         shear = r * fz
         fx = sign * shear / np.hypot(1.0, lateral_ratio)
         out.append(StanceSample(t, float(fx), float(fx * lateral_ratio * sign), float(fz),
-                                length, heel))
+                                length - x0, heel, x0))
     return out
+
+
+# --- the three gaits of seed 000 Sec. 4 (synthetic GRF profiles with the paper's features) ---
+
+def _bump(t: np.ndarray, t0: float, w: float) -> np.ndarray:
+    return np.exp(-((t - t0) / w) ** 2)
+
+
+def gait_profiles(kind: str, dt_s: float = 0.01, stance_s: float = 0.65
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(t_s, rcof, fz_n)`` of a stance for ``kind``:
+
+    - ``normal``: level walking, braking RCOF peak ~0.22 at S ~ 10 %, push-off ~0.2;
+    - ``delayed_slip``: soap; RCOF rises to ~0.1 at 70 ms after heel strike and ~0.13 just after,
+      then falls (slip ends ~45 % of stance);
+    - ``slip_and_stop``: shear from heel strike with a normal force that drops shortly after
+      heel strike (seed 000 Fig. 12);
+    - ``slip_and_stop_normal_fz``: the same friction force with the normal-walking F_z (the
+      paper's what-if: the model predicts termination earlier).
+    """
+    t = np.arange(0.0, stance_s, dt_s)
+    fz_walk = normal_walking_fz(t, stance_s)
+    if kind == "normal":
+        rcof = 0.22 * _bump(t, 0.065, 0.035) + 0.2 * _bump(t, 0.55, 0.045)
+        return t, rcof, fz_walk
+    if kind == "delayed_slip":
+        rcof = np.interp(t, [0.0, 0.02, 0.068, 0.10, 0.20, 0.268, 0.33, 0.65],
+                         [0.0, 0.02, 0.10, 0.13, 0.11, 0.10, 0.04, 0.02])
+        fz = fz_walk * (1.0 - 0.25 * _bump(t, 0.12, 0.05))
+        return t, rcof, fz
+    if kind.startswith("slip_and_stop"):
+        fz_slip = fz_walk * (1.0 - 0.55 * _bump(t, 0.07, 0.06))
+        rcof_slip = np.interp(t, [0.0, 0.035, 0.07, 0.113, 0.14, 0.20, 0.65],
+                              [0.3, 0.164, 0.14, 0.10, 0.07, 0.05, 0.03])
+        shear = rcof_slip * fz_slip
+        if kind == "slip_and_stop_normal_fz":
+            return t, shear / np.maximum(fz_walk, 1e-9), fz_walk
+        return t, rcof_slip, fz_slip
+    raise ValueError(f"unknown gait {kind!r}")
+
+
+@dataclass
+class StanceRun:
+    samples: list[StanceSample]
+    results: list            # FrictionResult | None per sample
+    alerts: list             # every Alert, in order
+
+    def first(self, kind: str):  # -> Alert | None
+        return next((a for a in self.alerts if a.type == kind), None)
+
+
+def run_stance(kind: str, predictor_cfg, cell_size_m: float = 0.004, width_m: float = 0.09,
+               t0_ns: int = 1_000_000_000) -> StanceRun:
+    """Feed a synthetic gait (:func:`gait_profiles`) through a :class:`SlipPredictor`."""
+    from shoe_floor_ros.core.friction.predictor import SlipPredictor
+
+    _t, rcof, fz = gait_profiles(kind)
+    pred = SlipPredictor(predictor_cfg)
+    samples = stance(rcof, fz)
+    results, alerts = [], []
+    for s in samples:
+        fld = footprint_field(s.contact_length_m, width_m, cell_size_m, s.fz_n, s.heel_fraction,
+                              x0_m=s.contact_x0_m)
+        res, al = pred.update(t0_ns + round(s.t_s * 1e9), fld, s.fx_n, s.fy_n, s.fz_n)
+        results.append(res)
+        alerts += al
+    return StanceRun(samples, results, alerts)

@@ -1,0 +1,197 @@
+"""Slip predictor of one foot: pressure field + total wrench (+ dot slip fraction) -> friction
+state and alerts. The core of the ``slip_predictor`` node and of the offline ``slip`` stage.
+
+Seed 000 Sec. 3.2 (beam-spring network, Algorithm 1) and Sec. 4 (onset, termination, partial
+slip). The friction demand is the horizontal part (F_x, F_y) of the total ground reaction on the
+shoe; the contact frame B is taken as aligned with the shoe frame (its small heading is not in
+the PressureField message).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+from shoe_floor_ros.core.friction.alerts import Alert, AlertConfig, Evidence, SlipAlertMachine
+from shoe_floor_ros.core.friction.material import SoleMaterial, shore_a_to_youngs_pa
+from shoe_floor_ros.core.friction.network import BadInputError, build_network
+from shoe_floor_ros.core.friction.solver import (
+    FrictionResult,
+    FrictionSolverConfig,
+    StatefulFrictionSolver,
+    solve_ramp_frame,
+)
+from shoe_floor_ros.core.grid import GridField
+
+try:  # the RCOF engineer's gated RCOF (issue 6); same definition as models.md Sec. 4
+    from shoe_floor_ros.core.rcof.rcof import rcof_gated
+except ImportError:  # pragma: no cover - fallback while that module is absent
+    def rcof_gated(fx_n: float, fy_n: float, fz_n: float, gate_n: float = 50.0) -> tuple[float, bool]:
+        if not (math.isfinite(fx_n) and math.isfinite(fy_n) and math.isfinite(fz_n)):
+            return 0.0, False
+        if fz_n < max(gate_n, 1e-9):
+            return 0.0, False
+        return math.hypot(fx_n, fy_n) / fz_n, True
+
+
+@dataclass
+class SoleConfig:
+    shore_a: float = 70.0              # seed 000: hard sole PU 70A (soft: neoprene 30A)
+    thickness_m: float = 0.005         # hard 5 mm (soft 10 mm)
+    youngs_pa: float = 0.0             # > 0 overrides Gent's relation from shore_a
+
+    def material(self) -> SoleMaterial:
+        e = self.youngs_pa if self.youngs_pa > 0 else shore_a_to_youngs_pa(self.shore_a)
+        return SoleMaterial(e, self.thickness_m)
+
+
+@dataclass
+class SlipPredictorConfig:
+    foot: str = "left"
+    mode: str = "stateful"             # "stateful" (live) or "ramp" (seed 000 Algorithm 1 per frame)
+    mu_static: float = 1.05            # available COF while sticking (seed 000 Table 1, dry)
+    mu_dynamic: float = 0.75           # ... while sliding
+    spring_scale: float = 1.0          # k_e / k_b
+    beam_cell_size_m: float = 0.0      # 0: one beam per pressure-grid cell
+    min_normal_force_n: float = 20.0   # below: no contact, the model is not run
+    rcof_gate_n: float = 50.0
+    pair_tolerance_s: float = 0.006    # pressure field <-> wrench stamp matching
+    sole: SoleConfig = field(default_factory=SoleConfig)
+    solver: FrictionSolverConfig = field(default_factory=FrictionSolverConfig)
+    alerts: AlertConfig = field(default_factory=AlertConfig)
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("stateful", "ramp"):
+            raise ValueError(f"mode must be stateful or ramp, got {self.mode!r}")
+        for name in ("mu_static", "mu_dynamic"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be > 0, got {v}")
+
+
+@dataclass
+class Counters:
+    frames: int = 0
+    solved: int = 0
+    no_contact: int = 0
+    bad_input: int = 0
+    unconverged: int = 0
+    unpaired: int = 0
+    last_error: str = ""
+
+
+class SlipPredictor:
+    """Stateful per-foot predictor (one instance per foot)."""
+
+    def __init__(self, cfg: SlipPredictorConfig | None = None) -> None:
+        self.cfg = cfg or SlipPredictorConfig()
+        self.material = self.cfg.sole.material()
+        self.solver = StatefulFrictionSolver(self.cfg.solver)
+        self.machine = SlipAlertMachine(self.cfg.foot, self.cfg.alerts, self.cfg.mu_static,
+                                        self.cfg.mu_dynamic)
+        self.counters = Counters()
+
+    def _bad(self, msg: str) -> None:
+        self.counters.bad_input += 1
+        self.counters.last_error = msg
+
+    def update(self, stamp_ns: int, pressure: GridField | None, fx_n: float, fy_n: float,
+               fz_n: float, vision_slip_fraction: float | None = None
+               ) -> tuple[FrictionResult | None, list[Alert]]:
+        """One synchronised sample. Bad input is counted and dropped (returns ``(None, [])``)."""
+        c = self.counters
+        c.frames += 1
+        if not (math.isfinite(fx_n) and math.isfinite(fy_n) and math.isfinite(fz_n)):
+            self._bad("non-finite wrench")
+            return None, []
+        if vision_slip_fraction is not None and not math.isfinite(vision_slip_fraction):
+            vision_slip_fraction = None
+        rcof, rcof_ok = rcof_gated(fx_n, fy_n, fz_n, self.cfg.rcof_gate_n)
+        res: FrictionResult | None = None
+        if pressure is not None and fz_n >= self.cfg.min_normal_force_n and pressure.mask.any():
+            try:
+                net = build_network(pressure, self.material, self.cfg.spring_scale,
+                                    self.cfg.beam_cell_size_m or None)
+                if net.n_beams == 0 or net.total_normal_n <= 0.0:
+                    raise BadInputError("pressure field carries no load")
+                mu = self.machine.mu
+                if self.cfg.mode == "ramp":
+                    res = solve_ramp_frame(net, fx_n, fy_n, mu, self.cfg.solver)
+                else:
+                    res = self.solver.step(net, fx_n, fy_n, mu)
+            except (BadInputError, ValueError) as exc:
+                self._bad(str(exc))
+                return None, []
+            c.solved += 1
+            if not res.converged:
+                c.unconverged += 1
+        elif fz_n < self.cfg.min_normal_force_n:
+            c.no_contact += 1
+            self.solver.reset()
+            self.machine.reset()
+            return None, []
+        ev = Evidence(stamp_ns,
+                      None if res is None else res.global_slip,
+                      None if res is None else res.slip_fraction,
+                      rcof, rcof_ok, vision_slip_fraction, fz_n >= self.cfg.rcof_gate_n)
+        return res, self.machine.update(ev)
+
+
+@dataclass
+class _Wrench:
+    stamp_ns: int
+    fx_n: float
+    fy_n: float
+    fz_n: float
+
+
+class StampPairer:
+    """Pairs pressure fields with the total wrench of the same sample stamp.
+
+    The pressure field carries the stamp of the wrench sample it was computed from
+    (docs/topics.md, Clocks); fields wait (bounded) for their wrench, wrenches are kept in a
+    short history. Returns ready pairs in arrival order.
+    """
+
+    def __init__(self, tolerance_ns: int = 6_000_000, history: int = 64,
+                 max_wait_ns: int = 100_000_000) -> None:
+        self.tol = int(tolerance_ns)
+        self.max_wait = int(max_wait_ns)
+        self._wrenches: deque[_Wrench] = deque(maxlen=history)
+        self._fields: deque[tuple[int, GridField | None]] = deque(maxlen=history)
+        self.dropped = 0
+
+    def _match(self, stamp_ns: int) -> _Wrench | None:
+        best, best_d = None, self.tol + 1
+        for w in self._wrenches:
+            d = abs(w.stamp_ns - stamp_ns)
+            if d < best_d:
+                best, best_d = w, d
+        return best
+
+    def add_wrench(self, stamp_ns: int, fx_n: float, fy_n: float, fz_n: float
+                   ) -> list[tuple[int, GridField | None, _Wrench]]:
+        w = _Wrench(stamp_ns, fx_n, fy_n, fz_n)
+        self._wrenches.append(w)
+        ready, keep = [], deque(maxlen=self._fields.maxlen)
+        for s, f in self._fields:
+            m = self._match(s)
+            if m is not None:
+                ready.append((s, f, m))
+            elif stamp_ns - s > self.max_wait:
+                self.dropped += 1
+            else:
+                keep.append((s, f))
+        self._fields = keep
+        return ready
+
+    def add_field(self, stamp_ns: int, fld: GridField | None
+                  ) -> list[tuple[int, GridField | None, _Wrench]]:
+        m = self._match(stamp_ns)
+        if m is not None:
+            return [(stamp_ns, fld, m)]
+        if len(self._fields) == self._fields.maxlen:
+            self.dropped += 1
+        self._fields.append((stamp_ns, fld))
+        return []
