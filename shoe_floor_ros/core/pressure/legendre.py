@@ -4,8 +4,10 @@ g(u) = sum_{i=0..N} a_i P_i(u), u = -1 + 2 (y - y-(x)) / (y+(x) - y-(x)), with a
 g over u in [-1, 1] is a_0, so g is the section's pressure relative to its mean) and zero load at
 both contour edges: g(1) = g(-1) = 0. The free coefficients a_1..a_N are fitted to the normalised
 PSECR readings of the section by least squares in the null space of the edge constraints, with a
-small Tikhonov term: the solution is unique for any number of units (n_x = 1 is under-determined:
-then it is the minimum-norm one, to within the regularisation).
+small Tikhonov term on the deviation from the zero-edge parabola g0 = 1 - P_2 (= 1.5 (1 - u^2)):
+the solution is unique for any number of units. n_x = 1 (or fewer rows than free unknowns) is
+under-determined: the answer is then the minimum-norm deviation from g0 that fits the rows (to
+within the regularisation), and a section without data gets g0 itself.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ class EdgeConstraints:
     """a = a_p + Z z for the free coefficients a_1..a_N (N = order) meeting g(+-1) = 0."""
 
     order: int
-    particular: np.ndarray     # (N,)   min-norm solution of the edge constraints
+    particular: np.ndarray     # (N,)   g0 = 1 - P_2 (order >= 2); min-norm LSQ for order 1
     null_basis: np.ndarray     # (N, k) orthonormal basis of their null space
     consistent: bool           # False for order 1 (a_0 = 1 cannot vanish at both edges)
 
@@ -37,6 +39,9 @@ def edge_constraints(order: int) -> EdgeConstraints:
     C = np.vstack([np.ones(order), (-1.0) ** i])          # P_i(1) = 1, P_i(-1) = (-1)^i
     d = np.array([-1.0, -1.0])                             # minus a_0 P_0(+-1)
     a_p = np.linalg.pinv(C) @ d
+    if order >= 2:
+        a_p = np.zeros(order)
+        a_p[1] = -1.0                                      # a_2 = -1: the parabola 1 - P_2
     _, s, vt = np.linalg.svd(C)
     rank = int(np.sum(s > 1e-12))
     Z = vt[rank:].T.copy()
@@ -45,7 +50,7 @@ def edge_constraints(order: int) -> EdgeConstraints:
 
 
 def default_coefficients(order: int) -> np.ndarray:
-    """a_0..a_N with no data: a_0 = 1 plus the min-norm edge solution (the parabola 1 - P_2)."""
+    """a_0..a_N with no data: the zero-edge parabola 1 - P_2 (order 1: the constant 1)."""
     return np.concatenate([[1.0], edge_constraints(order).particular])
 
 
