@@ -34,7 +34,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:
+        # options before a single-module subcommand's first positional (``make-bags --check``)
+        # are not taken by its REMAINDER: hand them over; anything else is an error as before
+        if hasattr(args, "rest"):
+            args.rest = unknown + list(args.rest)
+        else:
+            parser.error(f"unrecognized arguments: {' '.join(unknown)}")
     try:
         return int(args.func(args) or 0)
     except ConfigError as exc:
