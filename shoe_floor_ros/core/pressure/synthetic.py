@@ -79,12 +79,16 @@ def fig8_params(stance_fraction: float, length_m: float) -> tuple[float, float, 
 def synthetic_case(stance_fraction: float, cell_size_m: float = 0.005,
                    outline: SoleOutlineConfig | None = None, noise_rel: float = 0.0,
                    rng: np.random.Generator | None = None,
-                   polygon: ContactPolygon | None = None) -> SyntheticCase:
+                   polygon: ContactPolygon | None = None, tied: bool = False) -> SyntheticCase:
+    """The case at ``stance_fraction``; ``tied``: the toe peak lies as far from C2 as the heel
+    peak from C1 (the paper's tie, as read in docs/pressure.md)."""
     outline = outline or SoleOutlineConfig()
     poly = polygon if polygon is not None else stance_contour(outline, stance_fraction)
     frame = ContactFrame.from_polygon(poly)
     l_s = frame.length_m
     s_h, s_t, xh, xt, sig = fig8_params(stance_fraction, l_s)
+    if tied:
+        xt = l_s - xh
     ux, uy, sec = default_layout(outline)
     bx, by = frame.shoe_to_contact(ux, uy)
     sec_x = np.array([bx[sec == k].mean() for k in range(len(UNITS_PER_SECTION))])

@@ -1,0 +1,109 @@
+"""Validation (issue 4, item 4; seed 000 Fig. 8 pattern): from a known synthetic field the
+estimator recovers the total force (rel. error <= 1e-9), the COP within a few mm and the peak
+locations within one cell at S = 12 % (single heel peak), 46 % (double heel/toe peak) and 92 %
+(single toe peak)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.pressure import field_cop, field_total_force_n
+from shoe_floor_ros.core.pressure.estimator import PressureEstimator, PressureEstimatorConfig
+from shoe_floor_ros.core.pressure.synthetic import synthetic_case
+
+COP_TOL_M = 0.003
+
+
+def peaks(f: GridField, split_x_m: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(x, y) of the highest cell behind and ahead of ``split_x_m``."""
+    xs, ys = f.grid.centres()
+    out = []
+    for sel in (xs < split_x_m, xs >= split_x_m):
+        v = np.where(sel & f.mask, f.values, -1.0)
+        i = np.unravel_index(np.argmax(v), v.shape)
+        out.append((float(xs[i]), float(ys[i])))
+    return out[0], out[1]
+
+
+def longitudinal_peak(f: GridField, lo: float, hi: float) -> float:
+    xs = f.grid.centres()[0][0]
+    col = np.where((xs >= lo) & (xs < hi), f.values.sum(axis=0), -1.0)
+    return float(xs[np.argmax(col)])
+
+
+@pytest.mark.parametrize("stance", [0.12, 0.46, 0.92])
+@pytest.mark.parametrize("tie", [False, True])
+def test_recovers_force_cop_and_peaks(stance: float, tie: bool) -> None:
+    case = synthetic_case(stance, tied=tie)
+    est = PressureEstimator(PressureEstimatorConfig(tie_peaks=tie))
+    r = est.estimate(case.polygon, case.forces, case.psecr, stance, grid=case.truth.grid)
+    assert r.valid
+    assert np.all(np.isfinite(r.field.values))
+    fz = case.forces.normal_force_n
+    assert abs(r.total_force_n - fz) <= 1e-9 * fz
+    assert abs(field_total_force_n(r.field) - fz) <= 1e-9 * fz
+    tx, ty = field_cop(case.truth)
+    assert np.hypot(r.cop_x_m - tx, r.cop_y_m - ty) < COP_TOL_M
+    c = case.truth.grid.cell_size_m
+    l_s = case.polygon.length_m
+    # longitudinal peaks of the field (column loads), behind and ahead of mid-contact
+    if case.heel_peak_x_m is not None:
+        assert abs(longitudinal_peak(r.field, 0, l_s / 2)
+                   - longitudinal_peak(case.truth, 0, l_s / 2)) <= c
+    if case.toe_peak_x_m is not None:
+        assert abs(longitudinal_peak(r.field, l_s / 2, l_s)
+                   - longitudinal_peak(case.truth, l_s / 2, l_s)) <= c
+    # the pressure peaks (cells) within one cell in x; in y the lateral peak rests on the 2-4
+    # units of the nearest sections (n_x = 2 sections are under-determined): within 3 cells
+    (hx, hy), (fx, fy) = peaks(r.field, l_s / 2)
+    (thx, thy), (tfx, tfy) = peaks(case.truth, l_s / 2)
+    if case.heel_peak_x_m is not None:
+        assert abs(hx - thx) <= c + 1e-12 and abs(hy - thy) <= 3 * c + 1e-12
+    if case.toe_peak_x_m is not None:
+        assert abs(fx - tfx) <= c + 1e-12 and abs(fy - tfy) <= 3 * c + 1e-12
+    # the fitted longitudinal parameters are the truth's
+    if case.heel_peak_x_m is not None:
+        assert r.params.heel_mu == pytest.approx(case.params.heel_mu, abs=0.02)
+    if case.toe_peak_x_m is not None:
+        assert r.params.toe_mu == pytest.approx(case.params.toe_mu, abs=0.02)
+    if tie:
+        assert r.params.heel_mu == pytest.approx(r.params.toe_mu, abs=1e-12)
+
+
+def test_fig8_pattern_single_double_single() -> None:
+    """Heel-only at 12 %, both heel and toe at 46 %, toe-only at 92 % (local maxima of f_nx)."""
+    counts = []
+    for stance in (0.12, 0.46, 0.92):
+        case = synthetic_case(stance)
+        r = PressureEstimator().estimate(case.polygon, case.forces, case.psecr, stance,
+                                         grid=case.truth.grid)
+        col = r.field.values.sum(axis=0)
+        inner = col[1:-1]
+        is_max = (inner > col[:-2]) & (inner >= col[2:]) & (inner > 0.2 * col.max())
+        counts.append(int(is_max.sum()))
+    assert counts == [1, 2, 1]
+
+
+def test_noisy_readings_keep_cop_within_a_few_mm() -> None:
+    rng = np.random.default_rng(7)
+    for stance in (0.12, 0.46, 0.92):
+        case = synthetic_case(stance, noise_rel=0.1, rng=rng)
+        r = PressureEstimator().estimate(case.polygon, case.forces, case.psecr, stance,
+                                         grid=case.truth.grid)
+        tx, ty = field_cop(case.truth)
+        assert r.valid and np.hypot(r.cop_x_m - tx, r.cop_y_m - ty) < 0.005
+
+
+def test_a_stance_sequence_with_warm_start() -> None:
+    """Frames through a stance, one estimator (warm-started): COP error stays small."""
+    est = PressureEstimator()
+    errs = []
+    for stance in np.linspace(0.06, 0.94, 12):
+        case = synthetic_case(float(stance))
+        r = est.estimate(case.polygon, case.forces, case.psecr, float(stance),
+                         grid=case.truth.grid)
+        tx, _ = field_cop(case.truth)
+        errs.append(abs(r.cop_x_m - tx))
+    assert max(errs) < COP_TOL_M
