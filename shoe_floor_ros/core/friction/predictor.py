@@ -48,7 +48,7 @@ class SoleConfig:
 
 @dataclass
 class SlipPredictorConfig:
-    foot: str = "left"
+    foot: str = ""                     # "" = from the node namespace (core default "left")
     mode: str = "stateful"             # "stateful" (live) or "ramp" (seed 000 Algorithm 1 per frame)
     mu_static: float = 1.05            # available COF while sticking (seed 000 Table 1, dry)
     mu_dynamic: float = 0.75           # ... while sliding
@@ -88,7 +88,7 @@ class SlipPredictor:
         self.cfg = cfg or SlipPredictorConfig()
         self.material = self.cfg.sole.material()
         self.solver = StatefulFrictionSolver(self.cfg.solver)
-        self.machine = SlipAlertMachine(self.cfg.foot, self.cfg.alerts, self.cfg.mu_static,
+        self.machine = SlipAlertMachine(self.cfg.foot or "left", self.cfg.alerts, self.cfg.mu_static,
                                         self.cfg.mu_dynamic)
         self.counters = Counters()
 

@@ -1,0 +1,77 @@
+"""``shoe-floor analyze BAG --out DIR`` with the slip stage: alerts.csv from a real MCAP bag."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from friction_helpers import T0_NS, write_stance_bag
+
+from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.cli.analyze import DEFAULT_CONFIG
+from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.offline.pipeline import Pipeline
+from shoe_floor_ros.offline.stages.slip import build
+
+SOAP = {"/**/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}
+
+
+def _rows(path: Path) -> list[dict]:
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_analyze_writes_alerts_csv(tmp_path: Path) -> None:
+    bag = tmp_path / "soap"
+    write_stance_bag(bag, "delayed_slip")
+    cfg = tmp_path / "params.yaml"
+    cfg.write_text(DEFAULT_CONFIG.read_text() + "\n/**/slip_predictor:\n  ros__parameters:\n"
+                   "    mu_static: 0.1\n    mu_dynamic: 0.1\n")
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "shoe_floor_ros.cli.main", "analyze", str(bag),
+                        "--out", str(out), "--config", str(cfg), "--stages", "slip",
+                        "--feet", "left", "--no-progress"], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = _rows(out / "alerts.csv")
+    assert {"stamp_s", "type", "source", "foot"} <= set(rows[0])
+    types = [x["type"] for x in rows]
+    assert types.index("partial_slip") < types.index("onset") < types.index("termination")
+    onset = rows[types.index("onset")]
+    assert onset["foot"] == "left" and onset["source"] == "model"
+    assert 0.055 <= float(onset["stamp_s"]) - T0_NS / 1e9 <= 0.085
+    frames = _rows(out / "friction_left.csv")
+    assert len(frames) > 50 and all(f["converged"] == "1" for f in frames)
+
+
+def test_slip_stage_counts_bad_frames_and_emits_messages(tmp_path: Path) -> None:
+    bag = tmp_path / "nan"
+    samples = write_stance_bag(bag, "normal", nan_at=20)
+    params = {**load_params_file(DEFAULT_CONFIG), **SOAP}
+    stages = build(params, ["left"])
+    got: dict[str, list] = {}
+
+    class Sink:
+        name = "sink"
+        inputs = ("/left/friction/field", "/left/slip/alerts")
+        outputs = ()
+
+        def bind(self, bus): pass
+        def on_message(self, env): got.setdefault(env.topic, []).append(env.payload)
+        def finish(self, out_dir): return {}
+
+    pipe = Pipeline([*stages, Sink()])
+    pipe.run_bag(bag, progress=False)
+    summary = pipe.finish(tmp_path / "o")
+    assert summary["slip"]["bad_input"] == 1
+    fields = got["/left/friction/field"]
+    assert len(fields) >= len(samples) - 3
+    assert any(not f.valid for f in fields)                # the NaN frame: invalid, zeros
+    for f in fields:
+        for a in (f.friction_x_n, f.deflection_x_m):
+            assert np.all(np.isfinite(a))
+    with BagReader(bag) as rd:
+        assert "/left/pressure/field" in rd.topics
