@@ -1,0 +1,73 @@
+"""Committed bags: contents, size budget, bit-identical regeneration; ``shoe-floor simulate``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.sim import cli, make_bags
+
+BAGS = Path(__file__).resolve().parents[1] / "bags"
+
+
+def test_bags_exist_and_fit_budget() -> None:
+    total = 0
+    for name in make_bags.BAGS:
+        d = BAGS / name
+        assert d.is_dir(), f"{d} missing: run shoe-floor make-bags"
+        total += sum(p.stat().st_size for p in d.rglob("*") if p.is_file())
+    assert total <= 20e6
+
+
+def test_regenerated_bag_is_byte_identical(tmp_path: Path) -> None:
+    """The smallest committed bag, regenerated, equals the committed one byte for byte
+    (if this fails after a model change: ``shoe-floor make-bags`` and commit bags/)."""
+    name = "heel_slip"
+    assert make_bags.main([name, "--check", "--out", str(BAGS)]) == 0
+
+
+def test_delayed_slip_bag_contents() -> None:
+    with BagReader(BAGS / "delayed_slip_soap") as r:
+        topics = r.topics
+        for t in ("/left/ft/forefoot/wrench", "/left/ft/hindfoot/wrench", "/left/ft/total_wrench",
+                  "/left/psecr/readings", "/left/truth/slip", "/left/truth/pressure",
+                  "/left/truth/friction", "/camera/image_compressed"):
+            assert t in topics, t
+        slip, stamps, imgs, psecr = [], [], 0, None
+        for m in r.messages():
+            if m.topic == "/left/truth/slip":
+                s = r.decode(m)
+                slip.append((s.in_contact, s.global_slip, s.stance_percent, s.available_cof))
+                stamps.append(m.log_time_ns)
+            elif m.topic == "/camera/image_compressed" and imgs < 3:
+                c = r.decode(m)
+                img = cv2.imdecode(np.asarray(c.data), cv2.IMREAD_GRAYSCALE)
+                assert c.format == "png" and img.shape == (256, 256)
+                imgs += 1
+            elif m.topic == "/left/psecr/readings" and psecr is None:
+                psecr = r.decode(m)
+        assert psecr is not None and len(psecr.force_n) == 32 and len(psecr.unit_x_m) == 32
+    arr = np.array(slip, dtype=float)
+    st = np.asarray(stamps)
+    assert np.all(np.diff(st) == 10_000_000)                          # 100 Hz, fixed epoch
+    hs = st[np.flatnonzero(arr[:, 0])[0]]
+    onset = st[np.flatnonzero(arr[:, 1])[0]]
+    assert abs((onset - hs) * 1e-9 - 0.07) <= 0.011
+    assert set(arr[arr[:, 1] > 0, 3]) == {0.1}                       # dynamic COF in slip
+
+
+def test_simulate_cli_writes_bag_and_reports_errors(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    scene = tmp_path / "s.yaml"
+    scene.write_text("name: s\nsteps: 1\nsensors: {ft: {}}\neffects: [pressure]\n")
+    out = tmp_path / "bag"
+    assert cli.main([str(scene), "-o", str(out)]) == 0
+    with BagReader(out) as r:
+        assert set(r.topics) == {"/left/ft/forefoot/wrench", "/left/ft/hindfoot/wrench",
+                                 "/left/ft/total_wrench", "/left/truth/slip", "/left/truth/pressure"}
+    scene.write_text("name: s\nsteps: 1\nsensors: {ft: {}}\n")
+    assert cli.main([str(scene), "-o", str(tmp_path / "bag2")]) == 2
+    assert "effect 'ft' needs input 'pressure'" in capsys.readouterr().err
