@@ -1,0 +1,1 @@
+"""Offline analysis report: figures (matplotlib, Agg) and a self-contained HTML page."""
