@@ -182,19 +182,19 @@ class RcofMonitor:
             rcof, valid = 0.0, False
         if valid:
             self.counts["valid"] += 1
-        was_swing = self.detector.state == GaitEventDetector.SWING
+        was_contact = self.detector.in_contact
         events, done = self.detector.update(t_s, fz, bad)
         out.events = events
-        if was_swing and self.detector.state != GaitEventDetector.SWING:
-            self._buf.clear()
-            self._overflow = False
-            self._armed = True
-        if self.detector.state != GaitEventDetector.SWING:
+        if done is not None:
+            out.step = self._close(done)
+        if self.detector.in_contact:
+            if not was_contact or done is not None:   # a new contact: fresh buffer, alert armed
+                self._buf.clear()
+                self._overflow = False
+                self._armed = True
             if len(self._buf) == self._buf.maxlen:
                 self._overflow = True
             self._buf.append((t_s, rcof, valid, fz))
-        if done is not None:
-            out.step = self._close(done)
         in_stance = self.detector.in_stance
         pct = self.stance.percent(t_s, self.detector.heel_strike_s) if in_stance else 0.0
         shear = math.hypot(fx, fy)
