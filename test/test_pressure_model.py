@@ -45,7 +45,8 @@ def test_branches_of_an_ellipse_and_a_rectangle() -> None:
     expect = 0.045 * np.sqrt(1 - ((0.05 - 0.13) / 0.13) ** 2)
     assert hi[1] == pytest.approx(expect, rel=2e-2)
     assert hi[2] == lo[2] == 0.0 and hi[3] == lo[3] == 0.0          # outside the patch
-    rect = ContactFrame.from_polygon(ContactPolygon(np.array([0, .1, .1, 0.]), np.array([-.02, -.02, .03, .03])))
+    rect = ContactFrame.from_polygon(ContactPolygon(np.array([0, .1, .1, 0.]),
+                                                    np.array([-.02, -.02, .03, .03])))
     lo, hi = rect.branches(np.array([0.0, 0.05, 0.1]))
     assert np.allclose(lo, -0.02) and np.allclose(hi, 0.03)          # vertical edges included
     u, w = rect.lateral_u(np.array([0.05, 0.05]), np.array([-0.02, 0.03]))

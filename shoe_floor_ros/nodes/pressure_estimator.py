@@ -51,6 +51,7 @@ class PressureEstimatorNode(Node):
         self.frame = f"{self.foot}_contact"
         self.cfg = declare_config(self, PressureStreamConfig)
         self.core = FootPressure(self.cfg)
+        self.core.estimator.warm_up()        # no first-frame compile stall on live data
         self.types = rclpy_pressure_types()
         self.malformed = 0
         self.compute_s = 0.0

@@ -167,6 +167,15 @@ class PressureEstimator:
     def reset(self) -> None:
         self._theta_prev = None
 
+    def warm_up(self) -> None:
+        """Run one synthetic frame (compiles/loads the numba kernel), then forget it."""
+        from shoe_floor_ros.core.pressure.synthetic import synthetic_case
+
+        case = synthetic_case(0.46)
+        self.estimate(case.polygon, case.forces, case.psecr, 0.46)
+        self.reset()
+        self._group_key = self._group = None
+
     # ---------------------------------------------------------------- public
     def estimate(self, polygon: ContactPolygon, forces: ForceInput, psecr: PsecrFrame,
                  stance_fraction: float | None = None,
