@@ -106,7 +106,10 @@ class Pipeline:
             out_dir.mkdir(parents=True, exist_ok=True)
         summary: dict[str, Any] = {}
         for st in self.stages:
-            summary[st.name] = st.finish(out_dir)
+            key = st.name
+            while key in summary:  # several stages of one kind (one per foot)
+                key += "'"
+            summary[key] = st.finish(out_dir)
         return summary
 
 

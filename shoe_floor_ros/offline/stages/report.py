@@ -1,0 +1,214 @@
+"""Last offline stage: ``DIR/report.html`` with PNG figures, after every other stage has written
+its CSVs (``rcof_<foot>.csv``, ``steps.csv``, ``alerts.csv``).
+
+Consumes ``/<foot>/pressure/field`` and ``/<foot>/friction/field`` (messages emitted by the
+pressure and slip stages, or recorded in the bag) and ``/<foot>/truth/slip`` (simulated bags).
+Writes ``alerts_vs_truth.csv`` when the bag has ground truth: per true slip episode, the first
+onset alert and the first termination alert and their delays.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.offline.pipeline import Envelope, Stage
+
+STANCE_POINTS_PCT = (12.0, 46.0, 92.0)     # seed 000 Fig. 8
+MAX_FIELDS_PER_FOOT = 30000
+TRUTH_COLUMNS = ("foot", "truth_slip_start_s", "truth_slip_end_s", "onset_alert_s", "onset_delay_ms",
+                 "termination_alert_s", "termination_delay_ms")
+
+
+def _read_csv(path: Path) -> list[dict[str, Any]]:
+    if not path.is_file():
+        return []
+    with path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k, v in r.items():
+            try:
+                r[k] = float(v)
+            except (TypeError, ValueError):
+                pass
+    return rows
+
+
+def _grid_extent(g: Any) -> tuple[float, float, float, float]:
+    # images are drawn transposed: horizontal = y, vertical = x
+    return (g.origin_y_m, g.origin_y_m + g.ny * g.cell_size_m,
+            g.origin_x_m, g.origin_x_m + g.nx * g.cell_size_m)
+
+
+class ReportStage(Stage):
+    name = "report"
+
+    def __init__(self, feet: list[str] | tuple[str, ...]) -> None:
+        super().__init__()
+        self.feet = tuple(feet)
+        self.inputs = tuple(f"/{f}/{t}" for f in self.feet
+                            for t in ("pressure/field", "friction/field", "truth/slip"))
+        self.pressure: dict[str, list[tuple[int, np.ndarray, tuple]]] = {f: [] for f in self.feet}
+        self.friction: dict[str, list[tuple[int, dict]]] = {f: [] for f in self.feet}
+        self.truth: dict[str, list[tuple[int, bool, bool, float]]] = {f: [] for f in self.feet}
+
+    def on_message(self, env: Envelope) -> None:
+        foot, rel = env.topic.split("/", 2)[1:]
+        m = env.payload
+        if rel == "truth/slip":
+            self.truth[foot].append((stamp_to_ns(m.header.stamp), bool(m.in_contact),
+                                     bool(m.global_slip), float(m.available_cof)))
+            return
+        if not getattr(m, "valid", False):
+            return
+        g = m.grid
+        shape = (int(g.ny), int(g.nx))
+        if rel == "pressure/field" and len(self.pressure[foot]) < MAX_FIELDS_PER_FOOT:
+            p = np.asarray(m.pressure_pa, dtype=float).reshape(shape)
+            self.pressure[foot].append((stamp_to_ns(m.header.stamp), p.T.copy(), _grid_extent(g)))
+        elif rel == "friction/field" and len(self.friction[foot]) < MAX_FIELDS_PER_FOOT:
+            def arr(name: str, dtype: type = float) -> np.ndarray:
+                return np.asarray(getattr(m, name), dtype=dtype).reshape(shape).T.copy()
+            self.friction[foot].append((stamp_to_ns(m.header.stamp), {
+                "dx": arr("deflection_x_m"), "dy": arr("deflection_y_m"),
+                "stick": arr("stick", np.uint8), "mask": arr("in_contact", np.uint8).astype(bool),
+                "slip_fraction": float(m.slip_fraction), "extent": _grid_extent(g)}))
+
+    # ---------------------------------------------------------------- report
+    def finish(self, out_dir: Path | None) -> dict[str, Any]:
+        if out_dir is None:
+            return {}
+        from shoe_floor_ros.report import figures
+        from shoe_floor_ros.report.html import Section, write_report
+
+        alerts = _read_csv(out_dir / "alerts.csv") + [
+            {**r, "source": "rcof"} for r in _read_csv(out_dir / "rcof_alerts.csv")]
+        alerts.sort(key=lambda a: a["stamp_s"])
+        steps = _read_csv(out_dir / "steps.csv")
+        sections: list[Section] = []
+        t0_candidates: list[float] = []
+        truth_rows: list[dict[str, Any]] = []
+        figs_made = 0
+        for foot in self.feet:
+            samples = _read_csv(out_dir / f"rcof_{foot}.csv")
+            if not samples and not self.pressure[foot]:
+                continue
+            sec = Section(f"{foot} foot")
+            foot_alerts = [a for a in alerts if a["foot"] == foot]
+            acof = self._available_cof(foot, steps)
+            if samples:
+                col = {k: np.array([r[k] for r in samples], dtype=float) for k in samples[0]}
+                t0_candidates.append(float(col["t_s"][0]))
+                sec.figures.append(figures.rcof_vs_stance(
+                    out_dir / f"rcof_stance_{foot}.png", foot, col["t_s"], col["rcof"], col["valid"],
+                    col["stance_percent"], col["in_stance"], acof, foot_alerts))
+                sec.figures.append(figures.grf(out_dir / f"grf_{foot}.png", foot, col["t_s"],
+                                               col["fx_n"], col["fy_n"], col["fz_n"]))
+                maps = self._pressure_at_stance(foot, col)
+                if maps:
+                    sec.figures.append(figures.pressure_maps(out_dir / f"pressure_{foot}.png", foot, maps))
+            panels = self._friction_around_onset(foot, foot_alerts)
+            if panels:
+                sec.figures.append(figures.friction_before_after(
+                    out_dir / f"friction_onset_{foot}.png", foot, panels))
+            truth_rows += self._against_truth(foot, foot_alerts)
+            sec.tables.append((f"steps ({foot})", [s for s in steps if s.get("foot") == foot]))
+            figs_made += len(sec.figures)
+            sections.append(sec)
+        if alerts or any(self.truth.values()):
+            truth = {f: self._truth_arrays(f) for f in self.feet if self.truth[f]}
+            t0 = min(t0_candidates) if t0_candidates else (alerts[0]["stamp_s"] if alerts else 0.0)
+            tl = Section("Alert timeline", "Markers: alerts by type and deciding source. "
+                         "Shaded (simulated bags): true contact (grey) and true global slip (red).")
+            tl.figures.append(figures.alert_timeline(out_dir / "alert_timeline.png", self.feet,
+                                                     alerts, truth, t0))
+            tl.tables.append(("alerts", alerts))
+            if truth_rows:
+                tl.tables.append(("alerts against ground truth", truth_rows))
+                with (out_dir / "alerts_vs_truth.csv").open("w", newline="") as fh:
+                    w = csv.DictWriter(fh, TRUTH_COLUMNS)
+                    w.writeheader()
+                    w.writerows(truth_rows)
+            figs_made += 1
+            sections.append(tl)
+        write_report(out_dir / "report.html", "shoe_floor_ros offline analysis",
+                     "RCOF, ground reaction forces, pressure and friction fields and slip alerts "
+                     "computed offline from the bag by the same core code the live graph runs. "
+                     "Per-sample data: rcof_<foot>.csv, pressure_<foot>.csv, friction_<foot>.csv; "
+                     "steps.csv, alerts.csv.", sections)
+        return {"report": str(out_dir / "report.html"), "figures": figs_made,
+                "truth_episodes": len(truth_rows)}
+
+    def _available_cof(self, foot: str, steps: list[dict]) -> float | None:
+        if self.truth[foot]:
+            return float(np.median([t[3] for t in self.truth[foot]]))
+        vals = [s["available_cof"] for s in steps if s.get("foot") == foot
+                and isinstance(s.get("available_cof"), float)]
+        return float(np.median(vals)) if vals else None
+
+    def _pressure_at_stance(self, foot: str, col: dict[str, np.ndarray]) -> list[tuple]:
+        fields = self.pressure[foot]
+        if not fields:
+            return []
+        ins = col["in_stance"].astype(int)
+        starts = np.flatnonzero(np.diff(np.r_[0, ins]) == 1)
+        ends = np.flatnonzero(np.diff(np.r_[ins, 0]) == -1)
+        # first stance that neither starts nor ends at the recording's edge
+        full = [(a, b) for a, b in zip(starts, ends) if a > 0 and b < len(ins) - 1]
+        if not full:
+            return []
+        a, b = full[0]
+        stamps = np.array([f[0] for f in fields]) / 1e9
+        out = []
+        for pct in STANCE_POINTS_PCT:
+            i = a + int(np.argmin(np.abs(col["stance_percent"][a:b + 1] - pct)))
+            j = int(np.argmin(np.abs(stamps - col["t_s"][i])))
+            if abs(stamps[j] - col["t_s"][i]) < 0.05:
+                out.append((pct, fields[j][1], fields[j][2]))
+        return out
+
+    def _friction_around_onset(self, foot: str, alerts: list[dict]) -> list[tuple[str, dict]]:
+        onsets = [a for a in alerts if a["type"] == "onset"]
+        frames = self.friction[foot]
+        if not onsets or not frames:
+            return []
+        t_on = round(onsets[0]["stamp_s"] * 1e9)
+        stamps = np.array([f[0] for f in frames])
+        i = int(np.searchsorted(stamps, t_on))
+        picks = [("before onset", max(i - 3, 0)), ("at onset", min(i, len(frames) - 1)),
+                 ("after onset", min(i + 5, len(frames) - 1))]
+        return [(f"{lab} ({(frames[k][0] - t_on) / 1e6:+.0f} ms)", frames[k][1]) for lab, k in picks]
+
+    def _truth_arrays(self, foot: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        tr = self.truth[foot]
+        return (np.array([t[0] for t in tr]) / 1e9, np.array([t[1] for t in tr]),
+                np.array([t[2] for t in tr]))
+
+    def _against_truth(self, foot: str, alerts: list[dict]) -> list[dict[str, Any]]:
+        if not self.truth[foot]:
+            return []
+        t, _, slip = self._truth_arrays(foot)
+        s = slip.astype(int)
+        starts = np.flatnonzero(np.diff(np.r_[0, s]) == 1)
+        ends = np.flatnonzero(np.diff(np.r_[s, 0]) == -1)
+        rows = []
+        for a, b in zip(starts, ends):
+            ts, te = float(t[a]), float(t[b])
+            on = [x["stamp_s"] for x in alerts
+                  if x["type"] == "onset" and ts - 0.2 <= x["stamp_s"] <= te]
+            term = [x["stamp_s"] for x in alerts
+                    if x["type"] == "termination" and ts <= x["stamp_s"] <= te + 0.3]
+            rows.append({"foot": foot, "truth_slip_start_s": ts, "truth_slip_end_s": te,
+                         "onset_alert_s": on[0] if on else "",
+                         "onset_delay_ms": round(1e3 * (on[0] - ts), 1) if on else "",
+                         "termination_alert_s": term[0] if term else "",
+                         "termination_delay_ms": round(1e3 * (term[0] - te), 1) if term else ""})
+        return rows
+
+
+def build(params: dict[str, dict[str, Any]], feet: list[str] | tuple[str, ...]) -> list[Stage]:
+    return [ReportStage(feet)]
