@@ -150,7 +150,8 @@ def test_fz_chattering_at_the_contact_threshold() -> None:
     assert len(steps) == 1 and not steps[0].partial
     thr_phase = math.asin(20.0 / 800.0) / math.pi * 0.6
     assert steps[0].heel_strike_s == pytest.approx(0.3 + thr_phase, abs=2e-3)
-    assert steps[0].toe_off_s == pytest.approx(0.9 - thr_phase, abs=2e-3)
+    # under chatter the toe-off is resolved to within min_swing_s after the first unloading
+    assert 0.9 - thr_phase - 2e-3 <= steps[0].toe_off_s <= 0.9 - thr_phase + 0.02 + 2e-3
     assert m.detector.subthreshold_contacts > 0                  # chatter contacts seen, rejected
 
 

@@ -6,9 +6,10 @@ Two thresholds, ``low = contact_threshold_n`` (20 N) and ``high = confirm_thresh
   before that (linear interpolation between samples), so noise or chatter around ``low`` before
   contact never moves or multiplies the event;
 - a stance ends when ``F_z`` has dropped to ``low`` or below and does not come back to ``high``
-  within ``min_swing_s`` (time from the first sample at or below ``low``); the toe-off is that first
-  down-crossing of ``low`` (chatter around ``low`` after it does not move it). A shorter unloading
-  (a dip) is merged into the stance;
+  within ``min_swing_s`` (time from the first sample at or below ``low``); the toe-off is the last
+  down-crossing of ``low`` in that window (a light blip above ``low`` right after unloading, as at
+  push-off, is part of the stance; under chatter around ``low`` the toe-off is resolved to within
+  ``min_swing_s``). A shorter unloading (a dip) is merged into the stance;
 - a stance shorter than ``min_stance_s`` gives events but no step summary;
 - ``partial``: the stance touches the start or end of the record, or a sample inside it (from the
   heel-strike crossing to the first sample at or below ``low`` at toe-off, merged dips included)
@@ -158,6 +159,8 @@ class GaitEventDetector:
                 self._flag = self._flag or self._pend_flag or bad
             else:
                 self._pend_flag = self._pend_flag or bad
+                if fz_n <= low < self._prev_f:   # unloaded again after a blip: toe-off moves here
+                    self._to_t = _cross(self._prev_t, self._prev_f, t_s, fz_n, low)
                 if t_s - self._pend_first_t >= cfg.min_swing_s:
                     done = self._end(events, t_s, fz_n, False)
                     if fz_n > low:   # already above low again: a new candidate from this sample
@@ -251,6 +254,8 @@ def _detect_loop(t: np.ndarray, fz: np.ndarray, bad: np.ndarray, low: float, hig
                 flag = flag or pend_flag or b
             else:
                 pend_flag = pend_flag or b
+                if fi <= low < pf:
+                    to = pt + min(max((low - pf) / (fi - pf), 0.0), 1.0) * (ti - pt) if fi != pf else ti
                 if ti - pend_first >= min_swing_s:
                     hs_out[k] = hs
                     to_out[k] = to
