@@ -6,6 +6,7 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
 import pytest
 
 from shoe_floor_ros.sim import effects
@@ -112,3 +113,14 @@ def test_committed_scenes_load() -> None:
         build_stages(load_scene(n))
     with pytest.raises(SceneError, match="not found"):
         load_scene("no_such_scene")
+
+
+def test_camera_follows_friction_when_declared_and_renders_png() -> None:
+    sc = scene(sensors={"camera": {"width_px": 64, "fps": 20, "noise_std": 0.0}},
+               effects=["pressure", "friction"])
+    order = [s.name for s in build_stages(sc)]
+    assert order.index("friction") < order.index("camera")
+    res = run_scene(sc)
+    cam = res.products["*"]["camera"]
+    assert len(cam.png) >= 10 and all(p[:8] == b"\x89PNG\r\n\x1a\n" for p in cam.png)
+    assert np.all(np.diff(cam.stamp_ns) > 0)

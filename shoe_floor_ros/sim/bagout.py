@@ -89,10 +89,11 @@ def write_bag(res: SimResult, path: str | Path) -> int:
                             M.wrench(ns, f"shoe_{foot}", ft.total[i]))
             if ps is not None and (keep.get("psecr", None) is None or keep["psecr"][i]):
                 lay = ps.layout
+                force, raw, status = ps.frame(i)
                 add(ns, base + 3, "psecr/readings", foot, T["shoe_floor_msgs/msg/PsecrReadings"](
                     header=M.header(ns, f"shoe_{foot}"), receive_stamp=M.time(ns), sequence=i,
-                    force_n=_f64(ps.force_n[i]), raw=_f64(np.round(ps.force_n[i] * ps.counts_per_n)),
-                    status=np.ascontiguousarray(ps.status[i], dtype=np.uint8),
+                    force_n=_f64(force), raw=_f64(raw),
+                    status=np.ascontiguousarray(status, dtype=np.uint8),
                     unit_x_m=_f64(lay.x_m), unit_y_m=_f64(lay.y_m),
                     section_index=np.asarray(lay.section_index, dtype=np.uint16)))
             add(ns, base + 4, "truth/slip", foot, T["shoe_floor_msgs/msg/SlipTruth"](

@@ -155,6 +155,12 @@ def build_kinematics(scene: Scene, foot: str, heel: object | None = None) -> Kin
         fx_h = np.interp(tau, ht, heel.friction_force_n)        # type: ignore[attr-defined]
         sl = np.interp(tau, ht, heel.sliding.astype(float)) > 0.5  # type: ignore[attr-defined]
         vh = np.interp(tau, ht, heel.heel_velocity_m_s)         # type: ignore[attr-defined]
+        # after the model window, blend into the normal profile over 50 ms
+        blend = np.clip((tau - ht[-1]) / 0.05, 0.0, 1.0)
+        wb = contact & (tau > ht[-1]) & (blend < 1.0)
+        for c, v in ((2, heel.normal_force_n[-1]),   # type: ignore[attr-defined]
+                     (0, heel.friction_force_n[-1]), (1, 0.0)):             # type: ignore[attr-defined]
+            grf[:, c] = np.where(wb, (1 - blend) * v + blend * grf[:, c], grf[:, c])
         grf[:, 2] = np.where(w, fy_h, grf[:, 2])
         grf[:, 0] = np.where(w, fx_h, grf[:, 0])
         grf[:, 1] = np.where(w, 0.0, grf[:, 1])

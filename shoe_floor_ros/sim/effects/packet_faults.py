@@ -13,7 +13,6 @@ import numpy as np
 NAME = "packet_faults"
 OUTPUTS = ("packet_faults",)
 TARGETS = ("ft", "psecr")
-STATUS_DEAD = 2
 
 
 @dataclass(frozen=True)
@@ -51,6 +50,5 @@ def run(ctx: Any, params: Params, products: dict[str, dict[str, Any]]) -> None:
         if "psecr" in params.targets and params.dead_units:
             ps = p["psecr"]
             idx = [u for u in params.dead_units if 0 <= u < ps.force_n.shape[1]]
-            ps.force_n[:, idx] = 0.0
-            ps.status[:, idx] = STATUS_DEAD
+            ps.dead[idx] = True          # the unit reads raw 0: psecr_reader flags it dead
         p["packet_faults"] = Faults(keep)
