@@ -173,3 +173,16 @@
       termination_stick_fraction: 0.25
       debounce_samples: 2
       decision: "model"
+
+# Floor camera (optional, not started by default; docs/vision.md): the full camera graph with
+# every parameter is config/graph_camera.yaml. To run it inside this graph, add
+# "camera_source:/camera_source" and "contour_extractor:/left/contour_extractor" to nodes.
+/camera_source:
+  ros__parameters:
+    source: "synthetic"
+    rate_hz: 112.0
+
+/left/contour_extractor:
+  ros__parameters:
+    foot: "left"
+    markers_rate_hz: 15.0

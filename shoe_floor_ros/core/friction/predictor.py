@@ -21,6 +21,7 @@ from shoe_floor_ros.core.friction.solver import (
     FrictionSolverConfig,
     StatefulFrictionSolver,
     solve_ramp_frame,
+    warm_up,
 )
 from shoe_floor_ros.core.grid import GridField
 
@@ -91,6 +92,7 @@ class SlipPredictor:
         self.machine = SlipAlertMachine(self.cfg.foot or "left", self.cfg.alerts, self.cfg.mu_static,
                                         self.cfg.mu_dynamic)
         self.counters = Counters()
+        warm_up(self.cfg.solver.backend)
 
     def _bad(self, msg: str) -> None:
         self.counters.bad_input += 1

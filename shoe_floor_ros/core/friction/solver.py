@@ -230,3 +230,15 @@ class StatefulFrictionSolver:
                                cfg.tolerance_n, unconv == 0)
         self._store(res)
         return res
+
+
+def warm_up(backend: str = "numba") -> None:
+    """Compile / load the kernel now (a live node calls this before it reports ready, so the
+    first stance frames are not lost to JIT compilation)."""
+    kern = BACKENDS[backend]
+    px = np.zeros(2)
+    py = np.zeros(2)
+    indptr = np.array([0, 1, 2], dtype=np.int64)
+    nbr = np.array([1, 0], dtype=np.int64)
+    kern.solve_ramp(px, py, np.ones(2), indptr, nbr, 1.0, 1.0, 0.0, 0.0, 0.5, 0.0, 2, 0.5, 1.0,
+                    1e-9, 5, True)
