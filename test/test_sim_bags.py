@@ -71,3 +71,32 @@ def test_simulate_cli_writes_bag_and_reports_errors(tmp_path: Path, capsys: pyte
     scene.write_text("name: s\nsteps: 1\nsensors: {ft: {}}\n")
     assert cli.main([str(scene), "-o", str(tmp_path / "bag2")]) == 2
     assert "effect 'ft' needs input 'pressure'" in capsys.readouterr().err
+
+
+def test_psecr_raw_round_trips_through_reader_calibration() -> None:
+    """Raw values are the inverse of psecr_reader's default calibration: decoding them gives the
+    published force (what the emulator -> reader path reproduces); dead units read raw 0."""
+    from shoe_floor_ros.core.psecr.calibration import STATUS_DEAD, PsecrCalibration
+
+    cal = PsecrCalibration()
+    n = 0
+    with BagReader(BAGS / "worn_sole_dry") as r:
+        for m in r.messages(["/left/psecr/readings"]):
+            msg = r.decode(m)
+            force, _status = cal.apply(np.asarray(msg.raw))
+            dead = np.asarray(msg.status) == STATUS_DEAD
+            np.testing.assert_allclose(force[~dead], np.asarray(msg.force_n)[~dead], atol=1e-9)
+            assert dead[5] and msg.raw[5] == 0 and msg.force_n[5] == 0.0
+            n += 1
+    assert n > 50
+
+
+def test_emulator_series_reads_committed_bags() -> None:
+    """The device emulators (issue 3) can stream every committed bag's F/T and PSECR data."""
+    from shoe_floor_ros.emulators import _series
+
+    for name in make_bags.BAGS:
+        ft = _series.load_bag(BAGS / name, "ft", "left")
+        ps = _series.load_bag(BAGS / name, "psecr", "left")
+        assert len(ft.t_s) > 50 and set(ft.values) == {"hindfoot", "forefoot"}
+        assert ps.is_raw and ps.values["raw"].shape[1] == 32
