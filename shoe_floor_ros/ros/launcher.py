@@ -115,10 +115,16 @@ class Supervisor:
     def __init__(self) -> None:
         self.children: list[tuple[str, subprocess.Popen]] = []  # type: ignore[type-arg]
 
-    def start(self, label: str, cmd: list[str]) -> None:
-        proc = subprocess.Popen(cmd, preexec_fn=_die_with_parent)  # noqa: PLW1509
+    def start(self, label: str, cmd: list[str], log: Path | None = None,
+              env: dict[str, str] | None = None) -> subprocess.Popen:  # type: ignore[type-arg]
+        """Start ``cmd``; its output goes to ``log`` (a file) when given, else to ours."""
+        out = None if log is None else log.open("w")
+        proc = subprocess.Popen(cmd, preexec_fn=_die_with_parent, stdout=out,  # noqa: PLW1509
+                                stderr=subprocess.STDOUT if out else None,
+                                env=None if env is None else {**os.environ, **env})
         self.children.append((label, proc))
         print(f"[graph] started {label} (pid {proc.pid})", flush=True)
+        return proc
 
     def first_exited(self, ignore: set[str] = frozenset()) -> tuple[str, int] | None:  # type: ignore[assignment]
         for label, proc in self.children:
@@ -142,6 +148,39 @@ class Supervisor:
                 proc.wait()
 
 
+def start_nodes(sup: Supervisor, spec: GraphSpec, params_file: Path, single_process: bool) -> None:
+    if single_process:
+        sup.start("all nodes (single process)",
+                  [sys.executable, "-m", "shoe_floor_ros.ros.single_process", str(params_file)])
+    else:
+        for node in spec.nodes:
+            sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file))
+
+
+def wait_for_nodes(fqns: list[str], timeout_s: float, sup: Supervisor | None = None) -> bool:
+    """Wait until every node in ``fqns`` is discovered on the DDS graph (or a child has died)."""
+    import rclpy
+    from rclpy.context import Context
+
+    ctx = Context()
+    rclpy.init(args=[], context=ctx)
+    try:
+        probe = rclpy.create_node("shoe_floor_graph_probe", context=ctx,
+                                  enable_rosout=False, start_parameter_services=False)
+        deadline = time.monotonic() + timeout_s
+        want = set(fqns)
+        while time.monotonic() < deadline:
+            seen = {f"{ns.rstrip('/')}/{n}" for n, ns in probe.get_node_names_and_namespaces()}
+            if want <= seen:
+                return True
+            if sup is not None and sup.first_exited() is not None:
+                return True  # the main loop reports the dead child
+            time.sleep(0.02)
+        return False
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
 def run_graph(path: str | Path, single_process: bool = False, duration_s: float | None = None) -> int:
     """Start the graph of ``path``; return 0 on a requested stop, non-zero if a child died."""
     spec = load_graph(path)
@@ -156,14 +195,15 @@ def run_graph(path: str | Path, single_process: bool = False, duration_s: float 
     signal.signal(signal.SIGINT, _request_stop)
     signal.signal(signal.SIGTERM, _request_stop)
     try:
-        for argv in spec.devices:
-            sup.start(f"device '{' '.join(argv)}'", device_command(argv))
-        if single_process:
-            sup.start("all nodes (single process)",
-                      [sys.executable, "-m", "shoe_floor_ros.ros.single_process", str(params_file)])
-        else:
-            for node in spec.nodes:
-                sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file))
+        start_nodes(sup, spec, params_file, single_process)
+        if spec.devices:
+            # devices stream at once: start them when every node is on the graph
+            if spec.nodes and not wait_for_nodes([n.fqn for n in spec.nodes], 30.0, sup):
+                print("[graph] ERROR: nodes did not appear on the graph within 30 s",
+                      file=sys.stderr, flush=True)
+                return 1
+            for argv in spec.devices:
+                sup.start(f"device '{' '.join(argv)}'", device_command(argv))
         t_end = None if duration_s is None else time.monotonic() + duration_s
         devices = {label for label, _ in sup.children if label.startswith("device")}
         finished: set[str] = set()
