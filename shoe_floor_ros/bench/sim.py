@@ -114,7 +114,7 @@ def grid_knob(repeat: int) -> list[dict[str, float]]:
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench sim") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__)
     ap.add_argument("--steps", type=int, default=2)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args(argv)
     costs = cost_by_effects(a.steps, a.repeat)
     base = costs[0]["ms_per_simulated_second"]
