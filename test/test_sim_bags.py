@@ -23,11 +23,19 @@ def test_bags_exist_and_fit_budget() -> None:
     assert total <= 20e6
 
 
-def test_regenerated_bag_is_byte_identical(tmp_path: Path) -> None:
-    """The smallest committed bag, regenerated, equals the committed one byte for byte
-    (if this fails after a model change: ``shoe-floor make-bags`` and commit bags/)."""
-    name = "heel_slip"
-    assert make_bags.main([name, "--check", "--out", str(BAGS)]) == 0
+def test_generation_is_deterministic(tmp_path: Path) -> None:
+    """Two generations of the smallest bag are byte-identical (fixed seeds, epoch, order)."""
+    for d in ("a", "b"):
+        cli.simulate_to_bag("heel_slip", tmp_path / d / "heel_slip")
+    assert make_bags.same_bag(tmp_path / "a" / "heel_slip", tmp_path / "b" / "heel_slip")
+
+
+def test_regenerated_bag_is_byte_identical_to_committed() -> None:
+    """The smallest committed bag, regenerated, equals the committed one byte for byte.
+    If this fails while the one above passes, a model the simulator uses (pressure, friction,
+    renderer) changed: run ``shoe-floor make-bags`` and commit bags/."""
+    assert make_bags.main(["heel_slip", "--check", "--out", str(BAGS)]) == 0, \
+        "bags/ are stale: run `shoe-floor make-bags` and commit bags/"
 
 
 def test_delayed_slip_bag_contents() -> None:
