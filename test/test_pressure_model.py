@@ -149,7 +149,7 @@ def test_numba_residuals_match_numpy_reference() -> None:
     for tie in (False, True):
         for free in (np.array([0, 1, 2]), np.array([0, 2])):
             args = (free, np.zeros(3), 0.26, 400.0, 300.0, xk, qk, float(qk.max()), xcol, wcol,
-                    0.12, 0.002, 0.05, 0.05, 1.2, tie)
+                    0.12, 0.002, 0.05, 0.05, 1.2, tie, 0.04)
             a = longitudinal_residuals(th, *args)
             b = _residuals_nb(th, *args)
             assert np.allclose(a, b, rtol=1e-10, atol=1e-10)
@@ -166,3 +166,31 @@ def test_stance_contour_follows_the_stance_phase() -> None:
     for s in np.linspace(0, 1, 21):
         p = stance_contour(cfg, s)
         assert p.valid and np.min(p.x_m) == pytest.approx(0.0)
+
+
+def test_numba_estimator_agrees_with_numpy_reference() -> None:
+    """Section field kernel and the LM fit: numba twins vs the NumPy/Python reference."""
+    from shoe_floor_ros.core.pressure.estimator import PressureEstimator, PressureEstimatorConfig
+    from shoe_floor_ros.core.pressure.model import _section_field_nb, section_field
+    from shoe_floor_ros.core.pressure.synthetic import synthetic_case
+
+    rng = np.random.default_rng(5)
+    u = rng.uniform(-1, 1, (9, 7))
+    mask = rng.uniform(size=(9, 7)) > 0.3
+    mask[:, 3] = False
+    coeffs = rng.normal(0, 0.6, (7, 6))
+    coeffs[:, 0] = 1.0
+    coeffs[5] = [-1.0, 0, 0, 0, 0, 0]                 # all negative: uniform fallback
+    f_nx = rng.uniform(0, 1000, 7)
+    for clamp in (True, False):
+        a, na = section_field(u, mask, coeffs, f_nx, 0.005, clamp)
+        b, nb = _section_field_nb(u, mask, coeffs, f_nx, 0.005, clamp)
+        assert na == nb and np.allclose(a, b, rtol=1e-12, atol=1e-9)
+    ests = [PressureEstimator(PressureEstimatorConfig(use_numba=k)) for k in (True, False)]
+    for s in np.linspace(0.05, 0.95, 7):
+        case = synthetic_case(float(s), noise_rel=0.05, rng=rng)
+        r = [e.estimate(case.polygon, case.forces, case.psecr, float(s), grid=case.truth.grid)
+             for e in ests]
+        assert r[0].iterations == r[1].iterations
+        assert np.allclose(r[0].field.values, r[1].field.values, rtol=1e-7, atol=1e-6)
+        assert r[0].params.heel_mu == pytest.approx(r[1].params.heel_mu, abs=1e-9)

@@ -45,6 +45,7 @@ from shoe_floor_ros.core.pressure.model import (
     contact_mask,
     default_grid,
     evaluate_on_frame,
+    grid_axes,
 )
 
 STATUS_OK = 0   # PsecrReadings.STATUS_OK
@@ -74,12 +75,14 @@ class PressureEstimatorConfig:
     sigma_default: float = 0.4                # Table 1's 0.4 read as the log-normal sigma
     sigma_min: float = 0.05
     sigma_max: float = 1.2
+    peak_margin_fraction: float = 0.04        # fitted peaks stay this fraction of l_s off the tips
     heel_peak_fraction_default: float = 0.2   # initial heel peak, fraction of l_s from C1
     toe_peak_fraction_default: float = 0.75   # initial toe peak, fraction of l_s from C1
     cop_tolerance_m: float = 0.002            # COP residual scale in the fit
     prior_weight: float = 0.05                # weak pull to the previous frame's parameters
     max_iterations: int = 12
     step_tolerance: float = 1e-4              # stop when the parameter step is below this
+    restart_cost: float = 1.0                 # warm fit worse than this: also try a cold start
     use_numba: bool = True                    # False: the NumPy reference of the fit residuals
     min_total_force_n: float = 20.0           # below: no contact
     edge_of_stance_fraction: float = 0.05     # paper drops the first/last 5 % of stance
@@ -91,8 +94,10 @@ class PressureEstimatorConfig:
             raise ValueError(f"legendre_order must be 1..{MAX_ORDER}, got {self.legendre_order}")
         if self.section_interpolation not in INTERPOLATIONS:
             raise ValueError(f"section_interpolation must be one of {INTERPOLATIONS}")
-        if not 0 < self.sigma_min <= self.sigma_default <= self.sigma_max:
-            raise ValueError("need 0 < sigma_min <= sigma_default <= sigma_max")
+        if not 0 < self.sigma_min < self.sigma_default < self.sigma_max:
+            raise ValueError("need 0 < sigma_min < sigma_default < sigma_max")
+        if not 0 <= self.peak_margin_fraction < 0.45:
+            raise ValueError("peak_margin_fraction must be in [0, 0.45)")
         if self.legendre_regularisation <= 0:
             raise ValueError("legendre_regularisation must be > 0")
 
@@ -225,7 +230,7 @@ class PressureEstimator:
             notes.append("no heel/toe split: s_H = s_T = F_z / 2")
         mask_u = contact_mask(frame, grid)
         mask, _, forced = mask_u
-        xc = grid.centres()[0][0] - frame.x_rear_m
+        xc = grid_axes(grid)[0] - frame.x_rear_m
         col_w = mask.sum(axis=0).astype(float)
         col_w = np.where(col_w > 0, 1.0, 0.0) if not forced else col_w
         theta, iters = self._fit_longitudinal(frame.length_m, s_h, s_t, sec_x[q_ok] - frame.x_rear_m,
@@ -233,15 +238,17 @@ class PressureEstimator:
                                               cop_meas_x - frame.x_rear_m)
         self._theta_prev = theta
         params = self._params(theta, frame.length_m, s_h, s_t, order, sec_x, coeffs)
-        p, mask, info = evaluate_on_frame(params, frame, grid, total_force_n=fz, mask_u=mask_u)
+        p, mask, info = evaluate_on_frame(params, frame, grid, total_force_n=fz, mask_u=mask_u,
+                                          use_numba=cfg.use_numba)
         fieldv = GridField(grid, p, mask)
         tot = float(p.sum()) * grid.cell_area_m2
         if not (np.all(np.isfinite(p)) and math.isfinite(tot)):
             return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
                                  "non-finite field")
-        xs, ys = grid.centres()
-        cop_x = float((p * xs).sum() / p.sum()) if tot > 0 else 0.0
-        cop_y = float((p * ys).sum() / p.sum()) if tot > 0 else 0.0
+        gx, gy = grid_axes(grid)
+        psum = float(p.sum())
+        cop_x = float(p.sum(axis=0) @ gx) / psum if tot > 0 else 0.0
+        cop_y = float(p.sum(axis=1) @ gy) / psum if tot > 0 else 0.0
         if info.forced_cell:
             notes.append("patch smaller than one cell: nearest cell carries the load")
         if info.uniform_fallback:
@@ -343,24 +350,33 @@ class PressureEstimator:
 
     def _theta_default(self) -> np.ndarray:
         c = self.cfg
-        return np.array([_logit(c.heel_peak_fraction_default),
-                         _logit(c.toe_peak_fraction_default), math.log(c.sigma_default)])
+        m = c.peak_margin_fraction
+
+        def inv(f: float) -> float:
+            return _logit((f - m) / (1.0 - 2.0 * m))
+
+        sig = (c.sigma_default - c.sigma_min) / max(c.sigma_max - c.sigma_min, 1e-12)
+        return np.array([inv(c.heel_peak_fraction_default), inv(c.toe_peak_fraction_default),
+                         _logit(sig)])
 
     def _fit_longitudinal(self, length: float, s_h: float, s_t: float, xk: np.ndarray,
                           qk: np.ndarray, xcol: np.ndarray, wcol: np.ndarray,
                           cop_meas: float) -> tuple[np.ndarray, int]:
+        """Fit theta; warm start from the previous frame, and a cold restart from the defaults
+        when the warm fit stays poor (cost > ``restart_cost``, e.g. stuck after a phase change)."""
         cfg = self.cfg
-        prior = self._theta_prev if self._theta_prev is not None else self._theta_default()
+        default = self._theta_default()
+        warm = self._theta_prev is not None
+        prior = self._theta_prev if warm else default
         free = [0, 1, 2]
         if cfg.tie_peaks:
             free.remove(1)
         if not cfg.fit_sigma:
             free.remove(2)
-        theta = prior.copy()
-        if not cfg.fit_sigma:
-            theta[2] = math.log(cfg.sigma_default)
+            prior = prior.copy()
+            prior[2] = default[2]
         if not free:
-            return theta, 0
+            return prior.copy(), 0
         qmax = float(np.max(qk)) if qk.size and np.max(qk) > 0 else 0.0
         fr = np.array(free, dtype=np.int64)
         kern = _residuals_nb if cfg.use_numba else longitudinal_residuals
@@ -368,8 +384,25 @@ class PressureEstimator:
                 np.ascontiguousarray(xk, float), np.ascontiguousarray(qk, float), qmax,
                 np.ascontiguousarray(xcol, float), np.ascontiguousarray(wcol, float),
                 float(cop_meas), float(cfg.cop_tolerance_m), float(cfg.prior_weight),
-                float(cfg.sigma_min), float(cfg.sigma_max), bool(cfg.tie_peaks))
+                float(cfg.sigma_min), float(cfg.sigma_max), bool(cfg.tie_peaks),
+                float(cfg.peak_margin_fraction))
+        theta, cost, it = self._solve(kern, args, prior.copy(), free)
+        if warm and cost > cfg.restart_cost:
+            start = default.copy()
+            t2, c2, i2 = self._solve(kern, args, start, free)
+            it += i2
+            if c2 < cost:
+                theta, cost = t2, c2
+        return theta, it
 
+    def _solve(self, kern, args, theta: np.ndarray, free: list[int]  # type: ignore[no-untyped-def]
+               ) -> tuple[np.ndarray, float, int]:
+        """Damped Gauss-Newton (Levenberg-Marquardt) with a forward-difference Jacobian."""
+        cfg = self.cfg
+        if cfg.use_numba:
+            th, cost, it = _lm_nb(np.ascontiguousarray(theta, float), int(cfg.max_iterations),
+                                  float(cfg.step_tolerance), *args)
+            return th, float(cost), int(it)
         lam = 1e-2
         r = kern(theta[None, :], *args)[0]
         cost = float(r @ r)
@@ -403,24 +436,26 @@ class PressureEstimator:
             if (not improved or float(np.max(np.abs(step))) < cfg.step_tolerance
                     or gain < 1e-9 * (1.0 + cost)):
                 break
-        return theta, it
+        return theta, cost, it
 
     def _params(self, theta: np.ndarray, length: float, s_h: float, s_t: float, order: int,
                 sec_x: np.ndarray, coeffs: np.ndarray) -> PressureModelParams:
         c = self.cfg
         mu_h, mu_t, sig = _decode_one(float(theta[0]), float(theta[1]), float(theta[2]), length,
-                                      c.sigma_min, c.sigma_max, c.tie_peaks)
+                                      c.sigma_min, c.sigma_max, c.tie_peaks,
+                                      c.peak_margin_fraction)
         return PressureModelParams(s_h, s_t, float(mu_h), float(sig), float(mu_t), float(sig),
                                    order, sec_x, coeffs, self.cfg.section_interpolation)
 
 
 def _decode_one(t0: float, t1: float, t2: float, length: float, sigma_min: float,
-                sigma_max: float, tie: bool) -> tuple[float, float, float]:
-    """theta -> (mu_H, mu_T, sigma): peak x_H = l sigmoid(t0), toe peak x_T = l sigmoid(t1)."""
-    sig = min(max(math.exp(min(t2, 50.0)), sigma_min), sigma_max)
+                sigma_max: float, tie: bool, margin: float) -> tuple[float, float, float]:
+    """theta -> (mu_H, mu_T, sigma): peaks x = l (m + (1 - 2 m) sigmoid(t)), m = margin."""
+    sig = sigma_min + (sigma_max - sigma_min) / (1.0 + math.exp(-t2))
     ls = max(length, 1e-6)
-    x_h = max(ls / (1.0 + math.exp(-t0)), 1e-9)
-    d_t = max(ls - ls / (1.0 + math.exp(-t1)), 1e-9)
+    span = 1.0 - 2.0 * margin
+    x_h = max(ls * (margin + span / (1.0 + math.exp(-t0))), 1e-9)
+    d_t = max(ls - ls * (margin + span / (1.0 + math.exp(-t1))), 1e-9)
     if tie:     # x_H + x_T = l_s  <=>  heel peak from C1 = toe peak from C2
         d_t = x_h
     return math.log(x_h) + sig * sig, math.log(d_t) + sig * sig, sig
@@ -430,7 +465,7 @@ def longitudinal_residuals(th: np.ndarray, free: np.ndarray, prior: np.ndarray, 
                            s_h: float, s_t: float, xk: np.ndarray, qk: np.ndarray, qmax: float,
                            xcol: np.ndarray, wcol: np.ndarray, cop_meas: float, cop_tol: float,
                            prior_w: float, sigma_min: float, sigma_max: float,
-                           tie: bool) -> np.ndarray:
+                           tie: bool, margin: float) -> np.ndarray:
     """Residuals of the longitudinal fit for a batch of theta (B, 3) -> (B, R). NumPy reference.
 
     r = [(c f_nx(x_k) - q_k) / q_max (k = 1..n, c the best common scale; only if q_max > 0),
@@ -441,7 +476,7 @@ def longitudinal_residuals(th: np.ndarray, free: np.ndarray, prior: np.ndarray, 
     out = np.empty((th.shape[0], (xk.size if qmax > 0 else 0) + 1 + free.size))
     for b in range(th.shape[0]):
         mu_h, mu_t, sig = _decode_one(th[b, 0], th[b, 1], th[b, 2], length, sigma_min,
-                                      sigma_max, tie)
+                                      sigma_max, tie, margin)
         fk = s_h * _lnpdf(xk, mu_h, sig) + s_t * _lnpdf(length - xk, mu_t, sig)
         fc = (s_h * _lnpdf(xcol, mu_h, sig) + s_t * _lnpdf(length - xcol, mu_t, sig)) * wcol
         j = 0
@@ -457,6 +492,58 @@ def longitudinal_residuals(th: np.ndarray, free: np.ndarray, prior: np.ndarray, 
     return out
 
 
+@njit(cache=True)
+def _lm_nb(theta, max_iterations, step_tolerance, free, prior, length, s_h, s_t, xk, qk,  # type: ignore[no-untyped-def]
+           qmax, xcol, wcol, cop_meas, cop_tol, prior_w, sigma_min, sigma_max, tie, margin):
+    """numba twin of :meth:`PressureEstimator._solve` (same steps, same stopping rules)."""
+    args = (free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol, cop_meas, cop_tol, prior_w,
+            sigma_min, sigma_max, tie, margin)
+    p = free.size
+    th = theta.copy()
+    lam = 1e-2
+    r = _residuals_nb(th.reshape(1, 3), *args)[0]
+    cost = float(np.dot(r, r))
+    h = 1e-6
+    it = 0
+    for it in range(1, max_iterations + 1):  # noqa: B007 - returned
+        pert = np.empty((p, 3))
+        for j in range(p):
+            pert[j] = th
+            pert[j, free[j]] += h
+        rp = _residuals_nb(pert, *args)
+        J = np.empty((r.size, p))
+        for j in range(p):
+            J[:, j] = (rp[j] - r) / h
+        A = J.T @ J
+        g = J.T @ r
+        Ar = A + 1e-12 * np.eye(p)
+        if float(np.dot(g, np.linalg.solve(Ar, g))) < 1e-10 * (1.0 + cost):
+            break
+        improved = False
+        step = np.zeros(p)
+        gain = 0.0
+        for _ in range(6):
+            D = A.copy()
+            for j in range(p):
+                D[j, j] += lam * (A[j, j] + 1e-9)
+            step = np.linalg.solve(D, -g)
+            cand = th.copy()
+            for j in range(p):
+                cand[free[j]] += min(max(step[j], -2.0), 2.0)
+            rc = _residuals_nb(cand.reshape(1, 3), *args)[0]
+            cc = float(np.dot(rc, rc))
+            if np.isfinite(cc) and cc < cost:
+                gain = cost - cc
+                th, r, cost = cand, rc, cc
+                lam = max(lam / 3.0, 1e-6)
+                improved = True
+                break
+            lam *= 10.0
+        if (not improved) or np.max(np.abs(step)) < step_tolerance or gain < 1e-9 * (1.0 + cost):
+            break
+    return th, cost, it
+
+
 def _lnpdf(x: np.ndarray, mu: float, sigma: float) -> np.ndarray:
     """Log-normal density, 0 for x <= 0 (the fit's twin of lognormal_pdf)."""
     s = max(sigma, SIGMA_MIN)
@@ -468,16 +555,17 @@ def _lnpdf(x: np.ndarray, mu: float, sigma: float) -> np.ndarray:
 
 @njit(cache=True)
 def _residuals_nb(th, free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol,  # type: ignore[no-untyped-def]
-                  cop_meas, cop_tol, prior_w, sigma_min, sigma_max, tie):
+                  cop_meas, cop_tol, prior_w, sigma_min, sigma_max, tie, margin):
     """numba twin of :func:`longitudinal_residuals` (same algorithm, loops)."""
     nk = xk.size if qmax > 0 else 0
     out = np.empty((th.shape[0], nk + 1 + free.size))
     inv = 1.0 / math.sqrt(2.0 * math.pi)
     for b in range(th.shape[0]):
-        sig = min(max(math.exp(min(th[b, 2], 50.0)), sigma_min), sigma_max)
+        sig = sigma_min + (sigma_max - sigma_min) / (1.0 + math.exp(-th[b, 2]))
         ls = max(length, 1e-6)
-        x_h = max(ls / (1.0 + math.exp(-th[b, 0])), 1e-9)
-        d_t = max(ls - ls / (1.0 + math.exp(-th[b, 1])), 1e-9)
+        span = 1.0 - 2.0 * margin
+        x_h = max(ls * (margin + span / (1.0 + math.exp(-th[b, 0]))), 1e-9)
+        d_t = max(ls - ls * (margin + span / (1.0 + math.exp(-th[b, 1]))), 1e-9)
         if tie:
             d_t = x_h
         s = max(sig, 1e-3)

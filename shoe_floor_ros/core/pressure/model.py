@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from shoe_floor_ros.core.contour import ContactPolygon
 from shoe_floor_ros.core.grid import GridField, GridSpec
@@ -92,10 +93,16 @@ class EvalInfo:
     uniform_fallback: bool = False  # model integrates to 0 over the patch: spread uniformly
 
 
+def grid_axes(grid: GridSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Cell-centre x (nx,) and y (ny,) of a grid."""
+    xc = grid.origin_x_m + (np.arange(grid.nx) + 0.5) * grid.cell_size_m
+    yc = grid.origin_y_m + (np.arange(grid.ny) + 0.5) * grid.cell_size_m
+    return xc, yc
+
+
 def contact_mask(frame: ContactFrame, grid: GridSpec) -> tuple[np.ndarray, np.ndarray, bool]:
     """(mask (ny, nx), u (ny, nx), forced): cell centres inside the patch; at least one cell."""
-    xs, ys = grid.centres()
-    xc, yc = xs[0], ys[:, 0]
+    xc, yc = grid_axes(grid)
     y_minus, y_plus = frame.branches(xc)
     width = y_plus - y_minus
     inside_x = (xc >= frame.x_rear_m) & (xc <= frame.x_rear_m + frame.length_m) & (width > 0)
@@ -117,14 +124,15 @@ def contact_mask(frame: ContactFrame, grid: GridSpec) -> tuple[np.ndarray, np.nd
 def evaluate_on_frame(params: PressureModelParams, frame: ContactFrame, grid: GridSpec,
                       total_force_n: float | None = None, clamp_negative: bool = True,
                       mask_u: tuple[np.ndarray, np.ndarray, bool] | None = None,
-                      ) -> tuple[np.ndarray, np.ndarray, EvalInfo]:
+                      use_numba: bool = True) -> tuple[np.ndarray, np.ndarray, EvalInfo]:
     """Pressure [Pa] (ny, nx) and mask; scaled to ``total_force_n`` when given (and > 0).
 
-    ``mask_u``: a precomputed :func:`contact_mask` of the same frame and grid.
+    ``mask_u``: a precomputed :func:`contact_mask` of the same frame and grid. ``use_numba``:
+    the lateral shape and section normalisation by the numba kernel (False: NumPy reference).
     """
     info = EvalInfo()
     mask, u, info.forced_cell = mask_u if mask_u is not None else contact_mask(frame, grid)
-    xc = grid.centres()[0][0]
+    xc = grid_axes(grid)[0]
     xl = np.clip(xc - frame.x_rear_m, 0.0, None)
     if info.forced_cell:
         xl = np.full_like(xl, max(frame.length_m, 0.0) * 0.5)
@@ -132,20 +140,14 @@ def evaluate_on_frame(params: PressureModelParams, frame: ContactFrame, grid: Gr
                                 params.heel_sigma, params.toe_scale_n, params.toe_mu,
                                 params.toe_sigma)
     f_nx = np.where(np.isfinite(f_nx) & (f_nx > 0), f_nx, 0.0)
-    g = evaluate_shape(u, params.coefficients_at(xc))
-    g = np.where(mask & np.isfinite(g), g, 0.0)
     n_in = int(mask.sum())
-    if clamp_negative:
-        neg = g < 0
-        info.clamped_fraction = float(neg.sum()) / max(n_in, 1)
-        g = np.where(neg, 0.0, g)
-    col = g.sum(axis=0)
-    ncol = mask.sum(axis=0)
-    # a section whose clamped shape vanishes everywhere: uniform across the section
-    g = np.where((col <= 0)[None, :] & mask, 1.0, g)
-    col = np.where(col > 0, col, ncol.astype(float))
-    weight = np.where(mask, g / (np.where(col > 0, col, 1.0) * grid.cell_size_m)[None, :], 0.0)
-    p = f_nx[None, :] * weight
+    coeffs = np.ascontiguousarray(params.coefficients_at(xc), dtype=float)
+    if use_numba:
+        p, n_neg = _section_field_nb(u, mask, coeffs, f_nx, float(grid.cell_size_m),
+                                     bool(clamp_negative))
+    else:
+        p, n_neg = section_field(u, mask, coeffs, f_nx, grid.cell_size_m, clamp_negative)
+    info.clamped_fraction = n_neg / max(n_in, 1)
     if total_force_n is not None and total_force_n > 0:
         s = float(p.sum()) * grid.cell_area_m2
         if s > 0 and np.isfinite(s):
@@ -154,6 +156,70 @@ def evaluate_on_frame(params: PressureModelParams, frame: ContactFrame, grid: Gr
             info.uniform_fallback = True
             p = np.where(mask, total_force_n / (max(n_in, 1) * grid.cell_area_m2), 0.0)
     return p, mask, info
+
+
+def section_field(u: np.ndarray, mask: np.ndarray, coeffs: np.ndarray, f_nx: np.ndarray,
+                  cell_size_m: float, clamp_negative: bool = True) -> tuple[np.ndarray, int]:
+    """p = f_nx(x) g+(u) / (sum over the section's cells of g+ c) [Pa]; NumPy reference.
+
+    A section whose clamped shape vanishes everywhere is loaded uniformly across its cells.
+    Returns the field and the number of in-contact cells whose polynomial was negative.
+    """
+    g = evaluate_shape(u, coeffs)
+    g = np.where(mask & np.isfinite(g), g, 0.0)
+    n_neg = 0
+    if clamp_negative:
+        neg = g < 0
+        n_neg = int(neg.sum())
+        g = np.where(neg, 0.0, g)
+    col = g.sum(axis=0)
+    ncol = mask.sum(axis=0)
+    g = np.where((col <= 0)[None, :] & mask, 1.0, g)
+    col = np.where(col > 0, col, ncol.astype(float))
+    weight = np.where(mask, g / (np.where(col > 0, col, 1.0) * cell_size_m)[None, :], 0.0)
+    return f_nx[None, :] * weight, n_neg
+
+
+@njit(cache=True)
+def _section_field_nb(u, mask, coeffs, f_nx, cell_size_m, clamp_negative):  # type: ignore[no-untyped-def]
+    """numba twin of :func:`section_field` (Legendre by the Bonnet recurrence)."""
+    ny, nx = u.shape
+    order = coeffs.shape[1] - 1
+    p = np.zeros((ny, nx))
+    n_neg = 0
+    for ix in range(nx):
+        tot = 0.0
+        cnt = 0
+        for iy in range(ny):
+            if not mask[iy, ix]:
+                continue
+            cnt += 1
+            x = u[iy, ix]
+            p0, p1 = 1.0, x
+            g = coeffs[ix, 0]
+            if order >= 1:
+                g += coeffs[ix, 1] * x
+            for n in range(2, order + 1):
+                p2 = ((2 * n - 1) * x * p1 - (n - 1) * p0) / n
+                g += coeffs[ix, n] * p2
+                p0, p1 = p1, p2
+            if not np.isfinite(g):
+                g = 0.0
+            if g < 0 and clamp_negative:
+                n_neg += 1
+                g = 0.0
+            p[iy, ix] = g
+            tot += g
+        if cnt == 0:
+            continue
+        if tot <= 0:
+            for iy in range(ny):
+                p[iy, ix] = 1.0 if mask[iy, ix] else 0.0
+            tot = float(cnt)
+        scale = f_nx[ix] / (tot * cell_size_m)
+        for iy in range(ny):
+            p[iy, ix] *= scale
+    return p, n_neg
 
 
 def evaluate_pressure(params: PressureModelParams, polygon: ContactPolygon, grid: GridSpec,
