@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import socket
 import sys
 import tempfile
 import time
@@ -37,50 +36,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from shoe_floor_ros.core.timebase import stamp_to_ns
-from shoe_floor_ros.ros.launcher import NodeSpec, Supervisor, device_command, node_command
+from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_BAG = ROOT / "bags" / "delayed_slip_soap"
-BASE_CONFIG = ROOT / "config" / "graph.yaml"
-SOAP = {"mu_static": 0.55, "mu_dynamic": 0.1}
-CLK_TCK = os.sysconf("SC_CLK_TCK")
-
-
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def graph_params(foot: str, ft_port: int, psecr_port: int, camera: bool) -> tuple[dict, list[NodeSpec]]:
-    """The default graph's parameters for one foot, on free ports, soap floor."""
-    params = yaml.safe_load(BASE_CONFIG.read_text())
-    params.pop("/shoe_floor_graph", None)
-
-    def node_entry(fqn: str) -> dict:
-        return params.setdefault(fqn, {}).setdefault("ros__parameters", {})
-
-    node_entry(f"/{foot}/ft_driver").update(listen_port=ft_port, foot=foot)
-    node_entry(f"/{foot}/psecr_reader").update(listen_port=psecr_port, foot=foot)
-    node_entry(f"/{foot}/slip_predictor").update(SOAP)
-    nodes = [NodeSpec(t, f"/{foot}", t) for t in
-             ("ft_driver", "psecr_reader", "pressure_estimator", "slip_predictor", "rcof_monitor")]
-    if camera:
-        node_entry("/camera_source").update(source="synthetic:56", rate_hz=112.0, loop=True)
-        nodes += [NodeSpec("camera_source", "/", "camera_source"),
-                  NodeSpec("contour_extractor", f"/{foot}", "contour_extractor")]
-    return params, nodes
-
-
-def cpu_s(pid: int) -> float:
-    try:
-        f = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-        return (int(f[11]) + int(f[12])) / CLK_TCK
-    except (FileNotFoundError, IndexError, ValueError):
-        return float("nan")
 
 
 def pct(a: list[float], q: float) -> float:
@@ -92,60 +53,36 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from shoe_floor_ros.ros.launcher import wait_for_nodes
     from shoe_floor_ros.ros.probe import Probe
 
-    ft_port, psecr_port = free_udp_port(), free_udp_port()
-    params, nodes = graph_params(foot, ft_port, psecr_port, camera)
-    with tempfile.TemporaryDirectory() as tmp:
-        tmpd = Path(tmp)
-        pfile = tmpd / "params.yaml"
-        pfile.write_text(yaml.safe_dump(params))
-        sup = Supervisor()
-        procs = {n.fqn: sup.start(f"node {n.fqn}", node_command(n, pfile), log=tmpd / f"{n.name}.log")
-                 for n in nodes}
-        rclpy.init(args=[])
-        probe = Probe({
-            f"/{foot}/slip/alerts": lambda m: (stamp_to_ns(m.header.stamp),
-                                               stamp_to_ns(m.trigger_stamp), m.type),
-            f"/{foot}/rcof/state": lambda m: stamp_to_ns(m.header.stamp),
-            f"/{foot}/friction/field": lambda m: stamp_to_ns(m.header.stamp),
-        })
-        ex = SingleThreadedExecutor()
-        ex.add_node(probe)
-        try:
-            if not wait_for_nodes([n.fqn for n in nodes], 60.0, sup):
-                raise RuntimeError("graph did not come up")
+    rclpy.init(args=[])
+    probe = Probe({
+        f"/{foot}/slip/alerts": lambda m: (stamp_to_ns(m.header.stamp),
+                                           stamp_to_ns(m.trigger_stamp), m.type),
+        f"/{foot}/rcof/state": lambda m: stamp_to_ns(m.header.stamp),
+        f"/{foot}/friction/field": lambda m: stamp_to_ns(m.header.stamp),
+    })
+    ex = SingleThreadedExecutor()
+    ex.add_node(probe)
+    try:
+        with tempfile.TemporaryDirectory() as tmp, LiveGraph(Path(tmp), foot, "soap", camera) as g:
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
-            common = ["--source", f"bag:{bag}", "--rate-hz", str(rate_hz), "--duration-s", str(duration_s),
-                      "--params-file", str(pfile), "--foot", foot]
-            cpu0 = {k: cpu_s(p.pid) for k, p in procs.items()}
+            cpu0 = g.cpu()
             t0 = time.monotonic()
-            devs = [sup.start("ft emulator", device_command(("emulate", "ft", "--protocol", "shoe",
-                                                              "--dest-port", str(ft_port), *common)),
-                              log=tmpd / "emu_ft.log"),
-                    sup.start("psecr emulator", device_command(("emulate", "psecr", "--dest-port",
-                                                                 str(psecr_port), *common)),
-                              log=tmpd / "emu_psecr.log")]
-            while any(d.poll() is None for d in devs):
+            g.stream(f"bag:{bag}", rate_hz, duration_s)
+            while g.streaming():
                 ex.spin_once(timeout_sec=0.01)
             wall = time.monotonic() - t0
-            cpu1 = {k: cpu_s(p.pid) for k, p in procs.items()}
-            # drain what is still in flight: until nothing has arrived for 0.5 s
-            while time.time_ns() - probe.last_ns < 500_000_000:
-                ex.spin_once(timeout_sec=0.05)
-            dead = [k for k, p in procs.items() if p.poll() is not None]
-            log = (tmpd / "emu_ft.log").read_text()
-        finally:
-            ex.shutdown()
-            probe.destroy_node()
-            rclpy.try_shutdown()
-            sup.stop()
-    if dead:
-        raise RuntimeError(f"nodes died during the run: {dead}")
-    triggers = int(log.split("done: ")[1].split()[0]) if "done: " in log else 0
+            cpu1 = g.cpu()
+            wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns)
+            g.check_alive()
+            triggers = g.triggers_sent()
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        rclpy.try_shutdown()
     rec = probe.records
     alerts = rec[f"/{foot}/slip/alerts"]
     alert_ms = [(pub - trig) / 1e6 for _, (pub, trig, _) in alerts]
@@ -163,7 +100,7 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
         "rcof_p50_ms": pct(rcof_ms, 50), "rcof_p99_ms": pct(rcof_ms, 99),
         "rcof_max_ms": max(rcof_ms, default=float("nan")),
         "loss": (1.0 - n_rcof / triggers) if triggers else float("nan"),
-        "cpu_percent": {k: round(100 * (cpu1[k] - cpu0[k]) / wall, 1) for k in procs},
+        "cpu_percent": {k: round(100 * (cpu1[k] - cpu0[k]) / wall, 1) for k in cpu0},
     }
 
 

@@ -1,0 +1,125 @@
+"""The live graph of one foot on emulated devices: used by ``shoe-floor demo`` and
+``shoe-floor bench latency`` (and tests). Every node is its own process; the device emulators
+start only once every node is on the DDS graph, so no datagram is sent to a closed port.
+"""
+
+from __future__ import annotations
+
+import socket
+import time
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import yaml
+
+from shoe_floor_ros.ros.launcher import NodeSpec, Supervisor, device_command, node_command, wait_for_nodes
+
+ROOT = Path(__file__).resolve().parents[2]
+BASE_CONFIG = ROOT / "config" / "graph.yaml"
+FLOORS = {"soap": {"mu_static": 0.55, "mu_dynamic": 0.1},   # seed 000 Table 1
+          "dry": {"mu_static": 1.05, "mu_dynamic": 0.75}}
+PIPELINE = ("ft_driver", "psecr_reader", "pressure_estimator", "slip_predictor", "rcof_monitor")
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a process (``/proc/<pid>/stat``)."""
+    import os
+
+    try:
+        f = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+    except (FileNotFoundError, IndexError, ValueError):
+        return float("nan")
+
+
+class LiveGraph:
+    """Nodes of one foot (+ optional camera) from the default params, on free loopback ports."""
+
+    def __init__(self, workdir: Path, foot: str = "left", floor: str = "soap", camera: bool = False,
+                 extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG) -> None:
+        self.workdir = workdir
+        self.foot = foot
+        self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
+        params: dict[str, Any] = yaml.safe_load(base_config.read_text())
+        params.pop("/shoe_floor_graph", None)
+
+        def entry(fqn: str) -> dict[str, Any]:
+            return params.setdefault(fqn, {}).setdefault("ros__parameters", {})
+
+        entry(f"/{foot}/ft_driver").update(listen_port=self.ft_port, foot=foot)
+        entry(f"/{foot}/psecr_reader").update(listen_port=self.psecr_port, foot=foot)
+        entry(f"/{foot}/slip_predictor").update(FLOORS[floor])
+        entry(f"/{foot}/rcof_monitor").update(available_cof=FLOORS[floor]["mu_static"])
+        self.nodes = [NodeSpec(t, f"/{foot}", t) for t in PIPELINE]
+        if camera:
+            entry("/camera_source").update(source="synthetic:56", rate_hz=112.0, loop=True)
+            self.nodes += [NodeSpec("camera_source", "/", "camera_source"),
+                           NodeSpec("contour_extractor", f"/{foot}", "contour_extractor")]
+        self.nodes += list(extra_nodes)
+        self.params_file = workdir / "params.yaml"
+        self.params_file.write_text(yaml.safe_dump(params, sort_keys=False))
+        self.sup = Supervisor()
+        self.procs: dict[str, Any] = {}
+        self.devices: list[Any] = []
+
+    def start(self, timeout_s: float = 60.0) -> None:
+        for n in self.nodes:
+            self.procs[n.fqn] = self.sup.start(f"node {n.fqn}", node_command(n, self.params_file),
+                                               log=self.workdir / f"{n.name}.log")
+        if not wait_for_nodes([n.fqn for n in self.nodes], timeout_s, self.sup):
+            raise RuntimeError(f"graph did not come up in {timeout_s} s; logs in {self.workdir}")
+        self.check_alive()
+
+    def stream(self, source: str, rate_hz: float, duration_s: float) -> None:
+        """Start the F/T (shoe protocol) and PSECR emulators on ``source`` (e.g. ``bag:PATH``)."""
+        common = ("--source", source, "--rate-hz", str(rate_hz), "--duration-s", str(duration_s),
+                  "--params-file", str(self.params_file), "--foot", self.foot)
+        self.devices = [
+            self.sup.start("ft emulator", device_command(
+                ("emulate", "ft", "--protocol", "shoe", "--dest-port", str(self.ft_port), *common)),
+                log=self.workdir / "emu_ft.log"),
+            self.sup.start("psecr emulator", device_command(
+                ("emulate", "psecr", "--dest-port", str(self.psecr_port), *common)),
+                log=self.workdir / "emu_psecr.log")]
+
+    def streaming(self) -> bool:
+        return any(d.poll() is None for d in self.devices)
+
+    def triggers_sent(self) -> int:
+        log = (self.workdir / "emu_ft.log").read_text()
+        return int(log.split("done: ")[1].split()[0]) if "done: " in log else 0
+
+    def check_alive(self) -> None:
+        dead = {k: p.returncode for k, p in self.procs.items() if p.poll() is not None}
+        if dead:
+            names = ", ".join(f"{k} (exit {rc}, log {self.workdir / (k.rsplit('/', 1)[1] + '.log')})"
+                              for k, rc in dead.items())
+            raise RuntimeError(f"nodes died: {names}")
+
+    def cpu(self) -> dict[str, float]:
+        return {k: cpu_s(p.pid) for k, p in self.procs.items()}
+
+    def stop(self) -> None:
+        self.sup.stop()
+
+    def __enter__(self) -> LiveGraph:
+        self.start()
+        return self
+
+    def __exit__(self, et: type[BaseException] | None, ev: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.stop()
+
+
+def wait_quiet(spin_once: Any, last_ns: Any, quiet_s: float = 0.5, timeout_s: float = 10.0) -> None:
+    """Spin until nothing has arrived for ``quiet_s`` (messages in flight are drained)."""
+    deadline = time.monotonic() + timeout_s
+    while time.time_ns() - last_ns() < quiet_s * 1e9 and time.monotonic() < deadline:
+        spin_once()
