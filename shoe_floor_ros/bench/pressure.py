@@ -14,7 +14,8 @@ runs over the stance; per configuration:
 
 Sweeps: Legendre order 1-5, cell size, section interpolation (linear / nearest), each with the
 others at the default; plus, as the baseline measured in the same run, the default with the NumPy
-reference of the fit residuals (``use_numba = False``). Target: <= 1 ms per frame at the default.
+references of the numba kernels (fit residuals, LM loop, section field: ``use_numba = False``).
+Target: <= 1 ms per frame at the default.
 
 Last stdout line: JSON with ``ms_per_frame_default``, ``cop_error_mm_default`` and the rest.
 """
@@ -111,9 +112,10 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pressure")
     rows += [(f"order={k}", dataclasses.replace(default, legendre_order=k)) for k in (1, 2, 3, 4, 5)]
     rows += [(f"cell={c * 1e3:g}mm", dataclasses.replace(default, cell_size_m=c)) for c in a.cells]
     rows += [("interp=nearest", dataclasses.replace(default, section_interpolation="nearest"))]
-    rows += [("tie_peaks", dataclasses.replace(default, tie_peaks=True)),
+    rows += [("refinements=0", dataclasses.replace(default, lateral_refinements=0)),
+             ("tie_peaks", dataclasses.replace(default, tie_peaks=True)),
              ("fixed_sigma", dataclasses.replace(default, fit_sigma=False)),
-             ("baseline_numpy_fit", dataclasses.replace(default, use_numba=False))]
+             ("baseline_numpy", dataclasses.replace(default, use_numba=False))]
     out: dict[str, dict[str, Any]] = {}
     print(f"pressure estimator: {a.frames} frames over a stance, PSECR noise {a.noise:.0%}, "
           f"reference grid {REFERENCE_CELL_M * 1e3:g} mm; default cell "
@@ -130,7 +132,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pressure")
               f"{r['cop_error_mm_max']:>9.3f}{r['field_rel_l1_mean']:>10.3f}"
               f"{r['peak_error_mm_mean']:>9.2f}{r['peak_ratio_mean']:>11.3f}"
               f"{r['valid']:>4}/{r['frames']}", flush=True)
-    d, b = out["default"], out["baseline_numpy_fit"]
+    d, b = out["default"], out["baseline_numpy"]
     summary = {
         "ms_per_frame_default": round(d["ms_per_frame"], 4),
         "cop_error_mm_default": round(d["cop_error_mm_mean"], 4),
@@ -138,14 +140,14 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pressure")
         "field_rel_l1_default": round(d["field_rel_l1_mean"], 4),
         "peak_error_mm_default": round(d["peak_error_mm_mean"], 3),
         "target_ms": TARGET_MS, "meets_target": d["ms_per_frame"] <= TARGET_MS,
-        "ms_per_frame_numpy_fit_baseline": round(b["ms_per_frame"], 4),
-        "speedup_vs_numpy_fit": round(b["ms_per_frame"] / d["ms_per_frame"], 3),
+        "ms_per_frame_numpy_baseline": round(b["ms_per_frame"], 4),
+        "speedup_vs_numpy": round(b["ms_per_frame"] / d["ms_per_frame"], 3),
         "frames": a.frames, "noise_rel": a.noise,
         "sweep": {k: {kk: (round(vv, 4) if isinstance(vv, float) else vv) for kk, vv in v.items()}
                   for k, v in out.items()},
     }
     print(f"default: {d['ms_per_frame']:.3f} ms/frame (target <= {TARGET_MS} ms), "
-          f"COP error {d['cop_error_mm_mean']:.3f} mm; NumPy-fit baseline "
+          f"COP error {d['cop_error_mm_mean']:.3f} mm; NumPy baseline "
           f"{b['ms_per_frame']:.3f} ms/frame")
     print(json.dumps(summary))
     return 0
