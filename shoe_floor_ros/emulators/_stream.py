@@ -131,6 +131,11 @@ class Pacer:
         self.start_ns = time.perf_counter_ns()
         self.k = 0
 
+    def elapsed_s(self) -> float:
+        """Wall time since the start (silences are in wall time, so a stalled process cannot
+        shorten them by catching up)."""
+        return (time.perf_counter_ns() - self.start_ns) * 1e-9
+
     def wait_next(self, timeout_hook: Callable[[float], None] | None = None) -> int:
         due = self.start_ns + self.k * self.period_ns
         while True:

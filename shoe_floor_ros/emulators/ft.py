@@ -148,7 +148,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
                     dev_ns = round(k * pacer.period_ns * drift)
                     pkt = shoe_protocol.ShoeFtPacket(cfg.sensor(s).sensor_id, k, dev_ns,
                                                      tuple(float(v) for v in raw), args.status)  # type: ignore[arg-type]
-                    faults.send(s, shoe_protocol.encode(pkt), t_wall,
+                    faults.send(s, shoe_protocol.encode(pkt), pacer.elapsed_s(),
                                 lambda d: out.sendto(d, (args.host, args.dest_port)))
                 else:
                     box = boxes[s]
@@ -163,7 +163,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
                     rec = rdt_protocol.RdtRecord(box.rdt_sequence, box.ft_sequence, args.status,
                                                  tuple(int(c) for c in counts - box.bias))  # type: ignore[arg-type]
                     dest = box.dest
-                    faults.send(s, rdt_protocol.encode_record(rec), t_wall,
+                    faults.send(s, rdt_protocol.encode_record(rec), pacer.elapsed_s(),
                                 lambda d, dest=dest: out.sendto(d, dest))
     except KeyboardInterrupt:
         pass
