@@ -16,6 +16,7 @@ from types import SimpleNamespace
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from shoe_floor_msgs.msg import GaitEvent, RcofState, SlipAlert, StepSummary
 from std_msgs.msg import Header
 
@@ -32,6 +33,7 @@ from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
 
+WRENCH_QUEUE_DEPTH = 200   # samples (0.2 s at 1 kHz)
 TYPES = SimpleNamespace(RcofState=RcofState, GaitEvent=GaitEvent, StepSummary=StepSummary,
                         SlipAlert=SlipAlert, Header=Header, Time=Time)
 
@@ -51,8 +53,12 @@ class RcofMonitorNode(Node):
         self.pub_events = self.create_publisher(GaitEvent, "gait/events", for_topic("gait/events"))
         self.pub_steps = self.create_publisher(StepSummary, "gait/steps", for_topic("gait/steps"))
         self.pub_alerts = self.create_publisher(SlipAlert, "rcof/alerts", for_topic("rcof/alerts"))
-        self.sub = self.create_subscription(WrenchStamped, "ft/total_wrench", self._on_wrench,
-                                            for_topic("ft/total_wrench"))
+        # contract QoS (best effort, volatile) with a deeper local queue: a short stall of this
+        # process then delays samples instead of dropping them (depth does not affect matching)
+        qos = for_topic("ft/total_wrench")
+        qos = QoSProfile(history=qos.history, depth=WRENCH_QUEUE_DEPTH, reliability=qos.reliability,
+                         durability=qos.durability)
+        self.sub = self.create_subscription(WrenchStamped, "ft/total_wrench", self._on_wrench, qos)
         self.diag = Diagnostics(self, hardware_id=f"shoe_{self.foot}")
         self.diag.add("rcof", self._diagnose)
         print(f"[rcof_monitor] {self.get_fully_qualified_name()} foot={self.foot} "
@@ -78,6 +84,10 @@ class RcofMonitorNode(Node):
             self.pub_events.publish(build_gait_event(TYPES, t0, fr, self.foot, ev))
         if out.step is not None:
             self.pub_steps.publish(build_step_summary(TYPES, t0, fr, self.foot, out.step))
+            s, c = out.step, self.monitor.counts
+            print(f"[rcof_monitor] {self.foot} step {s.step_index} stance {s.stance_duration_s:.3f} s "
+                  f"peak_rcof_wa {s.peak_rcof_weight_acceptance:.3f} peak_rcof {s.peak_rcof_stance:.3f} "
+                  f"partial {int(s.partial)} samples {c['samples']} gaps {c['gaps']}", flush=True)
         if out.alert is not None:
             now_ns = self.get_clock().now().nanoseconds
             self.pub_alerts.publish(build_rcof_alert(TYPES, now_ns, stamp_ns, fr, self.foot, out.alert))
