@@ -71,10 +71,17 @@ class UdpEndpoint:
         self._hosts, self._pairs, self._allow_all = parse_allow_list(allowed_sources)
         self.counters: Counter[str] = Counter()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        try:
-            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf_bytes)
-        except OSError:
-            pass
+        # a deep receive queue absorbs floods and scheduling stalls; SO_RCVBUFFORCE passes
+        # net.core.rmem_max when privileged, SO_RCVBUF is capped by it otherwise
+        for opt in (getattr(socket, "SO_RCVBUFFORCE", None), socket.SO_RCVBUF):
+            if opt is None:
+                continue
+            try:
+                self.sock.setsockopt(socket.SOL_SOCKET, opt, rcvbuf_bytes)
+                break
+            except OSError:
+                continue
+        self.rcvbuf_bytes = self.sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
         self._kernel_ts = False
         if SO_TIMESTAMPNS is not None:
             try:
