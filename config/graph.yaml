@@ -136,6 +136,7 @@
     solver:
       relaxation: 1.3
       tolerance_n: 1.0e-5
+      tolerance_rel: 1.0e-4
       max_iterations: 300
       ramp_step_n: 5.0
       substeps: 1
@@ -163,6 +164,7 @@
     solver:
       relaxation: 1.3
       tolerance_n: 1.0e-5
+      tolerance_rel: 1.0e-4
       max_iterations: 300
       ramp_step_n: 5.0
       substeps: 1

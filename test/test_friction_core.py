@@ -43,8 +43,9 @@ def _check_guarantees(res, tol_rel=1e-4):
     if not res.global_slip:
         sx, sy = res.friction_x_n.sum(), res.friction_y_n.sum()
         err = math.hypot(sx - res.applied_x_n, sy - res.applied_y_n)
-        assert err <= tol_rel * max(1.0, res.demand_n), err
-        assert err == pytest.approx(res.residual_n, abs=1e-9)
+        # balance to round-off, or (no stick margin left to absorb it) the solver's residual
+        assert err <= 1e-9 * max(1.0, res.demand_n) or err == pytest.approx(res.residual_n), err
+        assert res.residual_n <= tol_rel * max(1.0, res.demand_n)   # solver residual small
 
 
 def test_gent_shore_a_and_bending_stiffness():

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 from friction_helpers import T0_NS, write_stance_bag
 
 from shoe_floor_ros.bag.reader import BagReader
@@ -16,7 +17,7 @@ from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.offline.pipeline import Pipeline
 from shoe_floor_ros.offline.stages.slip import build
 
-SOAP = {"/**/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}
+SOAP = {"/left/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}
 
 
 def _rows(path: Path) -> list[dict]:
@@ -28,8 +29,9 @@ def test_analyze_writes_alerts_csv(tmp_path: Path) -> None:
     bag = tmp_path / "soap"
     write_stance_bag(bag, "delayed_slip")
     cfg = tmp_path / "params.yaml"
-    cfg.write_text(DEFAULT_CONFIG.read_text() + "\n/**/slip_predictor:\n  ros__parameters:\n"
-                   "    mu_static: 0.1\n    mu_dynamic: 0.1\n")
+    graph = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    graph["/left/slip_predictor"]["ros__parameters"].update(mu_static=0.1, mu_dynamic=0.1)
+    cfg.write_text(yaml.safe_dump(graph))
     out = tmp_path / "out"
     r = subprocess.run([sys.executable, "-m", "shoe_floor_ros.cli.main", "analyze", str(bag),
                         "--out", str(out), "--config", str(cfg), "--stages", "slip",

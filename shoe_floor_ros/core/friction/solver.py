@@ -6,8 +6,9 @@ Sec. 3), whatever the mode:
 
 - global slip exactly when |F_f| >= mu sum f_z^i (and |F_f| > 0): decided before solving, so
   it never depends on convergence; every beam then slips with f_f^i = mu f_z^i F_f / |F_f|;
-- otherwise sum_i f_f^i = F_f within the reported ``residual_n`` (exact up to round-off once
-  the solver has converged);
+- otherwise sum_i f_f^i = F_f: exact by construction of the sole position U up to what the
+  cone projection of not fully converged beams removes (``residual_n``), which is put back on
+  the stick beams within their cone margin, so the balance holds to round-off;
 - |f_f^i| <= mu f_z^i for every beam (projected), slipping beams on the cone;
 - bounded work (``max_iterations`` sweeps per increment, ``max_ramp_steps`` increments) and
   finite output for f_z = 0 beams, zero resultant, tiny mu, one-beam patches.
@@ -32,6 +33,7 @@ class FrictionSolverConfig:
 
     relaxation: float = 1.3          # over-relaxation omega of the Gauss-Seidel step, (0, 2)
     tolerance_n: float = 1e-5        # E_thresh: stop when max_i K_i |dp^i| of a sweep <= this [N]
+    tolerance_rel: float = 1e-4      # ... or <= this x the mean beam load max(|F_f|, 1e-3 cap) / N
     max_iterations: int = 300        # sweeps per load increment
     ramp_step_n: float = 5.0         # ramp mode: Delta F_f [N]
     max_ramp_steps: int = 200        # ramp mode: cap on increments per frame
@@ -44,6 +46,13 @@ class FrictionSolverConfig:
             raise ValueError(f"relaxation must be in (0, 2), got {self.relaxation}")
         if not (self.tolerance_n > 0 and math.isfinite(self.tolerance_n)):
             raise ValueError(f"tolerance_n must be > 0, got {self.tolerance_n}")
+        if not (self.tolerance_rel > 0 and math.isfinite(self.tolerance_rel)):
+            raise ValueError(f"tolerance_rel must be > 0, got {self.tolerance_rel}")
+
+    def tolerance_for(self, demand_n: float, capacity_n: float, n_beams: int) -> float:
+        """Effective E_thresh [N]: the tighter of the absolute and the load-relative one."""
+        scale = max(demand_n, 1e-3 * capacity_n) / max(n_beams, 1)
+        return max(min(self.tolerance_n, self.tolerance_rel * scale), 1e-14)
         if self.max_iterations < 1 or self.max_ramp_steps < 1 or self.substeps < 1:
             raise ValueError("max_iterations, max_ramp_steps and substeps must be >= 1")
         if not (self.ramp_step_n > 0 and math.isfinite(self.ramp_step_n)):
@@ -68,7 +77,8 @@ class FrictionResult:
     capacity_n: float            # mu sum f_z
     mu: float
     iterations: int              # sweeps, all increments
-    residual_n: float            # |sum f_f - F_f| (for global slip: |F_f| - capacity)
+    residual_n: float            # solver's balance residual before the stick-beam correction
+                                 # (global slip: |F_f| - capacity)
     converged: bool
 
     @property
@@ -145,7 +155,17 @@ def _state_from_tips(net: BeamNetwork, px: np.ndarray, py: np.ndarray, fx: float
     scale = np.where(rn > cap, cap / np.where(rn > 0, rn, 1.0), 1.0)
     ffx, ffy = -rx * scale, -ry * scale
     stick = rn < cap - 10.0 * tol_n
-    residual = math.hypot(float(ffx.sum()) - fx, float(ffy.sum()) - fy)
+    # What the cone projection of not fully converged beams took off the balance goes back onto
+    # the stick beams in proportion to their margin to the cone (at most half of it), so
+    # sum f_f = F_f holds to round-off and the cone still holds. residual_n reports it.
+    dx_n, dy_n = fx - float(ffx.sum()), fy - float(ffy.sum())
+    residual = math.hypot(dx_n, dy_n)
+    margin = np.where(stick, cap - np.hypot(ffx, ffy), 0.0)
+    total_margin = float(margin.sum())
+    if residual > 0.0 and 2.0 * residual <= total_margin:
+        w = margin / total_margin
+        ffx = ffx + dx_n * w
+        ffy = ffy + dy_n * w
     return FrictionResult(net, ffx, ffy, dxm, dym, stick, False, fx, fy, float(cap.sum()), mu,
                           iterations, residual, converged)
 
@@ -162,12 +182,12 @@ def solve_ramp_frame(net: BeamNetwork, fx_n: float, fy_n: float, mu: float,
     px = np.zeros(net.n_beams)
     py = np.zeros(net.n_beams)
     kern = BACKENDS[cfg.backend]
+    tol = cfg.tolerance_for(demand, mu * net.total_normal_n, net.n_beams)
     it, err, unconv = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index,
                                       net.kb_n_per_m, net.ke_n_per_m, 0.0, 0.0, fx_n, fy_n,
-                                      n_steps, mu, cfg.relaxation, cfg.tolerance_n,
+                                      n_steps, mu, cfg.relaxation, tol,
                                       cfg.max_iterations, cfg.collective)
-    return _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err), cfg.tolerance_n,
-                            unconv == 0)
+    return _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err), tol, unconv == 0)
 
 
 class StatefulFrictionSolver:
@@ -222,12 +242,13 @@ class StatefulFrictionSolver:
         px, py = -dx, -dy                      # root at 0: tip = root - delta
         kern = BACKENDS[cfg.backend]
         f0x, f0y = self._f_prev
+        tol = cfg.tolerance_for(demand, mu * net.total_normal_n, net.n_beams)
         it, err, unconv = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index,
                                           net.kb_n_per_m, net.ke_n_per_m, f0x, f0y, fx_n, fy_n,
-                                          cfg.substeps, mu, cfg.relaxation, cfg.tolerance_n,
+                                          cfg.substeps, mu, cfg.relaxation, tol,
                                           cfg.max_iterations, cfg.collective)
-        res = _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err),
-                               cfg.tolerance_n, unconv == 0)
+        res = _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err), tol,
+                               unconv == 0)
         self._store(res)
         return res
 

@@ -57,7 +57,7 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
             n_s += 1
         else:
             in_s[i] = 0
-    if n_s == 0 or n_s == n:
+    if 2 * n_s < n or n_s == n:                 # rigid mode only matters when most slip
         return
     sx = 0.0
     sy = 0.0

@@ -17,9 +17,9 @@ the Coulomb projection (the proximal map of tau mu f_z |.|): stick (p^i = p_ref^
 |q - p_ref^i| <= tau mu f_z^i, else slip to p_ref^i + (q - p_ref^i)(1 - tau mu f_z^i / |q - p_ref^i|).
 With omega = 1 this is the exact block minimiser and the stick test is the paper's
 |f_e + f_b + f_d| < mu f_z; at a fixed point slipping beams have |f_f^i| = mu f_z^i.
-After each sweep an optional collective step moves all slipping beams together along the
-energy's Newton direction (accepted only if E decreases): the rigid mode that plain
-Gauss-Seidel converges slowly when most of the patch slips.
+After each sweep, when at least half of the beams slip, an optional collective step moves all
+slipping beams together along the energy's Newton direction (accepted only if E decreases):
+the rigid mode that plain Gauss-Seidel converges slowly when most of the patch slips.
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
             n_s += 1
         else:
             in_s[i] = 0
-    if n_s == 0 or n_s == n:
+    if 2 * n_s < n or n_s == n:                 # rigid mode only matters when most slip
         return
     sx = 0.0
     sy = 0.0
