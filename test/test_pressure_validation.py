@@ -5,13 +5,20 @@ locations within one cell at S = 12 % (single heel peak), 46 % (double heel/toe 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.core.grid import GridField
 from shoe_floor_ros.core.pressure import field_cop, field_total_force_n
 from shoe_floor_ros.core.pressure.estimator import PressureEstimator, PressureEstimatorConfig
 from shoe_floor_ros.core.pressure.synthetic import synthetic_case
+from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.msgconv.pressure import field_from_msg
+from shoe_floor_ros.offline.pipeline import Pipeline
+from shoe_floor_ros.offline.stages.pressure import build
 
 COP_TOL_M = 0.003
 
@@ -107,3 +114,45 @@ def test_a_stance_sequence_with_warm_start() -> None:
         tx, _ = field_cop(case.truth)
         errs.append(abs(r.cop_x_m - tx))
     assert max(errs) < COP_TOL_M
+
+
+BAG = Path(__file__).resolve().parents[1] / "bags" / "normal_dry_hard"
+
+
+@pytest.mark.skipif(not BAG.exists(), reason="committed simulator bag missing")
+def test_simulator_bag_against_its_truth() -> None:
+    """The offline stage over a simulated walking bag (sensor noise, the simulator's own stance
+    timing) against the bag's ``truth/pressure``: total = measured F_z, and in flat-foot frames
+    (both contacts span the whole sole) the COP and the heel peak column agree."""
+    got: dict[int, object] = {}
+
+    class Sink:
+        name, inputs, outputs = "sink", ("/left/pressure/field",), ()
+
+        def bind(self, bus): ...
+
+        def on_message(self, env):
+            got[stamp_to_ns(env.payload.header.stamp)] = env.payload
+
+        def finish(self, out_dir):
+            return {}
+
+    Pipeline([*build({}, ["left"]), Sink()]).run_bag(BAG, progress=False)
+    with BagReader(BAG) as r:
+        truth = {stamp_to_ns(d.header.stamp): d for d in
+                 (r.decode(m) for m in r.messages(["/left/truth/pressure"]))}
+    flat = 0
+    for t, e in got.items():
+        tr = truth.get(t)
+        f = field_from_msg(e)
+        assert np.all(np.isfinite(f.values))
+        if tr is None or not (e.valid and tr.valid):
+            continue
+        assert e.total_force_n == pytest.approx(tr.total_force_n, rel=0.05)   # sensor noise
+        if abs(e.contact_length_m - 0.27) < 1e-9 and abs(tr.contact_length_m - 0.27) < 1e-9:
+            flat += 1
+            ft = field_from_msg(tr)
+            assert abs(e.cop_x_m - tr.cop_x_m) < 0.002
+            half = 0.135
+            assert abs(longitudinal_peak(f, 0, half) - longitudinal_peak(ft, 0, half)) <= 2 * 0.005
+    assert flat >= 20

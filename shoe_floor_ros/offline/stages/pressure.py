@@ -46,6 +46,7 @@ class PressureStage(Stage):
         super().__init__()
         self.foot = foot
         self.core = FootPressure(cfg)
+        self._warm = False
         self.types = rosbags_pressure_types()
         self.frame = f"{foot}_contact"
         self.out_topic = f"/{foot}/pressure/field"
@@ -59,6 +60,9 @@ class PressureStage(Stage):
     def on_message(self, env: Envelope) -> None:
         rel = env.topic.split("/", 2)[2]
         msg = env.payload
+        if not self._warm:                 # load the numba kernels outside the timed part
+            self.core.estimator.warm_up()
+            self._warm = True
         t0 = time.perf_counter()
         try:
             if rel == "psecr/readings":
