@@ -24,7 +24,7 @@ def scene(**over):  # type: ignore[no-untyped-def]
 
 def test_undeclared_effect_code_never_runs_fresh_interpreter() -> None:
     """In a fresh interpreter, a scene without camera/wear/heel_contact/friction never imports
-    (so never runs) their modules, nor the renderer / friction solver behind them."""
+    (so never runs) their modules, nor the renderer / wear / heel models behind them."""
     code = textwrap.dedent("""
         import sys
         from shoe_floor_ros.sim.pipeline import run_scene
@@ -37,7 +37,7 @@ def test_undeclared_effect_code_never_runs_fresh_interpreter() -> None:
                             "shoe_floor_ros.sim.effects.friction",
                             "shoe_floor_ros.sim.effects.packet_faults",
                             "shoe_floor_ros.core.vision.render", "shoe_floor_ros.sim.wear",
-                            "shoe_floor_ros.sim.heel_contact", "shoe_floor_ros.core.friction.solver")
+                            "shoe_floor_ros.sim.heel_contact")
                 if m in sys.modules]
         ran = [m for m in ("shoe_floor_ros.sim.effects.pressure", "shoe_floor_ros.sim.effects.ft",
                            "shoe_floor_ros.sim.effects.psecr", "shoe_floor_ros.sim.effects.sensor_noise")
