@@ -13,7 +13,11 @@ import pytest
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.core.grid import GridField
 from shoe_floor_ros.core.pressure import field_cop, field_total_force_n
-from shoe_floor_ros.core.pressure.estimator import PressureEstimator, PressureEstimatorConfig
+from shoe_floor_ros.core.pressure.estimator import (
+    PressureEstimator,
+    PressureEstimatorConfig,
+    PressureFlags,
+)
 from shoe_floor_ros.core.pressure.synthetic import synthetic_case
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.msgconv.pressure import field_from_msg
@@ -156,3 +160,24 @@ def test_simulator_bag_against_its_truth() -> None:
             half = 0.135
             assert abs(longitudinal_peak(f, 0, half) - longitudinal_peak(ft, 0, half)) <= 2 * 0.005
     assert flat >= 20
+
+
+@pytest.mark.parametrize("stance", [0.12, 0.46, 0.92])
+def test_with_the_driver_psecr_layout(stance: float) -> None:
+    """The same recovery with the PSECR driver's 32-unit layout (sections with n_x = 1..4)."""
+    from shoe_floor_ros.core.psecr.layout import default_layout
+
+    lay = default_layout("left")
+    case = synthetic_case(stance, layout=(np.array(lay.x_m), np.array(lay.y_m),
+                                          np.array(lay.section_index)))
+    r = PressureEstimator().estimate(case.polygon, case.forces, case.psecr, stance,
+                                     grid=case.truth.grid)
+    fz = case.forces.normal_force_n
+    assert r.valid and abs(r.total_force_n - fz) <= 1e-9 * fz
+    assert r.flags & PressureFlags.UNDERDETERMINED           # its n_x = 1 sections
+    tx, ty = field_cop(case.truth)
+    assert np.hypot(r.cop_x_m - tx, r.cop_y_m - ty) < COP_TOL_M
+    l_s, c = case.polygon.length_m, case.truth.grid.cell_size_m
+    for lo, hi, present in ((0, l_s / 2, case.heel_peak_x_m), (l_s / 2, l_s, case.toe_peak_x_m)):
+        if present is not None:
+            assert abs(longitudinal_peak(r.field, lo, hi) - longitudinal_peak(case.truth, lo, hi)) <= c

@@ -79,9 +79,11 @@ def fig8_params(stance_fraction: float, length_m: float) -> tuple[float, float, 
 def synthetic_case(stance_fraction: float, cell_size_m: float = 0.005,
                    outline: SoleOutlineConfig | None = None, noise_rel: float = 0.0,
                    rng: np.random.Generator | None = None,
-                   polygon: ContactPolygon | None = None, tied: bool = False) -> SyntheticCase:
+                   polygon: ContactPolygon | None = None, tied: bool = False,
+                   layout: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> SyntheticCase:
     """The case at ``stance_fraction``; ``tied``: the toe peak lies as far from C2 as the heel
-    peak from C1 (the paper's tie, as read in docs/pressure.md)."""
+    peak from C1 (the paper's tie, as read in docs/pressure.md); ``layout``: (unit x, unit y,
+    section index) in the shoe frame instead of :func:`default_layout`."""
     outline = outline or SoleOutlineConfig()
     poly = polygon if polygon is not None else stance_contour(outline, stance_fraction)
     frame = ContactFrame.from_polygon(poly)
@@ -89,9 +91,11 @@ def synthetic_case(stance_fraction: float, cell_size_m: float = 0.005,
     s_h, s_t, xh, xt, sig = fig8_params(stance_fraction, l_s)
     if tied:
         xt = l_s - xh
-    ux, uy, sec = default_layout(outline)
+    ux, uy, sec = default_layout(outline) if layout is None else (
+        np.asarray(layout[0], float), np.asarray(layout[1], float), np.asarray(layout[2], int))
     bx, by = frame.shoe_to_contact(ux, uy)
-    sec_x = np.array([bx[sec == k].mean() for k in range(len(UNITS_PER_SECTION))])
+    ids = np.unique(sec)
+    sec_x = np.array([bx[sec == k].mean() for k in ids])
     coeffs = np.stack([TRUE_SHAPES[k % len(TRUE_SHAPES)] for k in range(len(sec_x))])
     params = PressureModelParams.from_peaks(s_h, s_t, xh, xt, l_s, sig, legendre_order=5,
                                             section_x_m=sec_x, legendre_coefficients=coeffs)
@@ -105,7 +109,7 @@ def synthetic_case(stance_fraction: float, cell_size_m: float = 0.005,
     forces = ForceInput(fz, float(sy) * fz, -float(sx) * fz, s_h, s_t)
     # PSECR readings at the unit positions (one value per unit, each unit shared by one section:
     # evaluate at the section's x so the truth is the model's own section)
-    pu = evaluate_points(params, frame, sec_x[sec], by)
+    pu = evaluate_points(params, frame, sec_x[np.searchsorted(ids, sec)], by)
     force = pu * UNIT_AREA_M2
     if noise_rel > 0:
         rng = rng or np.random.default_rng(0)
