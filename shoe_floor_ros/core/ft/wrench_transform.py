@@ -10,10 +10,20 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 Vec6 = tuple[float, float, float, float, float, float]
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll): fixed-axis roll, pitch, yaw (REP 103, URDF ``rpy``)."""
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                              math.cos(yaw), math.sin(yaw))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
 
 
 @dataclass
@@ -27,7 +37,7 @@ class SensorPose:
             raise ValueError("sensor pose needs position_m (3) and rpy_rad (3)")
         if not np.all(np.isfinite(self.position_m)) or not np.all(np.isfinite(self.rpy_rad)):
             raise ValueError("sensor pose must be finite")
-        self._r = Rotation.from_euler("xyz", self.rpy_rad).as_matrix().tolist()
+        self._r = rpy_matrix(*self.rpy_rad).tolist()
 
     def to_shoe(self, w: Sequence[float]) -> Vec6:
         r, (px, py, pz) = self._r, self.position_m
