@@ -4,6 +4,7 @@ and streaming a real MCAP bag back as counts that calibrate to the recorded wren
 
 from __future__ import annotations
 
+import itertools
 import socket
 import time
 from pathlib import Path
@@ -45,7 +46,8 @@ def _const_csv(path: Path) -> Path:
 
 def test_rdt_box_waits_streams_count_stops_and_biases(spawn, shoe_floor, tmp_path: Path) -> None:
     emu = spawn(*shoe_floor, "emulate", "ft", "--protocol", "rdt", "--port-hindfoot", "0",
-                "--port-forefoot", "0", "--rate-hz", "500", "--source", f"csv:{_const_csv(tmp_path / 'c.csv')}")
+                "--port-forefoot", "0", "--rate-hz", "500",
+                "--source", f"csv:{_const_csv(tmp_path / 'c.csv')}")
     hp, _ = listening_ports(emu, 2, "box listening on")
     host = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     host.bind(("127.0.0.1", 0))
@@ -91,7 +93,7 @@ def test_shoe_emulator_seeded_faults(spawn, shoe_floor) -> None:
             corrupt.add(d)  # a duplicated corrupt datagram is the same bytes
     seqs = {s: [p.sequence for p in ok if p.sensor_id == s] for s in (0, 1)}
     dup = sum(len(v) - len(set(v)) for v in seqs.values())
-    reordered = sum(sum(1 for a, b in zip(v, v[1:]) if b < a) for v in seqs.values())
+    reordered = sum(sum(1 for a, b in itertools.pairwise(v) if b < a) for v in seqs.values())
     missing = sum(300 - len(set(v)) for v in seqs.values())
     assert f"corrupted {len(corrupt)}," in summary
     assert dup > 5 and reordered > 5 and missing > 15 and len(corrupt) > 15

@@ -166,7 +166,8 @@ def test_driver_core_survives_anything_and_never_outputs_nan(datagrams: list[byt
                 [] if total is None else [total.wrench]):
             assert all(math.isfinite(v) for v in w)
     accepted = sum(s.published for s in core.sensors.values())
-    dropped = sum(core.malformed.values()) + sum(s.seq.duplicates + s.seq.late for s in core.sensors.values())
+    dropped = sum(core.malformed.values()) + sum(
+        s.seq.duplicates + s.seq.late for s in core.sensors.values())
     assert accepted + dropped == len(datagrams)
 
 
@@ -178,4 +179,5 @@ def test_psecr_core_survives_anything(datagrams: list[bytes]) -> None:
         out = core.process(d, 1_700_000_000_000_000_000 + i)
         if out is not None:
             assert all(math.isfinite(v) for v in out.force_n)
-    assert core.published + sum(core.malformed.values()) + core.seq.duplicates + core.seq.late == len(datagrams)
+    dropped = sum(core.malformed.values()) + core.seq.duplicates + core.seq.late
+    assert core.published + dropped == len(datagrams)

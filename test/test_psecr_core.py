@@ -74,8 +74,8 @@ def test_reader_core_frames_to_forces() -> None:
     raw = np.round(cal.invert(want))
     t0 = 1_700_000_000_000_000_000
     for k in range(5):
-        out = core.process(protocol.encode(protocol.PsecrFrame(k, k * 10_000_000, tuple(int(r) for r in raw))),
-                           t0 + k * 10_000_000 + 300_000)
+        frame = protocol.PsecrFrame(k, k * 10_000_000, tuple(int(r) for r in raw))
+        out = core.process(protocol.encode(frame), t0 + k * 10_000_000 + 300_000)
         assert out is not None
     assert out.force_n == pytest.approx(want, abs=0.05)
     assert abs(out.stamp_ns - (t0 + 4 * 10_000_000)) <= 300_000

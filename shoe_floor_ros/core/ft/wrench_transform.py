@@ -7,10 +7,9 @@ its own origin gives, about the shoe-frame origin: F = R F_s, T = R T_s + p x (R
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-
-import math
 
 import numpy as np
 
