@@ -1,7 +1,9 @@
 """QoS profiles for the topic classes of :mod:`shoe_floor_ros.topics`.
 
-- ``sensor``: ``qos_profile_sensor_data`` (best effort, volatile, depth 5) for streams whose
-  newest sample matters; subscribers use the same so they match every publisher.
+- ``sensor``: ``qos_profile_sensor_data``'s policies (best effort, volatile, keep last) with a
+  depth of 100 instead of 5: it matches every SensorDataQoS peer, and a subscriber busy for up
+  to a second at 100 Hz (first-call numba loading, a GC pause) still processes every sample
+  rather than dropping all but the newest 5.
 - ``reliable``: reliable, keep-last 100 (events, steps, diagnostics, markers).
 - ``alert``: reliable, transient-local, keep-last 1000 so a late-joining or briefly busy
   assistive device loses no alert.
@@ -21,11 +23,14 @@ from rclpy.qos import (
 from shoe_floor_ros.topics import QosClass, topic
 
 ALERT_DEPTH = 1000
+SENSOR_DEPTH = 100
 
 
 def profile(qos: QosClass) -> QoSProfile:
     if qos == "sensor":
-        return qos_profile_sensor_data
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=SENSOR_DEPTH,
+                          reliability=qos_profile_sensor_data.reliability,
+                          durability=qos_profile_sensor_data.durability)
     if qos == "reliable":
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                           reliability=ReliabilityPolicy.RELIABLE,

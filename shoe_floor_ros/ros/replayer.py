@@ -33,10 +33,13 @@ class Replayer(Node):
                 qos = profile("reliable")
             self.pubs[topic] = self.create_publisher(message_class(msgtype), topic, qos)
 
-    def wait_for_subscribers(self, count: int, timeout_s: float) -> bool:
+    def wait_for_subscribers(self, count: int, timeout_s: float,
+                             per_topic: dict[str, int] | None = None) -> bool:
+        """Wait until every topic has ``count`` matched subscribers (``per_topic`` overrides)."""
+        need = {t: (per_topic or {}).get(t, count) for t in self.pubs}
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            if all(p.get_subscription_count() >= count for p in self.pubs.values()):
+            if all(p.get_subscription_count() >= need[t] for t, p in self.pubs.items()):
                 return True
             time.sleep(0.01)
         return False
@@ -60,13 +63,14 @@ class Replayer(Node):
 
 
 def replay(bag: str, rate: float, topics: list[str] | None, wait_subscribers: int,
-           wait_timeout_s: float) -> int:
+           wait_timeout_s: float, expect: dict[str, int] | None = None) -> int:
     import rclpy
 
     rclpy.init(args=sys.argv[:1])
     node = Replayer(bag, topics)
     try:
-        if wait_subscribers > 0 and not node.wait_for_subscribers(wait_subscribers, wait_timeout_s):
+        if (wait_subscribers > 0 or expect) and not node.wait_for_subscribers(
+                wait_subscribers, wait_timeout_s, expect):
             print(f"[replay] ERROR: not every topic reached {wait_subscribers} subscriber(s) "
                   f"in {wait_timeout_s} s", file=sys.stderr)
             return 1
