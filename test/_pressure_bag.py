@@ -35,8 +35,10 @@ def psecr_msg(stamp_ns: int, case: SyntheticCase, seq: int, foot: str = "left"):
 
 
 def write_stance_bag(path: Path, cases: list[SyntheticCase], foot: str = "left",
-                     drop_total: tuple[int, ...] = ()) -> list[int]:
-    """Write the streams; the total wrench of frames in ``drop_total`` is left out. Returns stamps."""
+                     drop_total: tuple[int, ...] = (), nan_total: tuple[int, ...] = (),
+                     malformed_psecr: tuple[int, ...] = ()) -> list[int]:
+    """Write the streams. Frames in ``drop_total`` lack their total wrench, in ``nan_total`` it
+    is NaN, in ``malformed_psecr`` the PSECR arrays disagree in length. Returns the stamps."""
     g = rosbags_geometry_types()
     stamps = []
     # swing before the stance so the stance tracker sees heel strike on the first frame
@@ -47,11 +49,14 @@ def write_stance_bag(path: Path, cases: list[SyntheticCase], foot: str = "left",
             f = c.forces
             w.write(f"/{foot}/ft/hindfoot/wrench", "geometry_msgs/msg/WrenchStamped", t + 1000,
                     build_wrench_stamped(g, t, f"{foot}_hindfoot_ft", (0, 0, f.heel_force_n)))
-            w.write(f"/{foot}/psecr/readings", "shoe_floor_msgs/msg/PsecrReadings", t + 2000,
-                    psecr_msg(t, c, i, foot))
+            ps = psecr_msg(t, c, i, foot)
+            if i in malformed_psecr:
+                ps.unit_y_m = ps.unit_y_m[:-3]
+            w.write(f"/{foot}/psecr/readings", "shoe_floor_msgs/msg/PsecrReadings", t + 2000, ps)
             if i not in drop_total:
+                fz = float("nan") if i in nan_total else f.normal_force_n
                 w.write(f"/{foot}/ft/total_wrench", "geometry_msgs/msg/WrenchStamped", t + 3000,
-                        build_wrench_stamped(g, t, f"shoe_{foot}", (0, 0, f.normal_force_n),
+                        build_wrench_stamped(g, t, f"shoe_{foot}", (0, 0, fz),
                                              (f.moment_x_nm, f.moment_y_nm, 0)))
             w.write(f"/{foot}/ft/forefoot/wrench", "geometry_msgs/msg/WrenchStamped", t + 4000,
                     build_wrench_stamped(g, t, f"{foot}_forefoot_ft", (0, 0, f.toe_force_n)))
