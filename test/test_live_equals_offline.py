@@ -52,12 +52,9 @@ def _key(topic: str, m) -> int:
 def test_live_graph_equals_offline(tmp_path: Path, spawn, shoe_floor) -> None:
     want = _offline()
     assert all(want[t] for t in OUTPUTS if not t.endswith("alerts")), "offline produced nothing"
-    cfg = tmp_path / "graph.yaml"
-    text = CONFIG.read_text()
-    cfg.write_text(text)
-    nodes = ["pressure_estimator", "slip_predictor", "rcof_monitor"]
-    procs = [spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args", "-r", f"__node:={n}",
-                   "-r", "__ns:=/left", "--params-file", str(cfg)) for n in nodes]
+    nodes = [spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args", "-r", f"__node:={n}",
+                   "-r", "__ns:=/left", "--params-file", str(CONFIG))
+             for n in ("pressure_estimator", "slip_predictor", "rcof_monitor")]
     out = tmp_path / "live"
     total = sum(len(v) for v in want.values())
     rec = spawn(*shoe_floor, "record", str(out), "--topics", *OUTPUTS, "--max-messages", str(total))
@@ -69,17 +66,13 @@ def test_live_graph_equals_offline(tmp_path: Path, spawn, shoe_floor) -> None:
                    "--wait-subscribers", "1", "--expect", "/left/ft/total_wrench=3",
                    "--wait-timeout", "60")
     assert player.wait(60) == 0, player.output
-    try:
-        rec.wait(20)
-    except AssertionError:
-        rec.stop()
+    # every output message the offline pipeline made must arrive: the recorder stops at that count
+    assert rec.wait(60) == 0, rec.output + "\n".join(n.output for n in nodes)
 
     with BagReader(out) as r:
         got: dict[str, list] = {t: [] for t in OUTPUTS}
         for m in r.messages():
             got[m.topic].append(r.decode(m))
-    counts = {t: (len(want[t]), len(got[t])) for t in OUTPUTS}
-    print(counts)
     for t in OUTPUTS:
         a = {_key(t, m): m for m in want[t]}
         b = {_key(t, m): m for m in got[t]}
