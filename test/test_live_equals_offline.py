@@ -8,12 +8,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.analyze import build_stages
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
+from shoe_floor_ros.ros.livegraph import FLOORS
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "delayed_slip_soap"
@@ -35,9 +37,18 @@ class Capture(Stage):
         self.got[env.topic].append(env.payload)
 
 
-def _offline() -> dict[str, list]:
+def _soap_config(tmp_path: Path) -> Path:
+    """The default graph's parameters with the soap floor's COF (the bag is on soap)."""
+    params = yaml.safe_load(CONFIG.read_text())
+    params["/left/slip_predictor"]["ros__parameters"].update(FLOORS["soap"])
+    path = tmp_path / "soap.yaml"
+    path.write_text(yaml.safe_dump(params))
+    return path
+
+
+def _offline(cfg: Path) -> dict[str, list]:
     cap = Capture()
-    stages = build_stages(load_params_file(CONFIG), ["left"], ["rcof", "pressure", "slip"])
+    stages = build_stages(load_params_file(cfg), ["left"], ["rcof", "pressure", "slip"])
     pipe = Pipeline([*stages, cap])
     pipe.run_bag(BAG, progress=False)
     pipe.finish(None)
@@ -50,10 +61,11 @@ def _key(topic: str, m) -> int:
 
 @pytest.mark.skipif(not BAG.exists(), reason="committed bag missing")
 def test_live_graph_equals_offline(tmp_path: Path, spawn, shoe_floor) -> None:
-    want = _offline()
+    cfg = _soap_config(tmp_path)
+    want = _offline(cfg)
     assert all(want[t] for t in OUTPUTS if not t.endswith("alerts")), "offline produced nothing"
     nodes = [spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args", "-r", f"__node:={n}",
-                   "-r", "__ns:=/left", "--params-file", str(CONFIG))
+                   "-r", "__ns:=/left", "--params-file", str(cfg))
              for n in ("pressure_estimator", "slip_predictor", "rcof_monitor")]
     out = tmp_path / "live"
     total = sum(len(v) for v in want.values())
