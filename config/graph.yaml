@@ -144,11 +144,12 @@
       substeps: 1
       collective: true
     alerts:
-      partial_on_fraction: 0.6
-      partial_off_fraction: 0.45
+      partial_on_fraction: 0.3
+      partial_off_fraction: 0.15
       termination_stick_fraction: 0.25
       debounce_samples: 2
       decision: "model"
+      fraction_basis: "load"
 
 /right/slip_predictor:
   ros__parameters:
@@ -172,11 +173,12 @@
       substeps: 1
       collective: true
     alerts:
-      partial_on_fraction: 0.6
-      partial_off_fraction: 0.45
+      partial_on_fraction: 0.3
+      partial_off_fraction: 0.15
       termination_stick_fraction: 0.25
       debounce_samples: 2
       decision: "model"
+      fraction_basis: "load"
 
 # Floor camera (optional, not started by default; docs/vision.md): the full camera graph with
 # every parameter is config/graph_camera.yaml. To run it inside this graph, add

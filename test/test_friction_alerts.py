@@ -21,10 +21,11 @@ def _feed(m: SlipAlertMachine, rows: list[tuple]) -> list:
 
 def test_partial_slip_hysteresis_and_debounce():
     m = SlipAlertMachine("left", AlertConfig(debounce_samples=2), 0.5, 0.3)
-    rows = [(False, 0.2, 0.1, None), (False, 0.7, 0.2, None),      # one sample: debounced away
-            (False, 0.3, 0.2, None), (False, 0.65, 0.2, None), (False, 0.7, 0.2, None),
-            (False, 0.5, 0.2, None), (False, 0.7, 0.2, None),      # no re-arm above 0.45
-            (False, 0.3, 0.2, None), (False, 0.3, 0.2, None),      # re-armed
+    # defaults: on at 0.3, re-armed below 0.15
+    rows = [(False, 0.1, 0.1, None), (False, 0.4, 0.2, None),      # one sample: debounced away
+            (False, 0.1, 0.2, None), (False, 0.35, 0.2, None), (False, 0.4, 0.2, None),
+            (False, 0.2, 0.2, None), (False, 0.5, 0.2, None),      # no re-arm above 0.15
+            (False, 0.1, 0.2, None), (False, 0.1, 0.2, None),      # re-armed
             (False, 0.8, 0.2, None), (False, 0.8, 0.2, None)]
     alerts = _feed(m, rows)
     assert [a.type for a in alerts] == ["partial_slip", "partial_slip"]

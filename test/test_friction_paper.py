@@ -41,13 +41,15 @@ def test_dry_normal_walking_no_slip():
     assert len(solved) > 50
     assert not any(r.global_slip for r in solved)
     assert all(r.converged for r in solved)
+    # only the unloaded rim slips: a small share of the load (paper: no local slip)
+    assert max(r.slip_load_fraction for r in solved) < 0.15
 
 
 def test_soap_delayed_slip():
     run = run_stance("delayed_slip", _cfg(*SOAP))
     partial, onset, term = (run.first(k) for k in ("partial_slip", "onset", "termination"))
     assert partial is not None and onset is not None and term is not None
-    assert _t(partial) < _t(onset)                                # warned before the slip
+    assert 0.03 <= _t(partial) < _t(onset)                        # paper: from S ~ 8 % (52 ms)
     assert 0.055 <= _t(onset) <= 0.085                           # paper: ~70 ms after HS
     assert onset.rcof == pytest.approx(0.1, abs=0.015)           # RCOF ~ mu_SoapDyn
     assert onset.source_name == "model" and onset.evidence_mask & 2   # RCOF agreed

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import itertools
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +15,7 @@ from friction_helpers import T0_NS, write_stance_bag
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.analyze import DEFAULT_CONFIG
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Pipeline
 from shoe_floor_ros.offline.stages.slip import build
 
@@ -68,7 +70,7 @@ def test_slip_stage_counts_bad_frames_and_emits_messages(tmp_path: Path) -> None
     pipe = Pipeline([*stages, Sink()])
     pipe.run_bag(bag, progress=False)
     summary = pipe.finish(tmp_path / "o")
-    assert summary["slip"]["bad_input"] == 1
+    assert summary["slip_left"]["bad_input"] == 1
     fields = got["/left/friction/field"]
     assert len(fields) >= len(samples) - 3
     assert any(not f.valid for f in fields)                # the NaN frame: invalid, zeros
@@ -77,3 +79,32 @@ def test_slip_stage_counts_bad_frames_and_emits_messages(tmp_path: Path) -> None
             assert np.all(np.isfinite(a))
     with BagReader(bag) as rd:
         assert "/left/pressure/field" in rd.topics
+
+
+def _analyze(bag: Path, params: dict) -> tuple[list, list]:
+    from shoe_floor_ros.cli.analyze import build_stages
+
+    stages = build_stages(params, ["left"], ["pressure", "slip"])
+    pipe = Pipeline(stages)
+    pipe.run_bag(bag, progress=False)
+    pipe.finish(None)
+    alerts = [a for st in stages if st.name.startswith("slip_") and hasattr(st, "alerts")
+              for a in st.alerts]
+    with BagReader(bag) as rd:
+        truth = [rd.decode(m) for m in rd.messages(["/left/truth/slip"])]
+    return alerts, truth
+
+
+def test_simulated_bags_against_truth() -> None:
+    """The simulator's committed bags through pressure + slip stages (issue 8's scenes)."""
+    root = DEFAULT_CONFIG.parents[1] / "bags"
+    dry = load_params_file(DEFAULT_CONFIG)
+    alerts, truth = _analyze(root / "normal_dry_hard", dry)
+    assert not any(t.global_slip for t in truth)
+    assert [a for a in alerts if a.type != "partial_slip"] == []
+    soap = {**dry, **SOAP}
+    alerts, truth = _analyze(root / "delayed_slip_soap", soap)
+    t_end = next(stamp_to_ns(b.header.stamp) for a, b in itertools.pairwise(truth)
+                 if a.global_slip and not b.global_slip)
+    terms = [a for a in alerts if a.type == "termination"]
+    assert len(terms) == 1 and abs(terms[0].stamp_ns - t_end) <= 30_000_000

@@ -47,8 +47,8 @@ SLIP = "slip"
 
 @dataclass
 class AlertConfig:
-    partial_on_fraction: float = 0.6        # slip fraction that raises the partial-slip warning
-    partial_off_fraction: float = 0.45      # ... and re-arms it (hysteresis)
+    partial_on_fraction: float = 0.3        # slip fraction that raises the partial-slip warning
+    partial_off_fraction: float = 0.15      # ... and re-arms it (hysteresis)
     termination_stick_fraction: float = 0.25
     debounce_samples: int = 2
     decision: str = "model"                 # "model", "any", "majority"
@@ -56,6 +56,7 @@ class AlertConfig:
     vision_onset_fraction: float = 0.9      # ... votes global slip
     vision_stick_fraction: float = 0.5      # ... below this votes termination
     rcof_partial_ratio: float = 0.8         # RCOF >= ratio * mu votes partial slip
+    fraction_basis: str = "load"            # slip fraction by "load" (share of sum f_z) or "count"
 
     def __post_init__(self) -> None:
         if not (0.0 <= self.partial_off_fraction <= self.partial_on_fraction <= 1.0):
@@ -64,6 +65,8 @@ class AlertConfig:
             raise ValueError("termination_stick_fraction must be in (0, 1]")
         if self.debounce_samples < 1:
             raise ValueError("debounce_samples must be >= 1")
+        if self.fraction_basis not in ("load", "count"):
+            raise ValueError(f"fraction_basis must be load or count, got {self.fraction_basis!r}")
         if self.decision not in ("model", "any", "majority"):
             raise ValueError(f"decision must be model, any or majority, got {self.decision!r}")
 
@@ -74,7 +77,7 @@ class Evidence:
 
     stamp_ns: int
     global_slip: bool | None = None         # model
-    slip_fraction: float | None = None      # model: slipping beams / beams
+    slip_fraction: float | None = None      # model: slipping share (AlertConfig.fraction_basis)
     rcof: float = 0.0
     rcof_valid: bool = False
     vision_slip_fraction: float | None = None

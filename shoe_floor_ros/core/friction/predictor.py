@@ -133,9 +133,12 @@ class SlipPredictor:
             self.solver.reset()
             self.machine.reset()
             return None, []
+        frac = None
+        if res is not None:
+            frac = (res.slip_load_fraction if self.cfg.alerts.fraction_basis == "load"
+                    else res.slip_fraction)
         ev = Evidence(stamp_ns,
-                      None if res is None else res.global_slip,
-                      None if res is None else res.slip_fraction,
+                      None if res is None else res.global_slip, frac,
                       rcof, rcof_ok, vision_slip_fraction, fz_n >= self.cfg.rcof_gate_n)
         return res, self.machine.update(ev)
 

@@ -95,6 +95,14 @@ class FrictionResult:
         return 1.0 - self.slip_fraction
 
     @property
+    def slip_load_fraction(self) -> float:
+        """Share of the normal load sum f_z carried by slipping beams (0 without load)."""
+        total = float(self.network.fz_n.sum())
+        if self.stick.size == 0 or not total > 0.0:
+            return 1.0 if self.global_slip else 0.0
+        return float(self.network.fz_n[~self.stick].sum() / total)
+
+    @property
     def demand_n(self) -> float:
         return math.hypot(self.applied_x_n, self.applied_y_n)
 

@@ -59,6 +59,7 @@ class SlipStage(Stage):
 
     def __init__(self, foot: str, cfg: SlipPredictorConfig) -> None:
         super().__init__()
+        self.name = f"slip_{foot}"
         self.foot = foot
         self.core = SlipPredictor(cfg)
         self.pairer = StampPairer(int(cfg.pair_tolerance_s * 1e9))
