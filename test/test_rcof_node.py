@@ -43,6 +43,7 @@ def test_node_replays_a_lab_recording(tmp_path: Path, spawn, shoe_floor) -> None
     rec = spawn(*shoe_floor, "record", str(out), "--topics", *topics, "--max-messages", str(total))
     for t in topics:
         rec.wait_for(f"subscribed {t}")
+        node.wait_for(f"{t} matched 1 subscriber")    # events/steps are volatile: match first
     player = spawn(*shoe_floor, "replay", str(src), "--topics", "/left/ft/total_wrench",
                    "--rate", "2", "--wait-subscribers", "1")
     done = node.wait_for("step 1", timeout_s=60)[0]

@@ -59,10 +59,23 @@ class RcofMonitorNode(Node):
         qos = QoSProfile(history=qos.history, depth=WRENCH_QUEUE_DEPTH, reliability=qos.reliability,
                          durability=qos.durability)
         self.sub = self.create_subscription(WrenchStamped, "ft/total_wrench", self._on_wrench, qos)
+        self._matched = {p.topic_name: 0 for p in self._pubs()}
+        self._match_timer = self.create_timer(0.1, self._report_matches)
         self.diag = Diagnostics(self, hardware_id=f"shoe_{self.foot}")
         self.diag.add("rcof", self._diagnose)
         print(f"[rcof_monitor] {self.get_fully_qualified_name()} foot={self.foot} "
               f"gate_n={self.monitor.gate_n:g} available_cof={self.cfg.available_cof:g} ready", flush=True)
+
+    def _pubs(self) -> list:
+        return [self.pub_state, self.pub_events, self.pub_steps, self.pub_alerts]
+
+    def _report_matches(self) -> None:
+        """Log when the number of matched subscribers of an output changes (tools wait on it)."""
+        for p in self._pubs():
+            n = p.get_subscription_count()
+            if n != self._matched[p.topic_name]:
+                self._matched[p.topic_name] = n
+                print(f"[rcof_monitor] {p.topic_name} matched {n} subscriber(s)", flush=True)
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         try:
