@@ -36,6 +36,7 @@ from shoe_floor_ros.core.vision.dots import (
 from shoe_floor_ros.core.vision.dots import detect_blobs as _detect_blobs
 from shoe_floor_ros.core.vision.sole_layout import (
     SoleLayout,
+    SoleLayoutParams,
     inverse_transform_points,
     make_sole_layout,
     points_in_polygon,
@@ -52,6 +53,20 @@ class VisionConfig:
     use_roi: bool = True              # search only around the sole's last image region
     roi_margin_px: int = 60
     blank_std_threshold: float = 3.0  # grey-level std below this: black / white / blank frame
+
+
+@dataclass
+class ContourExtractorConfig:
+    """Parameters of the ``contour_extractor`` node and its offline twin (no rclpy here)."""
+
+    foot: str = "left"
+    frame_rate_hz: float = 112.0        # nominal camera rate (gap / loss estimate)
+    markers_rate_hz: float = 15.0
+    use_camera_info: bool = True
+    diagnostics_period_s: float = 1.0
+    camera: CameraModel = field(default_factory=CameraModel)
+    vision: VisionConfig = field(default_factory=VisionConfig)
+    layout: SoleLayoutParams = field(default_factory=SoleLayoutParams)
 
 
 @dataclass

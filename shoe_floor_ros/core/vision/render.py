@@ -297,3 +297,25 @@ def render_frame(pose: tuple[float, float, float], contact_polygon_shoe_m: np.nd
                         landmark_px=lm_px, landmark_floor_m=lm_floor, landmark_visible=lm_vis,
                         dot_disp_shoe_m=disp)
     return out, truth
+
+
+def walking_sequence(n: int, seed: int = 0, camera: CameraModel | None = None,
+                     layout: SoleLayout | None = None) -> list[tuple[np.ndarray, GroundTruth]]:
+    """``n`` frames of one stance phase (heel contact -> flat foot -> toe-off), the shoe rolling
+    slowly forward with a 0.3 mm heel-weighted shear; mild noise, blur and uneven lighting.
+    For demos (``camera_source source:=synthetic``), benchmarks and tests."""
+    lay = layout or make_sole_layout()
+    out = []
+    w = np.clip(1 - lay.dots_m[:, 0] / lay.params.length_m, 0, 1)[:, None]
+    L = lay.params.length_m
+    for i in range(n):
+        s = i / max(n - 1, 1)
+        x0, x1 = ((0.0, (0.22 + 0.78 * min(s / 0.3, 1.0)) * L) if s < 0.7
+                  else (0.74 * L * (s - 0.7) / 0.3, L))
+        pose = (-0.13 + 0.002 * s, 0.005, 0.08 + 0.02 * s)
+        disp = 0.3e-3 * w * np.array([np.cos(3 * s), 0.4])
+        opts = RenderOptions(noise_std=2.5, blur_sigma_px=0.7, lighting_amplitude=0.12,
+                             seed=seed + i)
+        out.append(render_frame(pose, contact_patch(lay, x0, x1), disp, options=opts,
+                                camera=camera, layout=lay))
+    return out
