@@ -238,7 +238,7 @@ def register_landmarks(det_m: np.ndarray, layout: SoleLayout, cfg: DotConfig,
         if len(li) >= max(cfg.min_landmarks, int(0.6 * len(det_m))):
             reg = _refine(lm, det_m, li, di, cfg)
             if reg.pose is not None:
-                return reg
+                return _rematch(lm, det_m, tree, reg, cfg)
     # global search over pair-distance hypotheses
     dl = np.hypot(lm[:, None, 0] - lm[None, :, 0], lm[:, None, 1] - lm[None, :, 1])
     iu = np.triu_indices(len(lm), 1)
@@ -263,7 +263,21 @@ def register_landmarks(det_m: np.ndarray, layout: SoleLayout, cfg: DotConfig,
                     best = (len(li), li, di)
         if best[0] >= target:
             break
-    return _refine(lm, det_m, best[1], best[2], cfg)
+    reg = _refine(lm, det_m, best[1], best[2], cfg)
+    return _rematch(lm, det_m, tree, reg, cfg) if reg.pose is not None else reg
+
+
+def _rematch(lm: np.ndarray, det_m: np.ndarray, tree: cKDTree, reg: Registration,
+             cfg: DotConfig) -> Registration:
+    """Match every landmark again with the refined pose (a large motion since the prior frame
+    leaves the far landmarks outside the gate at first) and refit if more are matched."""
+    assert reg.pose is not None
+    li, di = _match(transform_points(lm, reg.pose), tree, cfg.landmark_gate_m / 2)
+    if len(li) > reg.n_matched:
+        again = _refine(lm, det_m, li, di, cfg)
+        if again.pose is not None:
+            return again
+    return reg
 
 
 def identify_dots(det_m: np.ndarray, pred_m: np.ndarray, gate_m: float
