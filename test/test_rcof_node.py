@@ -46,7 +46,7 @@ def test_node_replays_a_lab_recording(tmp_path: Path, spawn, shoe_floor) -> None
         node.wait_for(f"{t} matched 1 subscriber")    # events/steps are volatile: match first
     player = spawn(*shoe_floor, "replay", str(src), "--topics", "/left/ft/total_wrench",
                    "--rate", "2", "--wait-subscribers", "1")
-    done = node.wait_for("step 1", timeout_s=60)[0]
+    done = node.wait_for("[rcof_monitor] left step", timeout_s=60, count=2)[-1]
     gaps = int(done.rsplit("gaps", 1)[1])
     assert rec.wait(30) == 0, rec.output + node.output
     assert player.wait(30) == 0, player.output
@@ -73,3 +73,45 @@ def test_node_replays_a_lab_recording(tmp_path: Path, spawn, shoe_floor) -> None
         assert a.source == 2 and a.type == 2 and a.foot == "left" and a.rcof_valid
         assert abs(stamp_to_ns(a.trigger_stamp) - ns) <= 5_000_000   # the sample that crossed ACOF
         assert a.rcof > ACOF and np.isfinite(a.confidence)
+
+
+def test_node_survives_bad_wrenches(tmp_path: Path, spawn, shoe_floor) -> None:
+    """NaN / inf components, zero and negative F_z inside and around a stance: the node keeps running,
+    publishes a state for every finite sample, never NaN, never valid outside the gate."""
+    from shoe_floor_ros.bag.writer import BagWriter
+    from shoe_floor_ros.msgconv.wrench import build_wrench_stamped, rosbags_geometry_types
+
+    types = rosbags_geometry_types()
+    fz = np.concatenate([np.zeros(20), 600 * np.sin(np.linspace(0, np.pi, 60)), -40 * np.ones(20)])
+    fz[30], fz[35], fz[90] = np.nan, np.inf, 0.0
+    fx = 0.2 * np.nan_to_num(fz, posinf=0.0)
+    fx[40] = np.nan
+    src, out = tmp_path / "bad", tmp_path / "states"
+    t0 = 1_700_000_000_000_000_000
+    with BagWriter(src) as w:
+        for i, (a, c) in enumerate(zip(fx, fz)):
+            ns = t0 + i * 10_000_000
+            w.write("/left/ft/total_wrench", "geometry_msgs/msg/WrenchStamped", ns,
+                    build_wrench_stamped(types, ns, "shoe_left", (a, 0.0, c)))
+    finite = int(np.sum(np.isfinite(fx) & np.isfinite(fz)))
+    node = spawn(*shoe_floor[:2], "shoe_floor_ros.nodes.rcof_monitor", "--ros-args", "-r", "__ns:=/left")
+    node.wait_for("ready")
+    rec = spawn(*shoe_floor, "record", str(out), "--topics", "/left/rcof/state", "/left/gait/steps",
+                "--max-messages", str(finite + 1))
+    rec.wait_for("subscribed /left/rcof/state")
+    rec.wait_for("subscribed /left/gait/steps")
+    node.wait_for("/left/gait/steps matched 1 subscriber")
+    node.wait_for("/left/rcof/state matched 1 subscriber")
+    player = spawn(*shoe_floor, "replay", str(src), "--rate", "4", "--wait-subscribers", "1")
+    assert rec.wait(30) == 0, rec.output + node.output
+    assert player.wait(30) == 0
+    assert node.p.poll() is None, node.output
+    with BagReader(out) as b:
+        states = [b.decode(m) for m in b.messages(["/left/rcof/state"])]
+        steps = [b.decode(m) for m in b.messages(["/left/gait/steps"])]
+    assert len(states) == finite and len(steps) == 1 and steps[0].partial   # dropped samples inside
+    for s in states:
+        assert all(np.isfinite(v) for v in (s.rcof, s.normal_force_n, s.shear_force_n, s.stance_percent))
+        if s.normal_force_n < 50.0:
+            assert not s.valid and s.rcof == 0.0
+    assert any(s.valid for s in states)
