@@ -8,9 +8,17 @@ the early-stance RCOF of real recordings is measured in docs/rcof.md.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
-from scipy import signal
+
+
+def _signal() -> Any:
+    """scipy.signal, imported on first use (it costs ~0.6 s of node start-up when unused)."""
+    from scipy import signal
+
+    return signal
 
 
 def design_lowpass(cutoff_hz: float, sample_rate_hz: float, order: int = 2) -> NDArray[np.float64]:
@@ -21,7 +29,7 @@ def design_lowpass(cutoff_hz: float, sample_rate_hz: float, order: int = 2) -> N
         raise ValueError(f"cutoff {cutoff_hz} Hz must be below Nyquist ({0.5 * sample_rate_hz} Hz)")
     if order < 1:
         raise ValueError(f"filter order must be >= 1, got {order}")
-    return signal.butter(order, cutoff_hz, btype="low", fs=sample_rate_hz, output="sos")
+    return _signal().butter(order, cutoff_hz, btype="low", fs=sample_rate_hz, output="sos")
 
 
 class CausalLowpass:
@@ -33,7 +41,8 @@ class CausalLowpass:
 
     def __init__(self, cutoff_hz: float, sample_rate_hz: float, order: int = 2, n_channels: int = 3) -> None:
         self.sos = design_lowpass(cutoff_hz, sample_rate_hz, order)
-        self._zi_unit = signal.sosfilt_zi(self.sos)  # (n_sections, 2)
+        self._sig = _signal()
+        self._zi_unit = self._sig.sosfilt_zi(self.sos)  # (n_sections, 2)
         self._zi: NDArray[np.float64] | None = None
         self.n_channels = n_channels
 
@@ -45,7 +54,7 @@ class CausalLowpass:
         x = np.asarray(x, dtype=np.float64).reshape(self.n_channels, 1)
         if self._zi is None:
             self._zi = self._zi_unit[:, None, :] * x[None, :, :]
-        y, self._zi = signal.sosfilt(self.sos, x, axis=1, zi=self._zi)
+        y, self._zi = self._sig.sosfilt(self.sos, x, axis=1, zi=self._zi)
         return y[:, 0]
 
     def filter_block(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -55,7 +64,7 @@ class CausalLowpass:
             return x.copy()
         if self._zi is None:
             self._zi = self._zi_unit[:, None, :] * x[0][None, :, None]
-        y, self._zi = signal.sosfilt(self.sos, x.T, axis=1, zi=self._zi)
+        y, self._zi = self._sig.sosfilt(self.sos, x.T, axis=1, zi=self._zi)
         return y.T
 
 
@@ -74,7 +83,7 @@ def zero_lag_lowpass(x: NDArray[np.float64], sample_rate_hz: float, cutoff_hz: f
     padlen = min(3 * (2 * len(sos) + 1), max(len(x) - 1, 0))
     if len(x) < 2:
         return x.copy()
-    return signal.sosfiltfilt(sos, x, axis=0, padlen=padlen)
+    return _signal().sosfiltfilt(sos, x, axis=0, padlen=padlen)
 
 
 def estimate_sample_rate_hz(t_s: NDArray[np.float64]) -> float:

@@ -27,9 +27,10 @@ is its reference, tested equal).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
+from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 HEEL_STRIKE = 1
@@ -194,7 +195,6 @@ class GaitEventDetector:
         return events, None
 
 
-@njit(cache=True)
 def _detect_loop(t: np.ndarray, fz: np.ndarray, bad: np.ndarray, low: float, high: float,  # pragma: no cover
                  min_swing_s: float, max_gap_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The :class:`GaitEventDetector` state machine over arrays: (hs, to, flags) per stance,
@@ -282,6 +282,14 @@ def _detect_loop(t: np.ndarray, fz: np.ndarray, bad: np.ndarray, low: float, hig
     return hs_out[:k], to_out[:k], fl_out[:k]
 
 
+@cache
+def _detect_loop_jit() -> Any:
+    """:func:`_detect_loop` compiled by numba (imported and compiled on first use; cached)."""
+    from numba import njit
+
+    return njit(cache=True)(_detect_loop)
+
+
 def detect_stances(t_s: NDArray[np.float64], fz_n: NDArray[np.float64],
                    bad: NDArray[np.bool_] | None = None,
                    cfg: GaitEventConfig | None = None) -> list[Stance]:
@@ -292,7 +300,7 @@ def detect_stances(t_s: NDArray[np.float64], fz_n: NDArray[np.float64],
     if len(t) == 0:
         return []
     b = np.zeros(len(t), dtype=np.bool_) if bad is None else np.ascontiguousarray(bad, dtype=np.bool_)
-    hs, to, fl = _detect_loop(t, fz, b, float(cfg.contact_threshold_n), float(cfg.confirm_threshold_n),
+    hs, to, fl = _detect_loop_jit()(t, fz, b, float(cfg.contact_threshold_n), float(cfg.confirm_threshold_n),
                               float(cfg.min_swing_s), float(cfg.max_gap_s))
     return [Stance(i, float(h), float(o), bool(f & 1), bool(o - h >= cfg.min_stance_s))
             for i, (h, o, f) in enumerate(zip(hs, to, fl))]
