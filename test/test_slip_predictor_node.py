@@ -1,6 +1,6 @@
 """slip_predictor as a real node: a real MCAP bag replayed over DDS into it, its alerts received by
 the example assistive-device listener (also one that joins late: transient local, depth 1000),
-its friction fields recorded to a real bag."""
+its friction fields recorded to a real bag. The live alerts must equal the offline stage's."""
 
 from __future__ import annotations
 
@@ -13,15 +13,30 @@ import numpy as np
 from friction_helpers import write_stance_bag
 
 from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.offline.pipeline import Pipeline
+from shoe_floor_ros.offline.stages.slip import build
 
 NODE = [sys.executable, "-m", "shoe_floor_ros.nodes.slip_predictor", "--ros-args",
         "-r", "__ns:=/left", "-p", "mu_static:=0.1", "-p", "mu_dynamic:=0.1"]
 LISTENER = [sys.executable, "-m", "shoe_floor_ros.nodes.alert_listener", "--ros-args",
             "-p", "feet:=[left]", "-p", "topics:=[slip/alerts]"]
+ALERT = re.compile(r"\[alert\] left (\w+) source=(\w+) seq=(\d+) trigger=([0-9.]+) "
+                   r"latency_ms=(-?[0-9.]+)")
 
 
-def _trigger_s(line: str) -> float:
-    return float(re.search(r"trigger=([0-9.]+)", line).group(1))
+def _parse(lines: list[str]) -> list[tuple[str, str, int, float, float]]:
+    out = []
+    for ln in lines:
+        m = ALERT.search(ln)
+        if m:
+            out.append((m[1], m[2], int(m[3]), float(m[4]), float(m[5])))
+    return out
+
+
+def _offline(bag: Path) -> list[tuple[str, int]]:
+    stages = build({"/left/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}, ["left"])
+    Pipeline(stages).run_bag(bag, progress=False)
+    return [(a.type, a.stamp_ns) for a in stages[0].alerts]
 
 
 def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> None:
@@ -30,25 +45,28 @@ def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> N
     # discovery settles, best-effort samples before the match may be lost: swing samples only)
     t0 = time.time_ns() + 3_000_000_000
     samples = write_stance_bag(bag, "delayed_slip", cell_size_m=0.006, t0_ns=t0, lead_in_s=0.5)
+    want = _offline(bag)
+    assert [k for k, _ in want][:3] == ["partial_slip", "onset", "termination"]
     node = spawn(*NODE)
     listener = spawn(*LISTENER)
     rec = spawn(*shoe_floor, "record", str(rec_bag), "--topics", "/left/friction/field",
-                "--max-messages", str(len(samples) + 40))
+                "--max-messages", str(len(samples)))
     node.wait_for("ready")
     rec.wait_for("subscribed /left/friction/field")
-    player = spawn(*shoe_floor, "replay", str(bag), "--rate", "1", "--wait-subscribers", "1")
-    onset = listener.wait_for("[alert] left onset", timeout_s=60)[0]
-    term = listener.wait_for("[alert] left termination", timeout_s=60)[0]
-    assert "source=model" in onset
-    assert 0.055 <= _trigger_s(onset) - t0 / 1e9 <= 0.085         # paper: ~70 ms after HS
-    assert _trigger_s(term) > _trigger_s(onset)
-    lat = [float(x) for x in re.findall(r"latency_ms=(-?[0-9.]+)", "\n".join(listener.lines))]
-    assert lat and all(v > 0 for v in lat)
+    player = spawn(*shoe_floor, "replay", str(bag), "--rate", "0.5", "--wait-subscribers", "1")
+    listener.wait_for("[alert] left", count=len(want), timeout_s=60)
+    got = _parse(listener.lines)
+    assert [g[0] for g in got] == [k for k, _ in want]               # live == offline
+    assert all(abs(g[3] - s / 1e9) < 2e-6 for g, (_k, s) in zip(got, want, strict=True))
+    onset = next(g for g in got if g[0] == "onset")
+    assert onset[1] == "model" and 0.055 <= onset[3] - t0 / 1e9 <= 0.085   # paper: ~70 ms
+    assert [g[2] for g in got] == list(range(1, len(want) + 1))      # sequence, in order
+    assert all(g[4] > 0 for g in got)                                  # latency after trigger
     assert player.wait(60) == 0, player.output
-    n_live = len(listener.wait_for("[alert] left"))
     # an assistive device that joins late still gets every alert (transient local, depth 1000)
     late = spawn(*LISTENER)
-    assert len(late.wait_for("[alert] left", count=n_live)) == n_live
+    late.wait_for("[alert] left", count=len(want))
+    assert [g[2] for g in _parse(late.lines)] == [g[2] for g in got]
     assert rec.wait(60) == 0, rec.output
     with BagReader(rec_bag) as rd:
         fields = [rd.decode(m) for m in rd.messages(["/left/friction/field"])]
@@ -56,4 +74,4 @@ def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> N
     for f in fields:
         assert np.all(np.isfinite(f.friction_x_n)) and np.isfinite(f.residual_n)
         if f.valid and not f.global_slip:
-            assert abs(float(np.sum(f.friction_x_n)) - f.applied_friction_x_n) < 1e-2
+            assert abs(float(np.sum(f.friction_x_n)) - f.applied_friction_x_n) < 1e-6
