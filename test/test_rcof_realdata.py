@@ -187,3 +187,20 @@ def test_zero_lag_filter_damps_the_heel_strike_transient(analyzed, tmp_path: Pat
     assert float(f10["left"][wa]) < 0.8 * float(raw10["left"][wa])
     for a, b in zip(res["opensim_rajagopal_walk"], analyzed["opensim_rajagopal_walk"][1]):
         assert float(a["peak_rcof_stance"]) == pytest.approx(float(b["peak_rcof_stance"]), abs=0.02)
+
+
+def test_per_sample_csv_online_equals_offline(analyzed) -> None:
+    """rcof_<foot>.csv: the stream (what the node publishes) and the offline analysis agree sample
+    by sample without filtering; exact stance % runs 0..100 inside each stance; never NaN."""
+    bag, steps = analyzed["btk_PiG_Motion3_FF"]
+    for foot in ("left", "right"):
+        path = bag.parent / "btk_PiG_Motion3_FF" / f"rcof_{foot}.csv"
+        d = np.genfromtxt(path, delimiter=",", names=True)
+        assert len(d) == 2930 and np.all(np.isfinite(d.view((float, len(d.dtype.names)))))
+        np.testing.assert_allclose(d["rcof_online"], d["rcof"], atol=1e-6)
+        np.testing.assert_array_equal(d["valid_online"], d["valid"])
+        assert np.all(d["rcof"][d["valid"] == 0] == 0.0) and np.all(d["fz_n"][d["valid"] == 1] >= 50.0)
+        st = d["stance_percent"][d["in_stance"] == 1]
+        assert st.min() < 1.0 and st.max() > 99.0
+        n_steps = sum(s["foot"] == foot for s in steps)
+        assert np.sum(np.diff(d["in_stance"]) == 1) == n_steps
