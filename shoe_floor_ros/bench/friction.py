@@ -10,7 +10,8 @@ Sweeps (each against a converged reference computed in the same run):
 2. E_thresh (``tolerance_rel``, relative to the mean beam load |F_f| / N) at N ~ 1500:
    max |f_f - f_ref| / max |f_ref| vs a 1e-10 reference;
 3. Delta F_f (ramp mode, the paper's per-frame ramp; E_thresh 1e-8 so that the path dependence
-   shows): error vs a 400-step ramp;
+   shows): error vs a 400-step ramp; and the stateful mode's sub-steps per frame on a sequence
+   whose direction rotates (error vs 32 sub-steps);
 4. relaxation omega and the collective step: sweeps and time to converge (90 % of capacity);
 5. the live default (stateful mode) over a 100-frame loading sequence at N ~ 1500: ms/frame
    (median; the mean is printed too), force-balance error, and the same frames with the plain
@@ -192,9 +193,24 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
         rows.append(r)
         print(f"{steps:6d} {dem / steps:8.2f} {r['ms']:8.3f} {res.iterations:7d} {r['error']:10.3e}")
 
+    # 3b. sub-steps of the stateful mode on a sequence whose direction rotates (path dependence)
+    seq = _sequence(net, args.frames)
+    tight_cfg = replace(default, tolerance_rel=1e-8)
+    ref_seq, _ = _run_sequence(net, seq, replace(tight_cfg, substeps=32))
+    print(f"\nstateful sub-steps ({args.frames}-frame sequence, rotating direction; E_thresh 1e-8; "
+          "reference 32 sub-steps)")
+    print(f"{'substeps':>8} {'ms_med':>8} {'field_err_max':>13}")
+    for sub in (1, 2, 4, 8):
+        sres, sts = _run_sequence(net, seq, replace(tight_cfg, substeps=sub))
+        err = max(_field_error(a, b) for a, b in zip(sres, ref_seq, strict=True)
+                  if not b.global_slip and b.demand_n > 1.0)
+        r = {"sweep": "substeps", "substeps": sub, "beams": n1500,
+             "ms": 1e3 * float(np.median(sts)), "error": err}
+        rows.append(r)
+        print(f"{sub:8d} {r['ms']:8.3f} {err:13.3e}")
+
     # 4. relaxation and collective step
     d95 = _demand(net, 0.9)
-    seq = _sequence(net, args.frames)
     print(f"\nrelaxation sweep (N = {n1500}: one frame at 90 % of capacity from rest; and the "
           f"{args.frames}-frame stateful sequence)")
     print(f"{'omega':>6} {'collective':>10} {'ms_frame':>9} {'sweeps':>7} {'seq_ms_med':>10} "
