@@ -24,16 +24,7 @@ from shoe_floor_ros.core.friction.solver import (
     warm_up,
 )
 from shoe_floor_ros.core.grid import GridField
-
-try:  # the RCOF engineer's gated RCOF (issue 6); same definition as models.md Sec. 4
-    from shoe_floor_ros.core.rcof.rcof import rcof_gated
-except ImportError:  # pragma: no cover - fallback while that module is absent
-    def rcof_gated(fx_n: float, fy_n: float, fz_n: float, gate_n: float = 50.0) -> tuple[float, bool]:
-        if not (math.isfinite(fx_n) and math.isfinite(fy_n) and math.isfinite(fz_n)):
-            return 0.0, False
-        if fz_n < max(gate_n, 1e-9):
-            return 0.0, False
-        return math.hypot(fx_n, fy_n) / fz_n, True
+from shoe_floor_ros.core.rcof.rcof import rcof_gated  # issue 6: gated RCOF (models.md Sec. 4)
 
 
 @dataclass
