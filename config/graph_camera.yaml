@@ -56,7 +56,9 @@
         approx_epsilon_px: 0.5
         hull_fallback: true
       dots:
-        dot_threshold: 40
+        dot_threshold: 0
+        dot_threshold_fraction: 0.25
+        laser_level: 200
         subpixel: "weighted"
         min_area_fraction: 0.35
         max_area_fraction: 2.0

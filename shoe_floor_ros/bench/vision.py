@@ -51,11 +51,10 @@ def _pin_one_core() -> int | None:
         return None
 
 
-def measure(cfg: VisionConfig, frames: list, seconds: float) -> dict:
-    """ms/frame (median over the run) and accuracy of one configuration."""
-    pipe = VisionPipeline(config=cfg)
-    ious, errs, ident, times = [], [], [], []
-    for k, (img, truth) in enumerate(frames):  # accuracy pass (in order: tracking as live)
+def accuracy(pipe: VisionPipeline, frames: list) -> dict:
+    """Accuracy of one configuration over the sequence (in order: tracking as live)."""
+    ious, errs, ident = [], [], []
+    for k, (img, truth) in enumerate(frames):
         res = pipe.process(img, k * 8_928_571)
         if truth.has_contact:
             ious.append(polygon_iou(res.contour_px, truth.contour_px) if res.contour.valid else 0.0)
@@ -65,20 +64,30 @@ def measure(cfg: VisionConfig, frames: list, seconds: float) -> dict:
         vis = truth.dot_visible[ids]
         errs.append(e[vis])
         ident.append(np.count_nonzero(vis & (e < 1.0)) / max(int(truth.dot_visible.sum()), 1))
-    t_end = time.perf_counter() + seconds
-    k = len(frames)
-    while time.perf_counter() < t_end:
-        for img, _ in frames:
-            t0 = time.perf_counter()
-            pipe.process(img, k * 8_928_571)
-            times.append(time.perf_counter() - t0)
-            k += 1
-    ms = float(np.median(times) * 1e3)
     err = np.concatenate(errs) if errs else np.zeros(0)
-    return {"ms": ms, "fps": 1e3 / ms, "p99_ms": float(np.percentile(times, 99) * 1e3),
-            "iou": float(np.mean(ious)) if ious else float("nan"),
+    return {"iou": float(np.mean(ious)) if ious else float("nan"),
             "err_px": float(np.median(err)) if err.size else float("nan"),
-            "identified": float(np.mean(ident)), "frames": len(times)}
+            "identified": float(np.mean(ident))}
+
+
+def measure_all(cfgs: list[VisionConfig], frames: list, rounds: int) -> list[dict]:
+    """Accuracy, then per-frame times in interleaved rounds (every configuration sees the same
+    machine load: the figures are comparable even on a shared machine)."""
+    pipes = [VisionPipeline(config=c) for c in cfgs]
+    out = [accuracy(p, frames) for p in pipes]
+    times: list[list[float]] = [[] for _ in cfgs]
+    k = len(frames)
+    for _ in range(rounds):
+        for p, t in zip(pipes, times):
+            for img, _ in frames:
+                t0 = time.perf_counter()
+                p.process(img, k * 8_928_571)
+                t.append(time.perf_counter() - t0)
+                k += 1
+    for o, t in zip(out, times):
+        ms = float(np.median(t) * 1e3)
+        o.update(ms=ms, fps=1e3 / ms, p99_ms=float(np.percentile(t, 99) * 1e3), frames=len(t))
+    return out
 
 
 def _config(ds: int, roi: bool, sub: str) -> VisionConfig:
@@ -171,7 +180,7 @@ def write_frames(frames: list, folder: Path, k: int = 8) -> None:
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench vision") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=24, help="rendered walking frames")
-    ap.add_argument("--seconds", type=float, default=1.5, help="timing per configuration [s]")
+    ap.add_argument("--rounds", type=int, default=4, help="timing rounds over all frames")
     ap.add_argument("--dds-seconds", type=float, default=2.0, help="DDS stream length [s]")
     ap.add_argument("--no-dds", action="store_true")
     ap.add_argument("--no-sweep", action="store_true")
@@ -187,21 +196,26 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench vision") -
     cv2.setNumThreads(1)
     print(f"vision bench: {len(frames)} rendered 1024x1024 mono8 frames, pinned to cpu {cpu}, "
           f"OpenCV threads {cv2.getNumThreads()}")
-    default = measure(VisionConfig(), frames, a.seconds)
-    baseline = measure(_config(1, False, "moments"), frames, a.seconds)
-    rows = []
-    if not a.no_sweep:
-        for ds in (1, 2, 4):
-            for roi in (False, True):
-                for sub in ("binary", "weighted", "moments"):
-                    rows.append(((ds, roi, sub), measure(_config(ds, roi, sub), frames,
-                                                         a.seconds / 3)))
+    keys = [] if a.no_sweep else [(ds, roi, sub) for ds in (1, 2, 4) for roi in (False, True)
+                                  for sub in ("binary", "weighted", "moments")]
+    res = measure_all([VisionConfig(), _config(1, False, "moments")]
+                      + [_config(*key) for key in keys], frames, a.rounds)
+    default, baseline = res[0], res[1]
+    rows = list(zip(keys, res[2:]))
+    harsh_frames = walking_sequence(max(a.frames // 3, 4), seed=100, noise_std=8.0,
+                                    blur_sigma_px=1.5, lighting_amplitude=0.3)
+    harsh = measure_all([VisionConfig()], harsh_frames, a.rounds)[0]
     print(f"\n{'downsample':>10} {'roi':>5} {'subpixel':>9} {'ms/frame':>9} {'p99 ms':>7} "
           f"{'fps':>7} {'IoU':>7} {'err px':>7} {'ident %':>8}")
     for (ds, roi, sub), m in [(("2*", "on*", "weighted*"), default), ((1, "off", "moments"), baseline),
                               *rows]:
-        print(f"{ds!s:>10} {roi!s:>5} {sub:>9} {m['ms']:9.2f} {m['p99_ms']:7.2f} {m['fps']:7.0f} "
+        roi_s = roi if isinstance(roi, str) else ("on" if roi else "off")
+        print(f"{ds!s:>10} {roi_s:>5} {sub:>9} {m['ms']:9.2f} {m['p99_ms']:7.2f} {m['fps']:7.0f} "
               f"{m['iou']:7.4f} {m['err_px']:7.3f} {100 * m['identified']:8.2f}")
+    m = harsh
+    print(f"{'2':>10} {'on':>5} {'weighted':>9} {m['ms']:9.2f} {m['p99_ms']:7.2f} {m['fps']:7.0f} "
+          f"{m['iou']:7.4f} {m['err_px']:7.3f} {100 * m['identified']:8.2f}   harsh: noise 8, "
+          "blur 1.5 px, lighting +-30 %")
     print("(* = default configuration; second row = baseline)")
     print(f"\nfps on one core: {default['fps']:.0f} (needs {FRAME_HZ:.0f}: margin "
           f"{default['fps'] / FRAME_HZ:.2f}x, target 2x); baseline {baseline['fps']:.0f} fps, "
@@ -228,6 +242,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench vision") -
            "dots_identified": round(default["identified"], 4),
            "baseline_fps_1core": round(baseline["fps"], 1),
            "speedup_vs_baseline": round(default["fps"] / baseline["fps"], 2),
+           "harsh_fps_1core": round(harsh["fps"], 1), "harsh_contour_iou": round(harsh["iou"], 4),
+           "harsh_dot_error_px_median": round(harsh["err_px"], 4),
+           "harsh_dots_identified": round(harsh["identified"], 4),
            "dds_loss_112hz": round(dds["loss"], 4) if dds else None,
            "dds_latency_ms_median": round(dds["latency_ms_median"], 3) if dds else None,
            "dds_loss_112hz_default_profile": round(dds_base["loss"], 4) if dds_base else None}

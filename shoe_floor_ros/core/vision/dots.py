@@ -3,10 +3,11 @@
 Seed 000 Sec. 2 (Figs. 2(d), 10, 11): 3 mm black dots measure the sole's deformation and slip,
 25 black 6 mm landmarks localise them. Per frame:
 
-1. **Blobs**: dark pixels (``dot_threshold``) -> outer contours (``cv2.findContours``) and their
-   moments (on sparse ink this is several times cheaper than ``connectedComponentsWithStats``);
-   blobs are kept by area (dot or landmark size from the layout and the scale) and roundness,
-   away from the border.
+1. **Blobs**: dark pixels (``dot_threshold``, by default set per frame between the ink and the
+   sole grey levels: :func:`auto_dot_threshold`) -> outer contours (``cv2.findContours``) and their
+   polygon moments, vectorised over all contours (on sparse ink several times cheaper than
+   ``connectedComponentsWithStats``); blobs are kept by area (dot or landmark size from the
+   layout and the scale), roundness and aspect, away from the border.
 2. **Sub-pixel centroids** (``subpixel``): ``"binary"`` = the blob outline's centroid; ``"weighted"``
    (default) = intensity-weighted centroid in a circular window, weight = local background (window
    border mean) - grey level, minus a small floor, vectorised over all blobs; ``"moments"`` =
@@ -40,7 +41,9 @@ SUBPIXEL_METHODS = ("binary", "weighted", "moments")
 
 @dataclass
 class DotConfig:
-    dot_threshold: int = 40             # grey level below which a pixel is ink
+    dot_threshold: int = 0              # grey level below which a pixel is ink; 0 = automatic
+    dot_threshold_fraction: float = 0.25  # automatic: ink + this x (sole - ink) levels
+    laser_level: int = 200              # brighter pixels (laser) are ignored by the automatic level
     subpixel: str = "weighted"          # binary | weighted | moments
     min_area_fraction: float = 0.35     # of the nominal dot area
     max_area_fraction: float = 2.0      # of the nominal landmark area
@@ -76,7 +79,8 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
         img = img[v0:v1, u0:u1]
     if img.size == 0:
         return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
-    _, mask = cv2.threshold(img, cfg.dot_threshold, 255, cv2.THRESH_BINARY_INV)
+    thr = cfg.dot_threshold if cfg.dot_threshold > 0 else auto_dot_threshold(img, cfg)
+    _, mask = cv2.threshold(img, thr, 255, cv2.THRESH_BINARY_INV)
     # outer contours + their moments: much cheaper than labelling with statistics on sparse ink
     # CCOMP, outer boundaries only: a dot inside a hole of a large dark region (frame border,
     # vignetting) stays a top-level blob, unlike with RETR_EXTERNAL
@@ -85,19 +89,17 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
         contours = [c for c, hh in zip(contours, hier[0]) if hh[3] < 0]
     if not contours:
         return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
-    mom = np.array([[m["m00"], m["m10"], m["m01"], m["mu20"], m["mu02"]]
-                    for m in map(cv2.moments, contours)]).reshape(-1, 5)
-    area = mom[:, 0]  # polygon through the boundary pixel centres: ~ pi (r - 0.5)^2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cents = mom[:, 1:3] / area[:, None]
-        # 1 for a disc, larger for elongated or ragged blobs
-        roundness = 2 * np.pi * (mom[:, 3] + mom[:, 4]) / (area * area)
+    area, cents, ext = _polygon_stats(contours)
     a_dot = np.pi * max(dot_radius_px - 0.5, 0.5) ** 2
     a_lm = np.pi * max(landmark_radius_px - 0.5, 0.5) ** 2
     hh, ww = img.shape
     r_eq = np.sqrt(np.maximum(area, 0) / np.pi) + 1.5
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # ~1 for a disc (ellipse in the bounding box), larger for ragged or elongated blobs
+        fill = (0.25 * np.pi * ext[:, 0] * ext[:, 1]) / area
+        aspect = np.maximum(ext[:, 0], ext[:, 1]) / np.maximum(np.minimum(ext[:, 0], ext[:, 1]), 1e-9)
     ok = ((area >= cfg.min_area_fraction * a_dot) & (area <= cfg.max_area_fraction * a_lm)
-          & (roundness < 1.6)
+          & (fill < 1.5) & (aspect < 1.6)
           & (cents[:, 0] > r_eq) & (cents[:, 1] > r_eq)
           & (cents[:, 0] < ww - 1 - r_eq) & (cents[:, 1] < hh - 1 - r_eq))
     area, cents = area[ok], cents[ok] + np.array([u0, v0], float)
@@ -112,6 +114,44 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
     return Blobs(cents, area, is_lm)
 
 
+def auto_dot_threshold(img: np.ndarray, cfg: DotConfig) -> int:
+    """Ink threshold from the grey-level histogram of a 4x subsample (below the laser level):
+    ink = 0.5th percentile, sole = 97th percentile, threshold in between (blur and uneven
+    lighting shrink the darkest core of a 3 mm dot, so a fixed level loses dots)."""
+    sub = np.ascontiguousarray(img[::4, ::4])
+    hist = cv2.calcHist([sub], [0], None, [256], [0, 256]).ravel()[: cfg.laser_level]
+    cum = np.cumsum(hist)
+    if cum[-1] <= 0:
+        return 1
+    ink = int(np.searchsorted(cum, 0.005 * cum[-1]))
+    sole = int(np.searchsorted(cum, 0.97 * cum[-1]))
+    return int(np.clip(ink + cfg.dot_threshold_fraction * (sole - ink), ink + 5, 250))
+
+
+def _polygon_stats(contours: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Area, centroid and bounding extent of every contour polygon, vectorised over all of them
+    (shoelace sums with ``np.add.reduceat``; the same figures as ``cv2.moments`` of a contour)."""
+    lens = np.fromiter((len(c) for c in contours), dtype=np.int64, count=len(contours))
+    pts = np.concatenate(contours).reshape(-1, 2).astype(np.float64)
+    starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
+    nxt = np.arange(len(pts)) + 1
+    ends = starts + lens
+    nxt[ends - 1] = starts                      # close each polygon
+    x0, y0 = pts[:, 0], pts[:, 1]
+    x1, y1 = x0[nxt], y0[nxt]
+    cross = x0 * y1 - x1 * y0
+    a2 = np.add.reduceat(cross, starts)
+    cx = np.add.reduceat((x0 + x1) * cross, starts)
+    cy = np.add.reduceat((y0 + y1) * cross, starts)
+    area = 0.5 * np.abs(a2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cents = np.column_stack([cx / (3 * a2), cy / (3 * a2)])
+    ext = np.column_stack([np.maximum.reduceat(x0, starts) - np.minimum.reduceat(x0, starts),
+                           np.maximum.reduceat(y0, starts) - np.minimum.reduceat(y0, starts)])
+    cents[~np.isfinite(cents)] = -1.0           # degenerate (zero-area) contours: dropped
+    return area, cents, ext
+
+
 def _patches(img: np.ndarray, centres: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray,
                                                                        np.ndarray]:
     """(K, P, P) float patches around rounded centres (edge-clamped) and their u, v grids."""
@@ -121,7 +161,8 @@ def _patches(img: np.ndarray, centres: np.ndarray, half: int) -> tuple[np.ndarra
     cv = np.round(centres[:, 1]).astype(np.int64)
     uu = np.clip(cu[:, None] + off[None, :], 0, w - 1)
     vv = np.clip(cv[:, None] + off[None, :], 0, h - 1)
-    p = img[vv[:, :, None], uu[:, None, :]].astype(np.float32)
+    flat = (vv * w)[:, :, None] + uu[:, None, :]
+    p = np.take(img.reshape(-1), flat).astype(np.float32)
     return p, uu.astype(np.float32), vv.astype(np.float32)
 
 

@@ -300,10 +300,12 @@ def render_frame(pose: tuple[float, float, float], contact_polygon_shoe_m: np.nd
 
 
 def walking_sequence(n: int, seed: int = 0, camera: CameraModel | None = None,
-                     layout: SoleLayout | None = None) -> list[tuple[np.ndarray, GroundTruth]]:
+                     layout: SoleLayout | None = None, noise_std: float = 2.5,
+                     blur_sigma_px: float = 0.7, lighting_amplitude: float = 0.12
+                     ) -> list[tuple[np.ndarray, GroundTruth]]:
     """``n`` frames of one stance phase (heel contact -> flat foot -> toe-off), the shoe rolling
-    slowly forward with a 0.3 mm heel-weighted shear; mild noise, blur and uneven lighting.
-    For demos (``camera_source source:=synthetic``), benchmarks and tests."""
+    slowly forward with a 0.3 mm heel-weighted shear; by default mild noise, blur and uneven
+    lighting. For demos (``camera_source source:=synthetic``), benchmarks and tests."""
     lay = layout or make_sole_layout()
     out = []
     w = np.clip(1 - lay.dots_m[:, 0] / lay.params.length_m, 0, 1)[:, None]
@@ -314,8 +316,8 @@ def walking_sequence(n: int, seed: int = 0, camera: CameraModel | None = None,
                   else (0.74 * L * (s - 0.7) / 0.3, L))
         pose = (-0.13 + 0.002 * s, 0.005, 0.08 + 0.02 * s)
         disp = 0.3e-3 * w * np.array([np.cos(3 * s), 0.4])
-        opts = RenderOptions(noise_std=2.5, blur_sigma_px=0.7, lighting_amplitude=0.12,
-                             seed=seed + i)
+        opts = RenderOptions(noise_std=noise_std, blur_sigma_px=blur_sigma_px,
+                             lighting_amplitude=lighting_amplitude, seed=seed + i)
         out.append(render_frame(pose, contact_patch(lay, x0, x1), disp, options=opts,
                                 camera=camera, layout=lay))
     return out
