@@ -216,6 +216,7 @@
     max_abs_force_n: 20000.0
     max_abs_torque_nm: 2000.0
     diagnostics_period_s: 0.5
+    reader_rt_priority: 10
     hindfoot:
       enabled: true
       sensor_id: 0
@@ -265,6 +266,7 @@
     max_abs_force_n: 20000.0
     max_abs_torque_nm: 2000.0
     diagnostics_period_s: 0.5
+    reader_rt_priority: 10
     hindfoot:
       enabled: true
       sensor_id: 0

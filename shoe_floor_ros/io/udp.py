@@ -70,6 +70,7 @@ class UdpEndpoint:
         self.max_datagram_bytes = max_datagram_bytes
         self._hosts, self._pairs, self._allow_all = parse_allow_list(allowed_sources)
         self.counters: Counter[str] = Counter()
+        self.last_error = ""
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         # a deep receive queue absorbs floods and scheduling stalls; SO_RCVBUFFORCE passes
         # net.core.rmem_max when privileged, SO_RCVBUF is capped by it otherwise
@@ -117,9 +118,10 @@ class UdpEndpoint:
                 data, anc, flags, src = self.sock.recvmsg(bufsize, self._anc)
             except (BlockingIOError, InterruptedError):
                 break
-            except OSError:  # e.g. ICMP port unreachable surfaced as ECONNREFUSED: not a datagram
+            except OSError as exc:  # e.g. ICMP port unreachable surfaced as ECONNREFUSED
                 self.counters["socket_error"] += 1
-                continue
+                self.last_error = repr(exc)
+                break  # never spin on a persistent error: the next wake-up tries again
             t_ns = time.time_ns()
             for level, kind, payload in anc:
                 if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(payload) >= _TS.size:

@@ -12,6 +12,8 @@ request to each box and re-sends it while the stream is stale. Parameters: FtDri
 
 from __future__ import annotations
 
+import gc
+import os
 import selectors
 import threading
 import time
@@ -33,6 +35,18 @@ from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
 
 POLL_S = 0.01
+
+
+def set_realtime(priority: int, logger: object) -> None:
+    """Run the calling (reader) thread under SCHED_FIFO ``priority`` (0 = leave it alone): on a
+    busy machine it is then woken at once when a datagram arrives. Needs CAP_SYS_NICE; without it
+    the thread keeps the normal policy and a warning says so."""
+    if priority <= 0 or not hasattr(os, "sched_setscheduler"):
+        return
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, ValueError) as exc:
+        logger.warning(f"reader thread stays at normal priority (SCHED_FIFO {priority}: {exc})")  # type: ignore[attr-defined]
 
 
 def _fill_stamp(stamp: object, ns: int) -> None:
@@ -57,6 +71,12 @@ class FtDriver(Node):
         self.pub_sample = {s: self.create_publisher(FtSample, f"ft/{s}/sample",
                                                     for_topic(f"ft/{s}/sample")) for s in self.core.sensors}
         self.pub_total = self.create_publisher(WrenchStamped, "ft/total_wrench", for_topic("ft/total_wrench"))
+        self._msg_wrench = {s: WrenchStamped() for s in self.core.sensors}
+        self._msg_sample = {s: FtSample() for s in self.core.sensors}
+        for s in self.core.sensors:
+            self._msg_wrench[s].header.frame_id = self._msg_sample[s].header.frame_id = self.frames[s]
+        self._msg_total = WrenchStamped()
+        self._msg_total.header.frame_id = self.shoe_frame
         self._lock = threading.Lock()
         self._tare_event = threading.Event()
         self._tare_pending = False
@@ -80,6 +100,10 @@ class FtDriver(Node):
         for s in self.core.sensors:
             self.diag.add(f"ft {s}", lambda st, s=s: self._diag_sensor(s, st))
         self.diag.add("ft transport", self._diag_transport)
+        # latency: move everything allocated so far out of the collector's reach, so a full
+        # (generation 2) collection no longer stalls the reader thread for ~10 ms
+        gc.collect()
+        gc.freeze()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="ft_reader", daemon=True)
         self._thread.start()
@@ -89,6 +113,7 @@ class FtDriver(Node):
 
     # --- reader thread ------------------------------------------------------------------------
     def _run(self) -> None:
+        set_realtime(self.cfg.reader_rt_priority, self.get_logger())
         sel = selectors.DefaultSelector()
         for ep, s in self.endpoints:
             sel.register(ep.fileno(), selectors.EVENT_READ, (ep, s))
@@ -110,26 +135,25 @@ class FtDriver(Node):
             return
         self._publish(reading)
         if total is not None:
-            m = WrenchStamped()
+            m = self._msg_total
             _fill_stamp(m.header.stamp, total.stamp_ns)
-            m.header.frame_id = self.shoe_frame
             _fill_wrench(m.wrench, total.wrench)
             self.pub_total.publish(m)
         self._latency_ns[reading.sensor].append(time.time_ns() - dg.receive_ns)
 
     def _publish(self, r: FtReading) -> None:
-        w = WrenchStamped()
+        # one message object per topic, refilled: publish() serialises at once, and not allocating
+        # per datagram keeps the garbage collector (and its pauses) out of the hot path
+        w, s = self._msg_wrench[r.sensor], self._msg_sample[r.sensor]
         _fill_stamp(w.header.stamp, r.stamp_ns)
-        w.header.frame_id = self.frames[r.sensor]
         _fill_wrench(w.wrench, r.wrench)
         self.pub_wrench[r.sensor].publish(w)
-        s = FtSample()
-        s.header = w.header
+        _fill_stamp(s.header.stamp, r.stamp_ns)
         _fill_stamp(s.receive_stamp, r.receive_ns)
         s.device_time_s = r.device_time_s
         s.sequence = r.sequence
         s.status = r.status
-        s.wrench = w.wrench
+        _fill_wrench(s.wrench, r.wrench)
         self.pub_sample[r.sensor].publish(s)
 
     def _housekeeping(self, now_ns: int) -> None:
@@ -140,9 +164,9 @@ class FtDriver(Node):
                 self._alive[s] = alive
                 changed = True
                 if alive:
-                    self.get_logger().info(f"{s} stream live")
+                    self.get_logger().info(f"{s} stream live", throttle_duration_sec=1.0)
                 elif self.core.sensors[s].last_receive_ns is not None:
-                    self.get_logger().warning(f"{s} stream stopped")
+                    self.get_logger().warning(f"{s} stream stopped", throttle_duration_sec=1.0)
             if (self.cfg.protocol == "rdt" and not alive
                     and now_ns - self._last_start_ns[s] > max(self.cfg.keepalive_s, 0.05) * 1e9):
                 self._send_rdt(s, rdt_protocol.CMD_START)

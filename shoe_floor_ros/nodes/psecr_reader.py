@@ -12,6 +12,7 @@ serial reader implementing it drops in. Parameters: PsecrReaderConfig.
 from __future__ import annotations
 
 import array
+import gc
 import selectors
 import threading
 import time
@@ -48,6 +49,10 @@ class PsecrReader(Node):
         self._rate = (time.monotonic(), 0, 0.0)
         self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id=f"{self.cfg.foot} PSECR")
         self.diag.add("psecr", self._diag)
+        # latency: move everything allocated so far out of the collector's reach, so a full
+        # (generation 2) collection no longer stalls the reader thread for ~10 ms
+        gc.collect()
+        gc.freeze()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="psecr_reader", daemon=True)
         self._thread.start()

@@ -76,6 +76,7 @@ class FtDriverConfig:
     max_abs_force_n: float = 20_000.0
     max_abs_torque_nm: float = 2_000.0
     diagnostics_period_s: float = 0.5
+    reader_rt_priority: int = 10  # SCHED_FIFO priority of the socket reader thread (0 = normal)
     hindfoot: HindfootConfig = field(default_factory=HindfootConfig)
     forefoot: ForefootConfig = field(default_factory=ForefootConfig)
 
