@@ -63,7 +63,7 @@ def _key(topic: str, m) -> int:
 def test_live_graph_equals_offline(tmp_path: Path, spawn, shoe_floor) -> None:
     cfg = _soap_config(tmp_path)
     want = _offline(cfg)
-    assert all(want[t] for t in OUTPUTS if not t.endswith("alerts")), "offline produced nothing"
+    assert all(want[t] for t in OUTPUTS), "offline produced nothing on some output"
     nodes = [spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args", "-r", f"__node:={n}",
                    "-r", "__ns:=/left", "--params-file", str(cfg))
              for n in ("pressure_estimator", "slip_predictor", "rcof_monitor")]

@@ -17,7 +17,9 @@ from shoe_floor_ros.ros.launcher import NodeSpec, Supervisor, device_command, no
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE_CONFIG = ROOT / "config" / "graph.yaml"
-FLOORS = {"soap": {"mu_static": 0.55, "mu_dynamic": 0.1},   # seed 000 Table 1
+# Available COF per floor for the slip predictor. Dry: seed 000 Table 1. Soap: the paper compares
+# the RCOF at the slip with mu_SoapDyn = 0.1 (Sec. 4.2), so both are 0.1 (docs/friction.md).
+FLOORS = {"soap": {"mu_static": 0.1, "mu_dynamic": 0.1},
           "dry": {"mu_static": 1.05, "mu_dynamic": 0.75}}
 PIPELINE = ("ft_driver", "psecr_reader", "pressure_estimator", "slip_predictor", "rcof_monitor")
 
