@@ -91,9 +91,12 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
     p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
     p.add_argument("--protocol", choices=["shoe", "rdt"], default="shoe")
     p.add_argument("--host", default="127.0.0.1", help="loopback address to use")
-    p.add_argument("--dest-port", type=int, default=50100, help="shoe: the driver's listen_port")
-    p.add_argument("--port-hindfoot", type=int, default=rdt_protocol.RDT_PORT, help="rdt: box port")
-    p.add_argument("--port-forefoot", type=int, default=rdt_protocol.RDT_PORT + 1, help="rdt: box port")
+    p.add_argument("--dest-port", type=int, default=None,
+                   help="shoe: the driver's listen_port (default: from --params-file, else 50100)")
+    p.add_argument("--port-hindfoot", type=int, default=None,
+                   help="rdt: box port (default: hindfoot.device_port of the driver config, 0 = ephemeral)")
+    p.add_argument("--port-forefoot", type=int, default=None,
+                   help="rdt: box port (default: forefoot.device_port of the driver config)")
     p.add_argument("--clock-drift-ppm", type=float, default=0.0, help="shoe: device clock error")
     p.add_argument("--status", type=lambda s: int(s, 0), default=0, help="status word to send")
     _stream.add_common(p)
@@ -102,6 +105,12 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
     if not args.host.startswith("127."):
         raise SystemExit("error: the emulators stream on loopback (127.0.0.0/8) only")
     cfg = _stream.driver_config(args, FtDriverConfig, "ft_driver")
+    if args.dest_port is None:
+        args.dest_port = cfg.listen_port
+    if args.port_hindfoot is None:
+        args.port_hindfoot = cfg.hindfoot.device_port
+    if args.port_forefoot is None:
+        args.port_forefoot = cfg.forefoot.device_port
     series = _load_series(args, cfg)
     cals = _calibrations(cfg)
     sensors = [s for s in SENSORS if s in series.values]
@@ -130,6 +139,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
             key.data.handle()
 
     pacer = _stream.Pacer(args.rate_hz)
+    triggers = 0
     drift = 1.0 + args.clock_drift_ppm * 1e-6
     try:
         while True:
@@ -142,6 +152,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
             t = _stream.series_time(k, args.rate_hz, series.duration_s, loop)
             if t is None:
                 break
+            triggers += 1
             for s in sensors:
                 raw = cals[s].invert(series.at(t, s))
                 if args.protocol == "shoe":
@@ -168,7 +179,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
     except KeyboardInterrupt:
         pass
     c = faults.counts
-    print(f"[emulate ft] done: {pacer.k} triggers, sent {c.sent} datagrams (dropped {c.dropped}, "
+    print(f"[emulate ft] done: {triggers} triggers, sent {c.sent} datagrams (dropped {c.dropped}, "
           f"duplicated {c.duplicated}, reordered {c.reordered}, corrupted {c.corrupted}, "
           f"silenced {c.silenced})", flush=True)
     sys.stdout.flush()

@@ -24,7 +24,8 @@ from shoe_floor_ros.emulators import _series, _stream
 def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate psecr") -> int:
     p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
     p.add_argument("--host", default="127.0.0.1", help="loopback address to use")
-    p.add_argument("--dest-port", type=int, default=50200, help="the reader's listen_port")
+    p.add_argument("--dest-port", type=int, default=None,
+                   help="the reader's listen_port (default: from --params-file, else 50200)")
     p.add_argument("--dead-units", type=int, nargs="*", default=[], help="units reading 0 (open)")
     p.add_argument("--saturate-units", type=int, nargs="*", default=[], help="units at the ADC rail")
     _stream.add_common(p)
@@ -33,6 +34,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate psecr") 
     if not args.host.startswith("127."):
         raise SystemExit("error: the emulators stream on loopback (127.0.0.0/8) only")
     cfg = _stream.driver_config(args, PsecrReaderConfig, "psecr_reader")
+    if args.dest_port is None:
+        args.dest_port = cfg.listen_port
     cal = cfg.calibration()
     src = args.source
     if src == "synthetic":
@@ -49,6 +52,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate psecr") 
     dest = (args.host, args.dest_port)
     print(f"[emulate psecr] {cfg.n_units} units -> {dest[0]}:{dest[1]} at {args.rate_hz:g} Hz", flush=True)
     pacer = _stream.Pacer(args.rate_hz)
+    triggers = 0
     try:
         while True:
             k = pacer.wait_next()
@@ -60,6 +64,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate psecr") 
             t = _stream.series_time(k, args.rate_hz, series.duration_s, not args.no_loop)
             if t is None:
                 break
+            triggers += 1
             v = series.at(t, key)
             raw = np.asarray(v, float) if series.is_raw else cal.invert(v)
             raw = np.clip(np.round(raw), 0, 4095)
@@ -70,7 +75,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate psecr") 
     except KeyboardInterrupt:
         pass
     c = faults.counts
-    print(f"[emulate psecr] done: {pacer.k} triggers, sent {c.sent} frames (dropped {c.dropped}, "
+    print(f"[emulate psecr] done: {triggers} triggers, sent {c.sent} frames (dropped {c.dropped}, "
           f"duplicated {c.duplicated}, reordered {c.reordered}, corrupted {c.corrupted}, "
           f"silenced {c.silenced})", flush=True)
     return 0
