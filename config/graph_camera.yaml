@@ -59,6 +59,7 @@
         dot_threshold: 0
         dot_threshold_fraction: 0.25
         laser_level: 200
+        mask_blur_px: 3
         subpixel: "weighted"
         min_area_fraction: 0.35
         max_area_fraction: 2.0

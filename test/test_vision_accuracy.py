@@ -189,3 +189,15 @@ def test_layout_is_deterministic_and_asymmetric() -> None:
                 pose = rigid_fit(lm[[i, (i + 1) % 25]], lm[[j, k]])
                 d, _ = tree.query(transform_points(lm, pose))
                 assert np.count_nonzero(d < 2e-3) < 10
+
+
+def test_harsh_imaging_conditions() -> None:
+    """Noise 8 grey levels, 1.5 px blur, +-30 % uneven lighting: still within the targets."""
+    poly = contact_patch(LAY, 0.0, 0.27)
+    opts = RenderOptions(noise_std=8.0, blur_sigma_px=1.5, lighting_amplitude=0.3, seed=9)
+    img, truth = render_frame(POSE, poly, shear_field(1.0e-3, poly), options=opts)
+    res = run(VisionPipeline(), [img])
+    assert polygon_iou(res.contour_px, truth.contour_px) >= 0.95
+    assert np.median(centroid_errors(res, truth)) <= 0.3
+    n_vis, _, good = identified_correctly(res, truth)
+    assert good >= 0.99 * n_vis

@@ -44,6 +44,7 @@ class DotConfig:
     dot_threshold: int = 0              # grey level below which a pixel is ink; 0 = automatic
     dot_threshold_fraction: float = 0.25  # automatic: ink + this x (sole - ink) levels
     laser_level: int = 200              # brighter pixels (laser) are ignored by the automatic level
+    mask_blur_px: int = 3               # box filter before the ink threshold (0/1 = none)
     subpixel: str = "weighted"          # binary | weighted | moments
     min_area_fraction: float = 0.35     # of the nominal dot area
     max_area_fraction: float = 2.0      # of the nominal landmark area
@@ -80,7 +81,10 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
     if img.size == 0:
         return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
     thr = cfg.dot_threshold if cfg.dot_threshold > 0 else auto_dot_threshold(img, cfg)
-    _, mask = cv2.threshold(img, thr, 255, cv2.THRESH_BINARY_INV)
+    # a small box filter before thresholding keeps sensor noise from breaking the background
+    # into thousands of specks (each a contour); centroids are refined on the raw image
+    src = cv2.blur(img, (cfg.mask_blur_px,) * 2) if cfg.mask_blur_px > 1 else img
+    _, mask = cv2.threshold(src, thr, 255, cv2.THRESH_BINARY_INV)
     # outer contours + their moments: much cheaper than labelling with statistics on sparse ink
     # CCOMP, outer boundaries only: a dot inside a hole of a large dark region (frame border,
     # vignetting) stays a top-level blob, unlike with RETR_EXTERNAL
