@@ -170,3 +170,20 @@ def test_driver_core_counts_unknown_sensor_and_out_of_range() -> None:
     core.process(shoe.encode(shoe.ShoeFtPacket(9, 1, 1, (0.0,) * 6)), T0)
     core.process(shoe.encode(shoe.ShoeFtPacket(0, 1, 1, (0.0, 0.0, 1e12, 0.0, 0.0, 0.0))), T0)
     assert core.malformed == {"unknown_sensor": 1, "out_of_range": 1}
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"protocol": "can"}, "protocol"),
+    ({"pairing": "nearest"}, "pairing"),
+    ({"foot": "middle"}, "foot"),
+])
+def test_bad_driver_config_is_a_clear_error(kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        FtDriverConfig(**kwargs)
+
+
+def test_duplicate_sensor_ids_rejected() -> None:
+    cfg = FtDriverConfig()
+    cfg.forefoot.sensor_id = 0
+    with pytest.raises(ValueError, match="distinct sensor_id"):
+        cfg.__post_init__()

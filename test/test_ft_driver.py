@@ -227,3 +227,9 @@ def test_tare_service_is_explicit_and_averages(spawn, collector: Collector) -> N
     finally:
         stop.set()
         th.join(2.0)
+
+
+def test_bad_calibration_exits_with_a_clear_error(spawn) -> None:
+    drv = spawn(*node_cmd("ft_driver", "/left", "listen_port:=0", "hindfoot.calibration_matrix:=[1.0, 2.0]"))
+    assert drv.wait() == 2
+    assert "calibration matrix needs 36 finite values" in drv.output

@@ -25,6 +25,7 @@ from rclpy.node import Node
 from shoe_floor_msgs.msg import FtSample
 from std_srvs.srv import Trigger
 
+from shoe_floor_ros.config import ConfigError
 from shoe_floor_ros.core.ft import rdt_protocol
 from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore, FtReading
 from shoe_floor_ros.core.timebase import ns_to_sec_nsec
@@ -62,7 +63,10 @@ class FtDriver(Node):
     def __init__(self, node_name: str = "ft_driver", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
         self.cfg = declare_config(self, FtDriverConfig)
-        self.core = FtDriverCore(self.cfg)
+        try:
+            self.core = FtDriverCore(self.cfg)
+        except ValueError as exc:  # calibration / pose validation
+            raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
         foot = self.cfg.foot
         self.frames = {s: f"{foot}_{s}_ft" for s in self.core.sensors}
         self.shoe_frame = f"shoe_{foot}"

@@ -20,6 +20,7 @@ import time
 from rclpy.node import Node
 from shoe_floor_msgs.msg import PsecrReadings
 
+from shoe_floor_ros.config import ConfigError
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.reader import PsecrOutput, PsecrReaderConfig, PsecrReaderCore
 from shoe_floor_ros.core.timebase import ns_to_sec_nsec
@@ -36,7 +37,10 @@ class PsecrReader(Node):
     def __init__(self, node_name: str = "psecr_reader", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
         self.cfg = declare_config(self, PsecrReaderConfig)
-        self.core = PsecrReaderCore(self.cfg)
+        try:
+            self.core = PsecrReaderCore(self.cfg)
+        except (ValueError, OSError, KeyError) as exc:  # calibration curve, layout file
+            raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
         lay = self.core.layout
         self._x = array.array("d", lay.x_m)
         self._y = array.array("d", lay.y_m)

@@ -87,6 +87,14 @@ class FtDriverConfig:
             raise ValueError(f"foot must be 'left' or 'right', got {self.foot!r}")
         if not self.enabled_sensors():
             raise ValueError("no F/T sensor enabled")
+        ids = [self.sensor(s).sensor_id for s in self.enabled_sensors()]
+        if self.protocol == "shoe" and len(set(ids)) != len(ids):
+            raise ValueError(f"hindfoot and forefoot need distinct sensor_id, got {ids}")
+        if self.pairing not in ("sequence", "stamp"):
+            raise ValueError(f"pairing must be 'sequence' or 'stamp', got {self.pairing!r}")
+        for s in self.enabled_sensors():
+            if not self.sensor(s).rate_hz > 0:
+                raise ValueError(f"{s}.rate_hz must be > 0")
 
     def sensor(self, name: str) -> FtSensorConfig:
         return self.hindfoot if name == "hindfoot" else self.forefoot
