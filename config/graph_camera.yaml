@@ -57,7 +57,7 @@
         hull_fallback: true
       dots:
         dot_threshold: 0
-        dot_threshold_fraction: 0.25
+        dot_threshold_fraction: 0.5
         laser_level: 200
         mask_blur_px: 3
         subpixel: "weighted"

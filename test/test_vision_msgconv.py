@@ -117,7 +117,14 @@ def test_camera_info_roundtrip() -> None:
                       distortion=(0.01, -0.002, 0.0001, 0.0002, 0.0))
     for types in (rclpy_vision_types(), rosbags_vision_types()):
         info = build_camera_info(types, cam, 10, "camera_optical")
-        assert camera_from_info(info, cam.scale_m_per_px) == cam
+        back = camera_from_info(info, cam.floor_distance_m)
+        assert back.scale_m_per_px == pytest.approx(cam.scale_m_per_px, rel=1e-12)
+        back.scale_m_per_px = cam.scale_m_per_px
+        assert back == cam
+        # a half-resolution camera_info of the same optics: twice the floor scale
+        half = build_camera_info(types, CameraModel(512, 512, 995.0, 1005.0, 255.0, 257.5), 10)
+        assert camera_from_info(half, cam.floor_distance_m).scale_m_per_px == pytest.approx(
+            cam.floor_distance_m / 995.0)
 
 
 class _Collect(Stage):

@@ -112,14 +112,18 @@ def build_compressed_image(types: Any, img: np.ndarray, stamp_ns: int,
                                  format="mono8; png compressed", data=data)
 
 
-def camera_from_info(msg: Any, scale_m_per_px: float) -> CameraModel:
-    """sensor_msgs/CameraInfo -> CameraModel (the floor scale is not in CameraInfo)."""
+def camera_from_info(msg: Any, floor_distance_m: float) -> CameraModel:
+    """sensor_msgs/CameraInfo -> CameraModel. CameraInfo has no floor scale: it follows from the
+    configured optical-centre-to-floor distance D (``CameraModel.floor_distance_m``) as D / fx, so
+    recalibrated or resampled intrinsics keep the metric right. ValueError if K is unusable."""
     k = np.asarray(msg.k, dtype=float)
+    if k.size != 9 or not np.all(np.isfinite(k)) or k[0] <= 0 or k[4] <= 0:
+        raise ValueError(f"camera_info K is not a usable camera matrix: {k.tolist()}")
     d = tuple(float(v) for v in msg.d)
     if len(d) not in (4, 5, 8):
         d = (0.0, 0.0, 0.0, 0.0, 0.0)
     return CameraModel(int(msg.width), int(msg.height), float(k[0]), float(k[4]), float(k[2]),
-                       float(k[5]), d, scale_m_per_px)
+                       float(k[5]), d, float(floor_distance_m) / float(k[0]))
 
 
 def build_camera_info(types: Any, cam: CameraModel, stamp_ns: int,

@@ -10,7 +10,8 @@ namespace (the foot, e.g. ``/left``):
 - ``contact/markers`` (MarkerArray, frame ``floor``) at ``markers_rate_hz`` (RViz / Foxglove).
 
 Stamps = the image's stamp (exposure time). ``/camera/camera_info``, when received, replaces the
-configured intrinsics and distortion (the floor scale stays ``camera.scale_m_per_px``). A
+configured intrinsics and distortion (the floor scale follows from the configured floor distance
+D = ``camera.scale_m_per_px`` x ``camera.fx_px`` as D / fx). A
 malformed image (encoding, size) is counted and dropped; an unmeasurable frame (blank, no laser,
 landmarks not found) is published with ``valid = false`` and zeros. /diagnostics: frames,
 dropped, invalid, frame gaps (lost images by stamp), processing time. Parameters:
@@ -72,7 +73,7 @@ class ContourExtractor(Node):
 
     def _on_info(self, msg: Any) -> None:
         try:
-            cam = camera_from_info(msg, self.cfg.camera.scale_m_per_px)
+            cam = camera_from_info(msg, self.cfg.camera.floor_distance_m)
         except (ValueError, IndexError) as exc:
             self._last_error = f"bad camera_info: {exc}"
             return

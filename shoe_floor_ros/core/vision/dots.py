@@ -42,7 +42,7 @@ SUBPIXEL_METHODS = ("binary", "weighted", "moments")
 @dataclass
 class DotConfig:
     dot_threshold: int = 0              # grey level below which a pixel is ink; 0 = automatic
-    dot_threshold_fraction: float = 0.25  # automatic: ink + this x (sole - ink) levels
+    dot_threshold_fraction: float = 0.5   # automatic: ink + this x (sole - ink): half depth
     laser_level: int = 200              # brighter pixels (laser) are ignored by the automatic level
     mask_blur_px: int = 3               # box filter before the ink threshold (0/1 = none)
     subpixel: str = "weighted"          # binary | weighted | moments

@@ -61,7 +61,8 @@ class RenderOptions:
     sole_level: float = 150.0
     dot_level: float = 15.0
     laser_level: float = 245.0
-    laser_width_px: float = 3.0
+    laser_width_m: float = 0.9e-3      # laser line width on the sole (3 px at 0.3 mm/px)
+    laser_width_px: float | None = None  # overrides laser_width_m when given
     noise_std: float = 2.0             # additive Gaussian sensor noise [grey levels]
     blur_sigma_px: float = 0.0         # Gaussian optical blur
     lighting_amplitude: float = 0.0    # uneven illumination: gain 1 +- this across the frame
@@ -242,7 +243,8 @@ def render_frame(pose: tuple[float, float, float], contact_polygon_shoe_m: np.nd
         poly_shoe = np.asarray(contact_polygon_shoe_m, float).reshape(-1, 2)
         contour_floor = transform_points(_densify(poly_shoe, 1.5e-3), pose)
         contour_px = cam.floor_to_px(contour_floor)
-        width = o.laser_width_px * (2.0 if o.saturate_laser else 1.0)
+        width = (o.laser_width_px if o.laser_width_px is not None
+                 else o.laser_width_m * px_per_m) * (2.0 if o.saturate_laser else 1.0)
         m = np.zeros((h, w), np.uint8)
         cv2.polylines(m, [_fixed(contour_px)], True, 255, max(1, round(width)), cv2.LINE_AA, _SHIFT)
         a = m.astype(np.float32) * (1.0 / 255.0)

@@ -2,9 +2,11 @@
 
 Consumes ``/camera/image_raw`` (sensor_msgs/Image) and ``/camera/image_compressed``
 (sensor_msgs/CompressedImage, PNG; the simulator stores frames compressed and possibly
-downscaled: a smaller frame of the same aspect is scaled back to the camera size, which costs
-accuracy) and ``/camera/camera_info``; runs the same :class:`VisionPipeline` as the node and emits
-``/<foot>/contact/contour`` and ``/<foot>/contact/dots`` (rosbags messages) to later stages.
+downscaled: a smaller frame of the same aspect is scaled back to the configured camera size,
+which costs accuracy) and ``/camera/camera_info`` (used when its size is the configured camera's;
+the floor scale follows from the configured floor distance); runs the same
+:class:`VisionPipeline` as the node and emits ``/<foot>/contact/contour`` and
+``/<foot>/contact/dots`` (rosbags messages) to later stages.
 
 The foot is the one whose ``/<foot>/contour_extractor`` has parameters in the params file (its
 ``foot``, ``camera.*``, ``vision.*`` and ``layout.*`` are used), else the first foot. Writes
@@ -60,18 +62,21 @@ class VisionStage(Stage):
         self.outputs = (f"/{foot}/contact/contour", f"/{foot}/contact/dots")
         self.types = rosbags_vision_types()
         self.rows: list[list[Any]] = []
-        self.frames = self.dropped = self.rescaled = self.valid = 0
+        self.frames = self.dropped = self.rescaled = self.valid = self.info_ignored = 0
         self.errors: list[str] = []
 
     def on_message(self, env: Envelope) -> None:
         msg = env.payload
         if env.topic == "/camera/camera_info":
             try:
-                cam = camera_from_info(msg, self.cfg.camera.scale_m_per_px)
+                cam = camera_from_info(msg, self.cfg.camera.floor_distance_m)
             except (ValueError, IndexError) as exc:
                 self.errors.append(f"camera_info: {exc}")
                 return
-            if cam != self.pipe.camera:
+            base = self.cfg.camera
+            if (cam.width_px, cam.height_px) != (base.width_px, base.height_px):
+                self.info_ignored += 1   # frames are rescaled to the configured camera instead
+            elif cam != self.pipe.camera:
                 self.pipe = VisionPipeline(cam, self.pipe.layout, self.cfg.vision)
             return
         stamp_ns = stamp_to_ns(msg.header.stamp)
