@@ -201,3 +201,23 @@ def test_harsh_imaging_conditions() -> None:
     assert np.median(centroid_errors(res, truth)) <= 0.3
     n_vis, _, good = identified_correctly(res, truth)
     assert good >= 0.99 * n_vis
+
+
+def test_simulator_resolution_256px_frames_upscaled() -> None:
+    """The simulator stores 256 px frames (1.2 mm/px); the offline stage scales them back up."""
+    import cv2
+
+    w = 256
+    cam = CameraModel(width_px=w, height_px=w, fx_px=500.0, fy_px=500.0, cx_px=127.5, cy_px=127.5,
+                      scale_m_per_px=1.2e-3)
+    pipe = VisionPipeline()
+    for k, x1 in enumerate((0.1, 0.27)):
+        img, truth = render_frame((-0.135, 0.0, 0.0), contact_patch(LAY, 0.0, x1), camera=cam,
+                                  options=RenderOptions(noise_std=2.0, seed=k))
+        up = cv2.resize(img, (1024, 1024), interpolation=cv2.INTER_LINEAR)
+        res = pipe.process(up, k * DT_NS)
+        truth_px = (truth.contour_px + 0.5) * 1024 / w - 0.5
+        assert polygon_iou(res.contour_px, truth_px) >= 0.95
+        found = res.state != DOT_LOST
+        err = np.hypot(*(res.cur_m[found] - truth.dot_floor_m[res.dot_ids[found]]).T)
+        assert found.sum() >= 0.95 * LAY.n_dots and np.median(err) < 0.3e-3
