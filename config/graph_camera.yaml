@@ -52,7 +52,7 @@
         downsample: 2
         close_kernel_px: 3
         min_area_px: 1500.0
-        max_laser_fraction: 0.08
+        max_laser_fraction: 0.15
         approx_epsilon_px: 0.5
         hull_fallback: true
       dots:

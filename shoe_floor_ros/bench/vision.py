@@ -161,8 +161,14 @@ def run_dds(frame_dir: Path, seconds: float, profile: str | None, timeout_s: flo
                             "-p", f"source:={frame_dir}", "-p", f"rate_hz:={FRAME_HZ}",
                             "-p", f"max_frames:={n}", "-p", "wait_subscribers:=1"],
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    out, _ = sub.communicate(timeout=timeout_s + 10)
-    pub_out, _ = pub.communicate(timeout=10)
+    try:
+        out, _ = sub.communicate(timeout=timeout_s + 10)
+        pub_out, _ = pub.communicate(timeout=10)
+    finally:
+        for proc in (sub, pub):
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
     res = json.loads([ln for ln in out.splitlines() if ln.startswith("{")][-1])
     published = [ln for ln in pub_out.splitlines() if "published" in ln]
     res["published"] = int(published[-1].split("published")[1].split()[0]) if published else n

@@ -26,7 +26,7 @@ class ContourConfig:
     downsample: int = 2                 # 1, 2 or 4: contour search resolution divisor
     close_kernel_px: int = 3            # closing kernel (reduced image px), 0 = none
     min_area_px: float = 1500.0         # smaller rings (full-res px^2) are no contact
-    max_laser_fraction: float = 0.08    # more laser pixels than this: rejected frame
+    max_laser_fraction: float = 0.15    # more laser pixels than this: rejected frame
     approx_epsilon_px: float = 0.5      # polygon simplification (reduced image px)
     hull_fallback: bool = True          # close a broken ring by the convex hull
 
