@@ -177,3 +177,33 @@ def test_offline_stage_on_a_bag_of_compressed_downscaled_frames(tmp_path: Path) 
         dots = dot_field_arrays(col.got["/left/contact/dots"][k])
         assert np.count_nonzero(dots["state"] != DOT_LOST) >= 0.95 * truth.dot_visible.sum()
     assert (tmp_path / "out" / "vision_left.csv").read_text().count("\n") == len(SEQ) + 1
+
+
+def test_frame_reader_video_file_folder_and_synthetic(tmp_path: Path) -> None:
+    """camera_source's reader: a real video file (MJPG AVI written by OpenCV), a folder, errors."""
+    from shoe_floor_ros.config import ConfigError
+    from shoe_floor_ros.nodes.camera_source import FrameReader
+
+    video = tmp_path / "walk.avi"
+    vw = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 112.0, (1024, 1024), False)
+    assert vw.isOpened()
+    for img, _ in SEQ[:3]:
+        vw.write(img)
+    vw.release()
+    r = FrameReader(str(video), loop=False)
+    got = [r.read() for _ in range(4)]
+    r.close()
+    assert [g is None for g in got] == [False, False, False, True]
+    assert got[0].shape == (1024, 1024) and got[0].dtype == np.uint8
+    assert np.mean(np.abs(got[1].astype(int) - SEQ[1][0])) < 3.0   # lossy codec, same frame
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for i, (img, _) in enumerate(SEQ[:2]):
+        cv2.imwrite(str(folder / f"{i}.png"), cv2.cvtColor(img, cv2.COLOR_GRAY2BGR))
+    r = FrameReader(str(folder), loop=True)
+    frames = [r.read() for _ in range(3)]
+    assert np.array_equal(frames[0], SEQ[0][0]) and np.array_equal(frames[2], SEQ[0][0])
+    assert len(FrameReader("synthetic:3", loop=False)._frames) == 3
+    for bad in (str(tmp_path / "missing.avi"), str(tmp_path)):
+        with pytest.raises(ConfigError):
+            FrameReader(bad, loop=True)
