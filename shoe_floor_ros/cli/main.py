@@ -34,6 +34,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # every DDS participant this command (and its children) makes gets the SHM profile that
+    # carries 1 MiB camera frames without loss (docs/vision.md)
+    from shoe_floor_ros.ros.fastdds_profile import ensure_profile
+
+    ensure_profile()
     parser = build_parser()
     args, unknown = parser.parse_known_args(argv)
     if unknown:

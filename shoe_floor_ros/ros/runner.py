@@ -11,6 +11,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from shoe_floor_ros.config import ConfigError
+from shoe_floor_ros.ros.fastdds_profile import ensure_profile
 
 
 def spin_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = None) -> int:
@@ -19,6 +20,7 @@ def spin_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None =
     Returns a process exit code: 0 after SIGINT/SIGTERM, 2 for a configuration error.
     A node may define ``close()``; it is called before the node is destroyed.
     """
+    ensure_profile()  # 16 MiB SHM segments for camera frames, before the first participant
     rclpy.init(args=sys.argv if args is None else args)
     signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
     nodes: list[Node] = []
