@@ -6,13 +6,18 @@ sensors, paced at the rate), the real ft_driver node, and this process subscribi
 ``sendto``; the wrench carries the trigger index (raw torque z channel), so each
 received message is matched to its datagram: latency = receive time here - send time there, loss =
 datagrams never delivered. DDS discovery is completed by a priming stream before the measured one.
-Baseline in the same run: the same sender to a plain UDP socket in this process (no driver, no DDS).
+Baselines in the same run: the same sender to a plain UDP socket in this process (no driver, no
+DDS), and a plain rclpy WrenchStamped publisher process to this process (DDS, no driver): the
+driver's share of the latency is its excess over the latter.
+The receiving process runs with its cyclic garbage collector paused during the measurement (its
+own GC pauses are a consumer's, not the driver's); the driver runs exactly as configured.
 Issue 3 target: zero loss, p99 <= 1 ms at 1 kHz x 2 sensors. Last stdout line: JSON.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import multiprocessing as mp
 import os
@@ -50,15 +55,89 @@ def _sender(port: int, rate_hz: float, n: int, send_ns: Any, go: Any, done: Any,
             k_start.value = k
         for j in range(2):
             data = shoe.encode(shoe.ShoeFtPacket(j, k, k * period, (0.0, 0.0, 1000.0, 0.0, 0.0, float(k))))
+            t_send = time.time_ns()  # before: on loopback the receivers may run before sendto returns
             sock.sendto(data, ("127.0.0.1", port))
             if first is not None:
-                buf[j, k - first] = time.time_ns()
+                buf[j, k - first] = t_send
         k += 1
         if first is not None and k - first >= n:
             break
         if first is None and k * period > 30e9:
             break
     done.set()
+
+
+def _dds_publisher(rate_hz: float, n: int, env: dict[str, str]) -> None:
+    """Child process for the DDS baseline: WrenchStamped on two topics, header stamp = publish
+    time, torque z = index (-1 while priming), after the subscriber has matched."""
+    os.environ.update(env)
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.qos import qos_profile_sensor_data
+
+    rclpy.init(args=[sys.argv[0]])
+    node = rclpy.create_node("bench_dds_publisher")
+    pubs = [node.create_publisher(WrenchStamped, f"/bench_dds/{s}", qos_profile_sensor_data) for s in SENSORS]
+    deadline = time.monotonic() + 30
+    while not all(p.get_subscription_count() for p in pubs) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    msg = WrenchStamped()
+    period = round(1e9 / rate_hz)
+    n_prime = int(0.5 * rate_hz)
+    t0 = time.perf_counter_ns()
+    for k in range(n_prime + n):
+        while (left := t0 + k * period - time.perf_counter_ns()) > 0:
+            if left > 200_000:
+                time.sleep((left - 100_000) * 1e-9)
+        msg.wrench.torque.z = float(k - n_prime) if k >= n_prime else -1.0
+        for p in pubs:
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(time.time_ns(), 1_000_000_000)
+            p.publish(msg)
+    time.sleep(0.5)
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def _dds_baseline(rate_hz: float, duration_s: float, env: dict[str, str]) -> np.ndarray:
+    """Plain rclpy WrenchStamped publisher process -> this process, two topics, no driver."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    n = int(rate_hz * duration_s)
+    ctx = Context()
+    rclpy.init(context=ctx, args=[sys.argv[0]])
+    node = rclpy.create_node("bench_dds_baseline", context=ctx)
+    lat: list[float] = []
+
+    def cb(msg: WrenchStamped) -> None:
+        t = time.time_ns()
+        if msg.wrench.torque.z >= 0:
+            lat.append((t - msg.header.stamp.sec * 1_000_000_000 - msg.header.stamp.nanosec) * 1e-6)
+
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.BEST_EFFORT)
+    for s in SENSORS:
+        node.create_subscription(WrenchStamped, f"/bench_dds/{s}", cb, qos)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    proc = mp.get_context("spawn").Process(target=_dds_publisher, args=(rate_hz, n, env))
+    proc.start()
+    gc.collect()
+    gc.freeze()
+    gc.disable()
+    try:
+        deadline = time.monotonic() + duration_s + 30
+        while proc.is_alive() and len(lat) < 2 * n and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        gc.enable()
+        proc.join(5)
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    return np.asarray(lat)
 
 
 def _stats(lat_ms: np.ndarray) -> tuple[float, float, float]:
@@ -99,6 +178,7 @@ def _udp_baseline(rate_hz: float, n: int) -> np.ndarray:
 
 def _run_rate(rate_hz: float, duration_s: float, env: dict[str, str], rt_priority: int) -> dict[str, Any]:
     import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import WrenchStamped
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
@@ -137,6 +217,15 @@ def _run_rate(rate_hz: float, duration_s: float, env: dict[str, str], rt_priorit
     qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.BEST_EFFORT)
     subs = [node.create_subscription(WrenchStamped, f"/bench/ft/{s}/wrench", cb(j), qos)
             for j, s in enumerate(SENSORS)]
+    inside: dict[str, dict[str, str]] = {}
+
+    def on_diag(arr: DiagnosticArray) -> None:
+        for st in arr.status:
+            for sensor in SENSORS:
+                if st.name.endswith(f"ft {sensor}"):
+                    inside[sensor] = {kv.key: kv.value for kv in st.values}
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     mctx = mp.get_context("spawn")
@@ -154,13 +243,22 @@ def _run_rate(rate_hz: float, duration_s: float, env: dict[str, str], rt_priorit
         t_quiet = time.monotonic() + 0.2
         while time.monotonic() < t_quiet:
             ex.spin_once(timeout_sec=0.01)
+        # the receiver is a consumer like any node: keep its own garbage-collector pauses (tens of
+        # ms with rclpy loaded) out of the driver's figures
+        gc.collect()
+        gc.freeze()
+        gc.disable()
         go.set()
         t_end = time.monotonic() + duration_s + 20
         while time.monotonic() < t_end and not (done.is_set() and sum(counts) >= 2 * n):
             ex.spin_once(timeout_sec=0.05)
             if done.is_set() and t_end > time.monotonic() + 1.0:
                 t_end = time.monotonic() + 1.0  # drain for at most 1 s after the last datagram
+        t_diag = time.monotonic() + 1.5  # one more diagnostics period: the driver's own figures
+        while time.monotonic() < t_diag:
+            ex.spin_once(timeout_sec=0.05)
     finally:
+        gc.enable()
         proc.join(5)
         ex.shutdown()
         node.destroy_node()
@@ -174,18 +272,23 @@ def _run_rate(rate_hz: float, duration_s: float, env: dict[str, str], rt_priorit
     sent = np.frombuffer(send.get_obj(), dtype=np.int64).reshape(2, n)
     ok = (recv > 0) & (sent > 0)
     lat = (recv[ok] - sent[ok]) * 1e-6
+    if os.environ.get("BENCH_DUMP"):
+        np.save(f"{os.environ['BENCH_DUMP']}_{int(rate_hz)}.npy", (recv - sent) * 1e-6)
     med, p99, mx = _stats(lat)
     per = {s: _stats((recv[j][ok[j]] - sent[j][ok[j]]) * 1e-6) for j, s in enumerate(SENSORS)}
     return {"rate_hz": rate_hz, "sent": int(2 * n), "received": int(ok.sum()),
             "loss": float(1 - ok.sum() / (2 * n)), "median_ms": med, "p99_ms": p99, "max_ms": mx,
-            "per_sensor": per}
+            "per_sensor": per,
+            "inside_p50_ms": max(float(inside.get(x, {}).get("latency_ms_p50", "nan")) for x in SENSORS),
+            "inside_p99_ms": max(float(inside.get(x, {}).get("latency_ms_p99", "nan")) for x in SENSORS)}
 
 
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench drivers") -> int:
     p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
     p.add_argument("--duration-100hz-s", type=float, default=10.0)
     p.add_argument("--duration-1khz-s", type=float, default=8.0)
-    p.add_argument("--baseline-s", type=float, default=2.0, help="plain-UDP baseline at 1 kHz")
+    p.add_argument("--baseline-s", type=float, default=2.0,
+                   help="length of each baseline at 1 kHz (plain UDP; plain rclpy pub/sub)")
     p.add_argument("--rt-priority", type=int, default=10,
                    help="driver reader_rt_priority (SCHED_FIFO; 0 = normal scheduling)")
     args = p.parse_args(argv)
@@ -195,6 +298,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench drivers") 
     t_start = time.monotonic()
     base = _udp_baseline(1000.0, int(1000 * args.baseline_s))
     b_med, b_p99, _ = _stats(base)
+    dds = _dds_baseline(1000.0, args.baseline_s, env)
+    d_med, d_p99, _ = _stats(dds)
     runs = [_run_rate(100.0, args.duration_100hz_s, env, args.rt_priority),
             _run_rate(1000.0, args.duration_1khz_s, env, args.rt_priority)]
     print(f"{prog}: sent -> WrenchStamped received in another process, 2 sensors, shoe protocol")
@@ -206,8 +311,14 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench drivers") 
               f"{r['p99_ms'] / b_p99:>10.1f}x")
         for s, (m, q, x) in r["per_sensor"].items():
             print(f"{'':>8} {s:>10}: median {m:.3f} ms, p99 {q:.3f} ms, max {x:.2f} ms")
+        print(f"{'':>8} inside the driver (kernel arrival -> published, last 2000 per sensor, "
+              f"/diagnostics): median {r['inside_p50_ms']:.3f} ms, p99 {r['inside_p99_ms']:.3f} ms")
     print(f"baseline (plain UDP to this process, 1 kHz x 2, no driver, no DDS): median {b_med:.3f} ms, "
           f"p99 {b_p99:.3f} ms over {base.size} datagrams")
+    print(f"baseline (plain rclpy WrenchStamped publisher process -> this process, 1 kHz x 2 topics, "
+          f"no driver): median {d_med:.3f} ms, p99 {d_p99:.3f} ms over {dds.size} messages, "
+          f"loss {1 - dds.size / (2 * int(1000 * args.baseline_s)):.4f}")
+    print(f"driver p99 / DDS-only p99 at 1 kHz: {runs[1]['p99_ms'] / d_p99:.2f}")
     ok = runs[1]["loss"] == 0 and runs[1]["p99_ms"] <= 1.0
     print(f"target (zero loss, p99 <= 1 ms at 1 kHz x 2): {'met' if ok else 'NOT met'}; "
           f"reader thread SCHED_FIFO {args.rt_priority}; wall time {time.monotonic() - t_start:.1f} s; "
@@ -219,7 +330,11 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench drivers") 
         "median_ms_1khz": round(r1k["median_ms"], 4), "median_ms_100hz": round(r100["median_ms"], 4),
         "max_ms_1khz": round(r1k["max_ms"], 3), "datagrams_1khz": r1k["sent"],
         "datagrams_100hz": r100["sent"], "udp_baseline_p99_ms_1khz": round(b_p99, 4),
-        "p99_ratio_vs_udp_1khz": round(r1k["p99_ms"] / b_p99, 2), "target_met": ok,
+        "p99_ratio_vs_udp_1khz": round(r1k["p99_ms"] / b_p99, 2),
+        "driver_internal_p99_ms_1khz": r1k["inside_p99_ms"],
+        "driver_internal_p99_ms_100hz": r100["inside_p99_ms"],
+        "dds_baseline_p99_ms_1khz": round(d_p99, 4), "dds_baseline_median_ms_1khz": round(d_med, 4),
+        "p99_ratio_vs_dds_1khz": round(r1k["p99_ms"] / d_p99, 2), "target_met": ok,
         "load_average": round(os.getloadavg()[0], 2)}))
     return 0
 
