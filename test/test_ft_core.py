@@ -187,3 +187,25 @@ def test_duplicate_sensor_ids_rejected() -> None:
     cfg.forefoot.sensor_id = 0
     with pytest.raises(ValueError, match="distinct sensor_id"):
         cfg.__post_init__()
+
+
+def test_shoe_reboot_with_small_sequence_is_a_restart_not_duplicates() -> None:
+    core = FtDriverCore(FtDriverConfig())
+    for k in range(300):  # 3 s of data, then the shoe reboots: sequence and clock start again
+        core.process(shoe.encode(shoe.ShoeFtPacket(0, k, k * 10_000_000, (0.0,) * 6)), T0 + k * 10_000_000)
+    t1 = T0 + 400 * 10_000_000
+    got = [core.process(shoe.encode(shoe.ShoeFtPacket(0, k, k * 10_000_000, (0.0,) * 6)),
+                        t1 + k * 10_000_000)[0] for k in range(5)]
+    assert all(r is not None for r in got)
+    st = core.sensors["hindfoot"]
+    assert st.seq.restarts == 1 and st.seq.duplicates == 0 and st.clock.resets == 1
+    assert abs(got[-1].stamp_ns - (t1 + 4 * 10_000_000)) < 1_000_000
+
+
+def test_late_packet_is_not_a_restart() -> None:
+    tr = SequenceTracker()
+    for s in (1, 2, 4):
+        tr.observe(s)
+    assert tr.observe(3).kind is SeqKind.LATE
+    tr.expect_restart()
+    assert tr.observe(5).kind is SeqKind.NEXT  # ahead: a restart hint changes nothing

@@ -173,6 +173,9 @@ class FtDriver(Node):
                     self.get_logger().warning(f"{s} stream stopped", throttle_duration_sec=1.0)
             if (self.cfg.protocol == "rdt" and not alive
                     and now_ns - self._last_start_ns[s] > max(self.cfg.keepalive_s, 0.05) * 1e9):
+                with self._lock:
+                    if self.core.sensors[s].last_receive_ns is not None:
+                        self.core.start_requested(s)
                 self._send_rdt(s, rdt_protocol.CMD_START)
                 self._last_start_ns[s] = now_ns
         if changed:

@@ -23,6 +23,7 @@ from shoe_floor_ros.core.ft.wrench_transform import SensorPose, Vec6
 
 SENSORS = ("hindfoot", "forefoot")
 PROTOCOLS = ("shoe", "rdt")
+RESTART_CLOCK_BACK_NS = 500_000_000  # device clock back by more than this = device restart
 
 
 @dataclass
@@ -135,6 +136,7 @@ class SensorState:
         self.published = 0
         self.status_errors = 0
         self.last_receive_ns: int | None = None
+        self.last_device_ns: int | None = None
         self.last: FtReading | None = None
 
 
@@ -157,7 +159,11 @@ class FtDriverCore:
                 if st is None:
                     raise ProtocolError("unknown_sensor", f"sensor id {pkt.sensor_id} not configured")
                 seq32, raw, status, dev_ns = pkt.sequence, pkt.channels, pkt.status, pkt.device_time_ns
+                if st.last_device_ns is not None and dev_ns < st.last_device_ns - RESTART_CLOCK_BACK_NS:
+                    st.seq.expect_restart()  # the shoe rebooted: its clock went back
                 res = st.seq.observe(seq32)
+                if res.accepted:
+                    st.last_device_ns = dev_ns
             else:
                 if sensor is None or sensor not in self.sensors:
                     raise ProtocolError("unknown_sensor", f"RDT datagram for unknown sensor {sensor!r}")
@@ -199,6 +205,10 @@ class FtDriverCore:
 
     def tare_done(self) -> bool:
         return not any(st.tare.collecting for st in self.sensors.values())
+
+    def start_requested(self, name: str) -> None:
+        """An RDT start request was (re)sent to a stale box: it may restart its sequence."""
+        self.sensors[name].seq.expect_restart()
 
     def cancel_tare(self) -> None:
         for st in self.sensors.values():

@@ -5,7 +5,8 @@ Policy (the driver publishes every datagram once, in order): a sequence ahead of
 accepted and the skipped ones are counted lost; a sequence already seen is a duplicate; an older,
 unseen one is late (reordered): it is dropped and, since it did arrive, it is taken off the lost
 count. A backwards jump beyond ``window`` (or forwards beyond ``max_gap``) is a device restart:
-tracking restarts there.
+tracking restarts there; so is any backwards jump right after :meth:`expect_restart` (the driver
+calls it when the device clock jumps back, or after re-sending an RDT start request).
 """
 
 from __future__ import annotations
@@ -49,11 +50,22 @@ class SequenceTracker:
         self.late = 0
         self.restarts = 0
         self.rollovers = 0
+        self._expect_restart = False
+
+    def expect_restart(self) -> None:
+        """The device is known to have restarted (its clock went back, a new start request was
+        sent): the next sequence that is not ahead starts tracking afresh instead of being taken
+        for a duplicate or a late packet."""
+        self._expect_restart = True
 
     def observe(self, seq32: int) -> SeqResult:
         seq32 &= MOD - 1
         if self.newest is None:
             return self._restart(seq32, SeqKind.FIRST)
+        if self._expect_restart:
+            self._expect_restart = False
+            if not 0 < (seq32 - self.newest) % MOD < HALF:
+                return self._restart(seq32, SeqKind.RESTART)
         delta = (seq32 - self.newest) % MOD
         if delta >= HALF:
             delta -= MOD
