@@ -86,6 +86,7 @@ class PsecrReaderCore:
         self.published = 0
         self.saturated_frames = 0
         self.last_receive_ns: int | None = None
+        self.last_device_ns: int | None = None
         self.last: PsecrOutput | None = None
 
     def process(self, data: bytes, receive_ns: int) -> PsecrOutput | None:
@@ -94,9 +95,12 @@ class PsecrReaderCore:
         except ProtocolError as exc:
             self.malformed[exc.reason] += 1
             return None
+        if self.last_device_ns is not None and frame.device_time_ns < self.last_device_ns - 500_000_000:
+            self.seq.expect_restart()  # the array rebooted: its clock went back
         res = self.seq.observe(frame.sequence)
         if not res.accepted:
             return None
+        self.last_device_ns = frame.device_time_ns
         raw = np.asarray(frame.raw, float)
         force, status = self.calibration.apply(raw)
         if np.any(status & STATUS_SATURATED):
