@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.calibration import (
@@ -92,3 +94,15 @@ def test_reader_core_array_reboot_is_a_restart() -> None:
     outs = [core.process(protocol.encode(protocol.PsecrFrame(k, k * 10_000_000, raw)),
                          t0 + (300 + k) * 10_000_000) for k in range(3)]
     assert all(o is not None for o in outs) and core.seq.restarts == 1 and core.seq.duplicates == 0
+
+
+@given(st.lists(st.integers(0, 65535), min_size=32, max_size=32))
+@settings(max_examples=200, deadline=None)
+def test_calibration_of_any_raw_frame_is_finite_and_flagged(raw: list[int]) -> None:
+    cal = PsecrCalibration()
+    f, s = cal.apply(np.asarray(raw, float))
+    r = np.asarray(raw)
+    assert np.all(np.isfinite(f)) and np.all(f >= 0) and np.all(f <= 80.0 * 1.0 + 1e-9)
+    assert np.all((s == STATUS_SATURATED) == (r >= 4000))
+    assert np.all((s == STATUS_DEAD) == (r <= 5))
+    assert np.all(f[s != STATUS_OK] == 0.0)
