@@ -209,3 +209,10 @@ def test_late_packet_is_not_a_restart() -> None:
     assert tr.observe(3).kind is SeqKind.LATE
     tr.expect_restart()
     assert tr.observe(5).kind is SeqKind.NEXT  # ahead: a restart hint changes nothing
+
+
+def test_saturation_status_is_counted_and_still_published() -> None:
+    core = FtDriverCore(FtDriverConfig())
+    r, _ = core.process(shoe.encode(shoe.ShoeFtPacket(0, 1, 1, (0.0,) * 6, shoe.STATUS_SATURATED)), T0)
+    assert r is not None and r.status == shoe.STATUS_SATURATED
+    assert core.sensors["hindfoot"].saturated == 1 and core.sensors["hindfoot"].status_errors == 1

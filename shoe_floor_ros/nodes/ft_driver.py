@@ -229,6 +229,7 @@ class FtDriver(Node):
         st.set("restarts", tr.restarts)
         st.set("rollovers", tr.rollovers)
         st.set("status_errors", ss.status_errors)
+        st.set("saturated_samples", ss.saturated)
         st.set("clock_offset_s", float(ss.clock.offset_s))
         st.set("clock_drift_ppm", float(ss.clock.drift_ppm))
         st.set("clock_resets", ss.clock.resets)

@@ -135,6 +135,7 @@ class SensorState:
         self.period_ns = round(1e9 / cfg.rate_hz)
         self.published = 0
         self.status_errors = 0
+        self.saturated = 0  # samples the shoe flagged as saturated (gauge at its limit)
         self.last_receive_ns: int | None = None
         self.last_device_ns: int | None = None
         self.last: FtReading | None = None
@@ -187,6 +188,8 @@ class FtDriverCore:
             return None, None
         if status:
             st.status_errors += 1
+            if self.cfg.protocol == "shoe" and status & shoe_protocol.STATUS_SATURATED:
+                st.saturated += 1
         st.tare.feed(w)
         w = st.tare.apply(w)
         stamp = st.clock.update(dev_ns, receive_ns)
