@@ -41,9 +41,10 @@ def _offline(bag: Path) -> list[tuple[str, int]]:
 
 def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> None:
     bag, rec_bag = tmp_path / "soap", tmp_path / "rec"
-    # heel strike 'now' so the listener's latency is meaningful; swing first (while DDS
-    # discovery settles, best-effort samples before the match may be lost: swing samples only)
-    t0 = time.time_ns() + 3_000_000_000
+    # stamps just behind the wall clock, so every alert arrives after its trigger stamp whatever
+    # the start-up time; swing first (while DDS discovery settles, best-effort samples before
+    # the match may be lost: swing samples only)
+    t0 = time.time_ns() - 1_000_000_000
     samples = write_stance_bag(bag, "delayed_slip", cell_size_m=0.006, t0_ns=t0, lead_in_s=0.5)
     want = _offline(bag)
     assert [k for k, _ in want][:3] == ["partial_slip", "onset", "termination"]
