@@ -124,11 +124,21 @@ def truncate(data: bytes, rng: random.Random) -> bytes:
 
 
 class Pacer:
-    """Trigger k is due at start + k / rate; ``wait`` sleeps until then (never drifts)."""
+    """Trigger k is due at start + k / rate; ``wait`` sleeps until then (never drifts).
 
-    def __init__(self, rate_hz: float) -> None:
+    The shoe triggers all its sensors together (seed 000 Sec. 2). Emulators in separate processes
+    share that trigger by starting on the same host-clock grid: the start is the next multiple of
+    100 ms (``CLOCK_REALTIME``) at least ``lead_s`` ahead, so for every rate whose period divides
+    100 ms (100 Hz, 200 Hz, 500 Hz, 1 kHz, ...) an F/T and a PSECR emulator send their triggers at
+    the same instants however far apart they were started.
+    """
+
+    def __init__(self, rate_hz: float, lead_s: float = 0.2) -> None:
         self.period_ns = round(1e9 / rate_hz)
-        self.start_ns = time.perf_counter_ns()
+        now_wall, now_perf = time.time_ns(), time.perf_counter_ns()
+        grid = 100_000_000  # 10 Hz grid: a multiple of every integer rate's period down to 10 Hz
+        start_wall = -(-(now_wall + round(lead_s * 1e9)) // grid) * grid
+        self.start_ns = now_perf + (start_wall - now_wall)
         self.k = 0
 
     def elapsed_s(self) -> float:
