@@ -108,7 +108,8 @@ def _alert_bag(tmp_path: Path) -> Path:
     alert = ts.types["shoe_floor_msgs/msg/SlipAlert"](
         header=ts.types["std_msgs/msg/Header"](
             stamp=ts.types["builtin_interfaces/msg/Time"](sec=1, nanosec=0), frame_id="shoe_left"),
-        trigger_stamp=ts.types["builtin_interfaces/msg/Time"](sec=1, nanosec=0), type=2,
+        trigger_stamp=ts.types["builtin_interfaces/msg/Time"](sec=1, nanosec=0),
+        decision_stamp=ts.types["builtin_interfaces/msg/Time"](sec=1, nanosec=0), type=2,
         foot="left", source=1, evidence_mask=1, rcof=0.2, rcof_valid=True, available_cof=0.1,
         slip_fraction=1.0, confidence=1.0, sequence=0)
     with BagWriter(path) as w:

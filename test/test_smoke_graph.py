@@ -31,6 +31,7 @@ def _source_bag(path: Path) -> None:
             if i < N_ALERTS:
                 w.write("/left/slip/alerts", "shoe_floor_msgs/msg/SlipAlert", t + 1,
                         SlipAlert(header=Header(stamp=st, frame_id="shoe_left"), trigger_stamp=st,
+                                  decision_stamp=st,
                                   type=1 + i % 3, foot="left", source=1, evidence_mask=3,
                                   rcof=0.1 * i, rcof_valid=True, available_cof=0.55,
                                   slip_fraction=0.5, confidence=0.9, sequence=i))

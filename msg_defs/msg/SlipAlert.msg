@@ -1,5 +1,7 @@
 # Slip alert for assistive devices. Published on reliable, keep-all-history QoS.
-# header.stamp = publish time; trigger_stamp = stamp of the sample that triggered it (host clock).
+# header.stamp = publish time; trigger_stamp = stamp of the sample that triggered it (host clock):
+# the first sample of the evidence; decision_stamp = the sample that completed the debounce, i.e.
+# the one whose arrival made the alert (header.stamp - decision_stamp = processing latency).
 uint8 TYPE_PARTIAL_SLIP = 1    # slip fraction rising past a threshold while the patch still holds
 uint8 TYPE_ONSET = 2           # global slip begins
 uint8 TYPE_TERMINATION = 3     # stick region re-formed
@@ -11,6 +13,7 @@ uint8 SOURCE_VISION = 4        # dot slip field
 
 std_msgs/Header header
 builtin_interfaces/Time trigger_stamp
+builtin_interfaces/Time decision_stamp
 uint8 type
 string foot                    # "left" or "right"
 uint8 source

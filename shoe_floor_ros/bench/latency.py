@@ -7,10 +7,17 @@ Every node is its own process; a probe subscriber in this process records receiv
 
 Latencies (host clock, docs/topics.md "Clocks"):
 
-- **alert** = ``SlipAlert.header.stamp`` (publish time) - ``trigger_stamp`` (the triggering
-  sample's stamp). The sample stamp is the device time mapped onto the host clock by the driver's
-  offset estimate, which on loopback equals the datagram's scheduled send time plus the minimum
-  one-way delay; an emulator running late makes the figure larger, never smaller.
+- **alert** = ``SlipAlert.header.stamp`` (publish time) - ``decision_stamp`` (the stamp of the
+  sample whose arrival made the alert). A sample stamp is the device time mapped onto the host
+  clock by the driver's offset estimate, which on loopback equals the datagram's scheduled send
+  time plus the minimum one-way delay; an emulator running late makes the figure larger, never
+  smaller. "since first evidence" uses ``trigger_stamp`` instead (adds the debounce).
+- **arrival** variants start at the datagram's kernel receive time at the driver
+  (``receive_stamp``) instead: the graph's own share, without the sender's scheduling.
+- **(node)** rows: what the nodes themselves report on ``/diagnostics`` (publish time - sample
+  stamp, every sample; core/latency.py), needing no subscriber that could fall behind.
+- **platform**: a child process that only sleeps on a 1 ms grid, in the same run: how late this
+  machine wakes an idle process; every other tail sits on it.
 - **alert path** = receive time of ``friction/field`` at the probe - its stamp: the slip
   predictor's output for every sample (the alerts are decided in the same callback), so the
   percentiles rest on thousands of samples, not on the few alerts a step produces.
@@ -29,6 +36,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -48,6 +56,26 @@ def pct(a: list[float], q: float) -> float:
     return float(np.percentile(a, q)) if a else float("nan")
 
 
+ROWS = (("alert", "alert published, sample"), ("alert_arrival", "alert published, arrival"),
+        ("alert_since_trigger", "alert, since first evidence"),
+        ("alert_path", "alert path, sample"), ("alert_path_arrival", "alert path, arrival"),
+        ("rcof", "rcof received, sample"), ("rcof_arrival", "rcof received, arrival"))
+
+
+def _latency_values(m: Any) -> dict[str, dict[str, float]]:
+    """Latency key/values the nodes report on /diagnostics (core/latency.py)."""
+    out = {}
+    for st in m.status:
+        vals = {kv.key: float(kv.value) for kv in st.values if "latency" in kv.key}
+        if vals:
+            out[st.name] = vals
+    return out
+
+
+def _stamp(m: Any) -> int:
+    return stamp_to_ns(m.header.stamp)
+
+
 def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
              foot: str = "left") -> dict[str, Any]:
     import rclpy
@@ -56,12 +84,21 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
     from shoe_floor_ros.ros.probe import Probe
 
     rclpy.init(args=[])
-    probe = Probe({
-        f"/{foot}/slip/alerts": lambda m: (stamp_to_ns(m.header.stamp),
-                                           stamp_to_ns(m.trigger_stamp), m.type),
-        f"/{foot}/rcof/state": lambda m: stamp_to_ns(m.header.stamp),
-        f"/{foot}/friction/field": lambda m: stamp_to_ns(m.header.stamp),
-    })
+    p = f"/{foot}/"
+    topics = {
+        p + "slip/alerts": lambda m: (_stamp(m), stamp_to_ns(m.decision_stamp), m.type,
+                                      stamp_to_ns(m.trigger_stamp)),
+        "/diagnostics": _latency_values,
+    }
+    if rate_hz <= 200:  # at 1 kHz a Python subscriber of every stream would be the bottleneck
+        topics.update({
+            p + "rcof/state": _stamp,
+            p + "friction/field": _stamp,
+            p + "psecr/readings": lambda m: (_stamp(m), stamp_to_ns(m.receive_stamp)),
+            p + "ft/forefoot/sample": lambda m: (_stamp(m), stamp_to_ns(m.receive_stamp), m.sequence),
+            p + "ft/hindfoot/sample": lambda m: (_stamp(m), stamp_to_ns(m.receive_stamp), m.sequence),
+        })
+    probe = Probe(topics)
     ex = SingleThreadedExecutor()
     ex.add_node(probe)
     try:
@@ -69,6 +106,9 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
+            baseline = subprocess.Popen(
+                [sys.executable, "-m", "shoe_floor_ros.bench.pacing_probe", str(duration_s), "1000"],
+                stdout=subprocess.PIPE, text=True)
             cpu0 = g.cpu()
             t0 = time.monotonic()
             g.stream(f"bag:{bag}", rate_hz, duration_s)
@@ -79,29 +119,56 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
             wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns)
             g.check_alive()
             triggers = g.triggers_sent()
+            base = json.loads(baseline.communicate(timeout=60)[0].strip().splitlines()[-1])
     finally:
         ex.shutdown()
         probe.destroy_node()
         rclpy.try_shutdown()
-    rec = probe.records
-    alerts = rec[f"/{foot}/slip/alerts"]
-    alert_ms = [(pub - trig) / 1e6 for _, (pub, trig, _) in alerts]
-    alert_rx_ms = [(rx - trig) / 1e6 for rx, (_, trig, _) in alerts]
-    path_ms = [(rx - st) / 1e6 for rx, st in rec[f"/{foot}/friction/field"]]
-    rcof_ms = [(rx - st) / 1e6 for rx, st in rec[f"/{foot}/rcof/state"]]
-    n_rcof = len({st for _, st in rec[f"/{foot}/rcof/state"]})
-    return {
+    return _figures(probe.records, p, rate_hz, camera, triggers, base,
+                    {k: round(100 * (cpu1[k] - cpu0[k]) / wall, 1) for k in cpu0})
+
+
+def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, base: dict,
+             cpu: dict) -> dict[str, Any]:
+    """Latency figures from the probe's records (see the module docstring)."""
+    # datagram arrival (kernel receive time at the driver) per sample stamp
+    psecr_arrival = dict(v for _, v in rec[p + "psecr/readings"])
+    reported: dict[str, dict[str, float]] = {}
+    for _, d in rec["/diagnostics"]:
+        reported.update(d)
+    fore = {seq: (st, rx) for _, (st, rx, seq) in rec[p + "ft/forefoot/sample"]}
+    hind = {seq: (st, rx) for _, (st, rx, seq) in rec[p + "ft/hindfoot/sample"]}
+    ft_arrival = {(fore[q][0] + hind[q][0]) // 2: max(fore[q][1], hind[q][1]) for q in fore if q in hind}
+
+    def lat(items: list[tuple[int, int]]) -> list[float]:
+        return [(a - b) / 1e6 for a, b in items]
+
+    alerts = rec[p + "slip/alerts"]
+    friction = rec[p + "friction/field"]
+    rcof = rec[p + "rcof/state"]
+    out: dict[str, Any] = {
         "rate_hz": rate_hz, "camera": camera, "triggers": triggers, "alerts": len(alerts),
-        "alert_p50_ms": pct(alert_ms, 50), "alert_p99_ms": pct(alert_ms, 99),
-        "alert_max_ms": max(alert_ms, default=float("nan")),
-        "alert_received_p99_ms": pct(alert_rx_ms, 99),
-        "alert_path_p50_ms": pct(path_ms, 50), "alert_path_p99_ms": pct(path_ms, 99),
-        "alert_path_max_ms": max(path_ms, default=float("nan")),
-        "rcof_p50_ms": pct(rcof_ms, 50), "rcof_p99_ms": pct(rcof_ms, 99),
-        "rcof_max_ms": max(rcof_ms, default=float("nan")),
-        "loss": (1.0 - n_rcof / triggers) if triggers else float("nan"),
-        "cpu_percent": {k: round(100 * (cpu1[k] - cpu0[k]) / wall, 1) for k in cpu0},
+        "alert": lat([(pub, dec) for _, (pub, dec, _, _) in alerts]),
+        "alert_since_trigger": lat([(pub, trig) for _, (pub, _, _, trig) in alerts]),
+        "alert_arrival": lat([(pub, psecr_arrival[dec]) for _, (pub, dec, _, _) in alerts
+                              if dec in psecr_arrival]),
+        "alert_path": lat([(rx, st) for rx, st in friction]),
+        "alert_path_arrival": lat([(rx, psecr_arrival[st]) for rx, st in friction if st in psecr_arrival]),
+        "rcof": lat([(rx, st) for rx, st in rcof]),
+        "rcof_arrival": lat([(rx, ft_arrival[st]) for rx, st in rcof if st in ft_arrival]),
+        "reported": reported,
+        "platform": base, "cpu_percent": cpu,
     }
+    n_rcof = reported.get(f"{p.strip('/')}/rcof_monitor: rcof", {}).get("state_latency_n", 0.0)
+    out["loss"] = (1.0 - n_rcof / triggers) if triggers else float("nan")
+    return out
+
+
+def _node(run: dict, node: str, key: str) -> float:
+    for name, vals in run["reported"].items():
+        if node in name and key in vals:
+            return vals[key]
+    return float("nan")
 
 
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") -> int:
@@ -116,23 +183,50 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     runs = [run_once(100.0, args.duration_100hz, camera, args.bag),
             run_once(1000.0, args.duration_1khz, camera, args.bag)]
     print(f"machine: {os.cpu_count()} cores; camera {'on (112 fps, 1024x1024)' if camera else 'off'}")
-    print(f"{'rate':>6} {'trig':>6} {'alerts':>6} {'alert p50/p99/max ms':>22} "
-          f"{'alert path p50/p99/max':>24} {'rcof p50/p99/max ms':>21} {'loss':>7}")
+    print("latency [ms] p50 / p99 / max; 'sample' = from the sample's stamp (scheduled trigger time),")
+    print("'arrival' = from the datagram's arrival at the driver (kernel receive time)")
+    print(f"{'rate':>5} {'what':<28} {'n':>6} {'p50':>8} {'p99':>8} {'max':>8}")
     for r in runs:
-        print(f"{r['rate_hz']:>6.0f} {r['triggers']:>6} {r['alerts']:>6} "
-              f"{r['alert_p50_ms']:>6.2f}/{r['alert_p99_ms']:>6.2f}/{r['alert_max_ms']:>7.2f} "
-              f"{r['alert_path_p50_ms']:>8.2f}/{r['alert_path_p99_ms']:>6.2f}/{r['alert_path_max_ms']:>7.2f} "
-              f"{r['rcof_p50_ms']:>6.2f}/{r['rcof_p99_ms']:>6.2f}/{r['rcof_max_ms']:>7.2f} {r['loss']:>7.4f}")
-    for r in runs:
-        print(f"CPU % per node at {r['rate_hz']:.0f} Hz: "
+        for key, label in ROWS:
+            v = r[key]
+            print(f"{r['rate_hz']:>5.0f} {label:<28} {len(v):>6} {pct(v, 50):>8.2f} {pct(v, 99):>8.2f} "
+                  f"{max(v, default=float('nan')):>8.2f}")
+        for name, vals in sorted(r["reported"].items()):
+            for pre in ("field_", "alert_", "state_"):
+                if f"{pre}latency_n" in vals:
+                    label = f"{name.split(':')[0].rsplit('/', 1)[-1]} {pre[:-1]} (node)"
+                    print(f"{r['rate_hz']:>5.0f} {label:<28} {vals[pre + 'latency_n']:>6.0f} "
+                          f"{vals[pre + 'latency_p50_ms']:>8.2f} {vals[pre + 'latency_p99_ms']:>8.2f} "
+                          f"{vals[pre + 'latency_max_ms']:>8.2f}")
+        b = r["platform"]
+        print(f"{r['rate_hz']:>5.0f} {'platform: sleep lateness':<28} {b['n']:>6} {b['p50_ms']:>8.2f} "
+              f"{b['p99_ms']:>8.2f} {b['max_ms']:>8.2f}")
+        print(f"{r['rate_hz']:>5.0f} loss {r['loss']:.4f} of {r['triggers']} triggers; CPU %: "
               + ", ".join(f"{k} {v}" for k, v in r["cpu_percent"].items()))
     a, b = runs
-    out = {"alert_p99_ms_100hz": round(a["alert_p99_ms"], 3), "rcof_p99_ms_100hz": round(a["rcof_p99_ms"], 3),
-           "loss": round(a["loss"], 5), "alert_path_p99_ms_100hz": round(a["alert_path_p99_ms"], 3),
-           "alerts_100hz": a["alerts"], "alert_p99_ms_1khz": round(b["alert_p99_ms"], 3),
-           "alert_path_p99_ms_1khz": round(b["alert_path_p99_ms"], 3),
-           "rcof_p99_ms_1khz": round(b["rcof_p99_ms"], 3), "loss_1khz": round(b["loss"], 5),
-           "alerts_1khz": b["alerts"], "camera": camera,
+
+    def r3(x: float) -> float:
+        return round(x, 3)
+
+    out = {"alert_p99_ms_100hz": r3(pct(a["alert"], 99)), "rcof_p99_ms_100hz": r3(pct(a["rcof"], 99)),
+           "loss": round(a["loss"], 5),
+           "alert_p50_ms_100hz": r3(pct(a["alert"], 50)), "alerts_100hz": len(a["alert"]),
+           "alert_arrival_p99_ms_100hz": r3(pct(a["alert_arrival"], 99)),
+           "alert_path_p99_ms_100hz": r3(pct(a["alert_path"], 99)),
+           "alert_path_arrival_p50_ms_100hz": r3(pct(a["alert_path_arrival"], 50)),
+           "alert_path_arrival_p99_ms_100hz": r3(pct(a["alert_path_arrival"], 99)),
+           "rcof_arrival_p50_ms_100hz": r3(pct(a["rcof_arrival"], 50)),
+           "rcof_arrival_p99_ms_100hz": r3(pct(a["rcof_arrival"], 99)),
+           "platform_sleep_p99_ms_100hz": r3(a["platform"]["p99_ms"]),
+           "alert_p99_ms_1khz": r3(pct(b["alert"], 99)), "rcof_p99_ms_1khz": r3(pct(b["rcof"], 99)),
+           "alert_path_arrival_p99_ms_1khz": r3(pct(b["alert_path_arrival"], 99)),
+           "rcof_arrival_p99_ms_1khz": r3(pct(b["rcof_arrival"], 99)),
+           "loss_1khz": round(b["loss"], 5), "alerts_1khz": len(b["alert"]),
+           "alert_path_node_p99_ms_100hz": r3(_node(a, "slip_predictor", "field_latency_p99_ms")),
+           "alert_path_node_p99_ms_1khz": r3(_node(b, "slip_predictor", "field_latency_p99_ms")),
+           "rcof_node_p99_ms_100hz": r3(_node(a, "rcof_monitor", "state_latency_p99_ms")),
+           "rcof_node_p99_ms_1khz": r3(_node(b, "rcof_monitor", "state_latency_p99_ms")),
+           "platform_sleep_p99_ms_1khz": r3(b["platform"]["p99_ms"]), "camera": camera,
            "cpu_percent_100hz": a["cpu_percent"], "cpu_percent_1khz": b["cpu_percent"]}
     print(json.dumps(out))
     return 0

@@ -74,7 +74,9 @@ def build_slip_alert(types: Any, alert: Alert, publish_ns: int, frame_id: str) -
     """SlipAlert: header.stamp = publish time, trigger_stamp = the triggering sample's stamp."""
     return types.SlipAlert(
         header=types.Header(stamp=_time(types, publish_ns), frame_id=frame_id),
-        trigger_stamp=_time(types, alert.stamp_ns), type=ALERT_TYPES[alert.type], foot=alert.foot,
+        trigger_stamp=_time(types, alert.stamp_ns),
+        decision_stamp=_time(types, alert.decided_ns or alert.stamp_ns),
+        type=ALERT_TYPES[alert.type], foot=alert.foot,
         source=int(alert.source), evidence_mask=int(alert.evidence_mask) & 0xFF,
         rcof=_fin(alert.rcof) if alert.rcof_valid else 0.0, rcof_valid=bool(alert.rcof_valid),
         available_cof=_fin(alert.available_cof), slip_fraction=_fin(alert.slip_fraction),

@@ -66,7 +66,8 @@ def build_rcof_alert(types: Any, publish_ns: int, trigger_ns: int, frame_id: str
                      a: RcofAlert) -> Any:
     """SlipAlert (TYPE_ONSET, SOURCE_RCOF); header.stamp = publish time, trigger_stamp = sample stamp."""
     return types.SlipAlert(
-        header=_header(types, publish_ns, frame_id), trigger_stamp=_time(types, trigger_ns), type=TYPE_ONSET,
+        header=_header(types, publish_ns, frame_id), trigger_stamp=_time(types, trigger_ns),
+        decision_stamp=_time(types, trigger_ns), type=TYPE_ONSET,
         foot=foot, source=SOURCE_RCOF, evidence_mask=SOURCE_RCOF, rcof=float(a.rcof), rcof_valid=True,
         available_cof=float(a.available_cof), slip_fraction=0.0, confidence=float(a.confidence),
         sequence=int(a.sequence))

@@ -1,7 +1,8 @@
 """alert_listener: example assistive-device subscriber. Prints each slip alert and its latency.
 
-Latency = receive time - trigger_stamp (the stamp of the sensor sample that caused the alert,
-host clock), i.e. sensing-to-actuation-decision time as an exoskeleton would see it. Subscribes
+Two latencies (host clock): ``latency_ms`` = receive time - ``decision_stamp`` (the sample whose
+arrival made the alert: sensing-to-decision as an exoskeleton sees it) and ``since_trigger_ms`` =
+receive time - ``trigger_stamp`` (the first sample of the evidence, so it includes the debounce). Subscribes
 to ``slip/alerts`` and ``rcof/alerts`` of each configured foot on the alert QoS (reliable,
 transient local, deep history) so no alert is lost.
 """
@@ -42,11 +43,14 @@ class AlertListener(Node):
 
     def _on_alert(self, msg: SlipAlert) -> None:
         now_ns = self.get_clock().now().nanoseconds
-        latency_ms = (now_ns - stamp_to_ns(msg.trigger_stamp)) / 1e6
+        decided = stamp_to_ns(msg.decision_stamp) or stamp_to_ns(msg.trigger_stamp)
+        latency_ms = (now_ns - decided) / 1e6
+        since_trigger_ms = (now_ns - stamp_to_ns(msg.trigger_stamp)) / 1e6
         self.count += 1
         print(f"[alert] {msg.foot} {TYPE_NAMES.get(msg.type, msg.type)} "
               f"source={SOURCE_NAMES.get(msg.source, msg.source)} seq={msg.sequence} "
               f"trigger={stamp_to_ns(msg.trigger_stamp) / 1e9:.6f} latency_ms={latency_ms:.3f} "
+              f"since_trigger_ms={since_trigger_ms:.3f} "
               f"rcof={msg.rcof:.3f} slip_fraction={msg.slip_fraction:.2f}", flush=True)
 
 

@@ -11,6 +11,7 @@ the last namespace token (``/left`` -> ``left``) unless ``foot`` is set.
 
 from __future__ import annotations
 
+import time
 from types import SimpleNamespace
 
 from builtin_interfaces.msg import Time
@@ -20,6 +21,7 @@ from rclpy.qos import QoSProfile
 from shoe_floor_msgs.msg import GaitEvent, RcofState, SlipAlert, StepSummary
 from std_msgs.msg import Header
 
+from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.rcof.monitor import MonitorOutput, RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.msgconv.rcof import (
     build_gait_event,
@@ -61,6 +63,7 @@ class RcofMonitorNode(Node):
         self.sub = self.create_subscription(WrenchStamped, "ft/total_wrench", self._on_wrench, qos)
         self._matched = {p.topic_name: 0 for p in self._pubs()}
         self._match_timer = self.create_timer(0.1, self._report_matches)
+        self.latency = LatencyStats()
         self.diag = Diagnostics(self, hardware_id=f"shoe_{self.foot}")
         self.diag.add("rcof", self._diagnose)
         print(f"[rcof_monitor] {self.get_fully_qualified_name()} foot={self.foot} "
@@ -93,6 +96,7 @@ class RcofMonitorNode(Node):
         t0, fr = self.t0_ns or 0, self.frame
         if out.sample is not None:
             self.pub_state.publish(build_rcof_state(TYPES, stamp_ns, fr, out.sample))
+            self.latency.add(stamp_ns, time.time_ns())
         for ev in out.events:
             self.pub_events.publish(build_gait_event(TYPES, t0, fr, self.foot, ev))
         if out.step is not None:
@@ -112,6 +116,8 @@ class RcofMonitorNode(Node):
         st.set("malformed", self.malformed)
         st.set("gate_n", self.monitor.gate_n)
         st.set("expected_stance_s", self.monitor.stance.expected_stance_s)
+        for k, v in self.latency.summary().items():  # rcof/state publish time - sample stamp
+            st.set(f"state_{k}", v)
         bad = c["dropped_nonfinite"] + c["dropped_time"] + c["saturated"] + self.malformed
         if bad:
             st.worst(WARN, f"{bad} bad samples (non-finite, out of order, saturated or malformed)")

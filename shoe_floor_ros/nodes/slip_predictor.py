@@ -22,6 +22,7 @@ from shoe_floor_msgs.msg import DotField, FrictionField, PressureField, SlipAler
 
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig, StampPairer
 from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.msgconv.friction import (
     build_friction_field,
@@ -66,6 +67,7 @@ class SlipPredictorNode(Node):
             self.create_subscription(DotField, "contact/dots", self._on_dots,
                                      for_topic("contact/dots")),
         ]
+        self.latency, self.alert_latency = LatencyStats(), LatencyStats()
         self.diag = Diagnostics(self, hardware_id=f"shoe_{self.foot}")
         self.diag.add("slip", self._diagnose)
         print(f"[slip_predictor] {self.get_fully_qualified_name()} foot={self.foot} "
@@ -117,9 +119,11 @@ class SlipPredictorNode(Node):
             self.max_compute_s = max(self.max_compute_s, dt)
             self.frames += 1
             self.pub_field.publish(msg)
+            self.latency.add(stamp, time.time_ns())
             for a in alerts:
                 now = self.get_clock().now().nanoseconds
                 self.pub_alert.publish(build_slip_alert(self.types, a, now, f"shoe_{self.foot}"))
+                self.alert_latency.add(a.decided_ns or a.stamp_ns, now)
                 self.alerts += 1
                 print(f"[slip_predictor] {self.foot} {a.type} source={a.source_name} "
                       f"seq={a.sequence} trigger={a.stamp_ns / 1e9:.6f}", flush=True)
@@ -134,6 +138,11 @@ class SlipPredictorNode(Node):
         st.set("ms_per_frame", 1e3 * self.compute_s / max(self.frames, 1))
         st.set("max_ms_per_frame", 1e3 * self.max_compute_s)
         st.set("sliding", self.core.machine.sliding)
+        # publish time - sample stamp: friction field (every sample) and alerts (trigger stamp)
+        for k, v in self.latency.summary().items():
+            st.set(f"field_{k}", v)
+        for k, v in self.alert_latency.summary().items():
+            st.set(f"alert_{k}", v)
         if c.bad_input or self.malformed or c.unconverged or self.pairer.dropped:
             st.worst(WARN, f"{c.bad_input} bad input ({c.last_error}), {self.malformed} "
                            f"malformed, {c.unconverged} unconverged, "

@@ -97,6 +97,7 @@ class Alert:
     slip_fraction: float
     confidence: float
     sequence: int
+    decided_ns: int = 0                     # stamp of the sample that completed the debounce
 
     @property
     def source_name(self) -> str:
@@ -203,7 +204,7 @@ class SlipAlertMachine:
             return p
         return None
 
-    def _alert(self, p: _Pending, avail: int) -> Alert:
+    def _alert(self, p: _Pending, avail: int, decided_ns: int) -> Alert:
         mask = p.mask
         source = next((s for s in _PRIORITY if mask & s), SOURCE_MODEL)
         n_avail = max(1, bin(avail).count("1"))
@@ -214,7 +215,7 @@ class SlipAlertMachine:
                      bool(ev.rcof_valid and math.isfinite(ev.rcof)), float(p.mu),
                      _finite01(ev.slip_fraction if ev.slip_fraction is not None
                                else ev.vision_slip_fraction),
-                     min(1.0, bin(mask).count("1") / n_avail), self.sequence)
+                     min(1.0, bin(mask).count("1") / n_avail), self.sequence, decided_ns)
 
     def update(self, ev: Evidence) -> list[Alert]:
         """Feed one sample; returns the alerts it triggers (0 or 1)."""
@@ -223,7 +224,7 @@ class SlipAlertMachine:
             vote, avail = self._votes(ev, ONSET)
             p = self._debounced(ONSET, ev, self._decides(vote, avail), vote)
             if p is not None:
-                out.append(self._alert(p, avail))
+                out.append(self._alert(p, avail, ev.stamp_ns))
                 self.state = SLIP
                 return out
             if self._pending is not None and self._pending.kind == ONSET:
@@ -232,7 +233,7 @@ class SlipAlertMachine:
                 vote, avail = self._votes(ev, PARTIAL_SLIP)
                 p = self._debounced(PARTIAL_SLIP, ev, self._decides(vote, avail), vote)
                 if p is not None:
-                    out.append(self._alert(p, avail))
+                    out.append(self._alert(p, avail, ev.stamp_ns))
                     self.state = PARTIAL
             else:
                 vote, avail = self._votes(ev, "rearm")
@@ -243,7 +244,7 @@ class SlipAlertMachine:
             vote, avail = self._votes(ev, TERMINATION)
             p = self._debounced(TERMINATION, ev, self._decides(vote, avail), vote)
             if p is not None:
-                out.append(self._alert(p, avail))
+                out.append(self._alert(p, avail, ev.stamp_ns))
                 sf = _finite01(ev.slip_fraction)
                 self.state = PARTIAL if sf >= self.cfg.partial_off_fraction else STICK
         return out

@@ -1,0 +1,40 @@
+"""Output latency statistics of a node: publish time - the stamp of the sample it came from.
+
+Both are host-clock times (docs/topics.md "Clocks"), so the figure covers sensing, transport,
+waiting and computing up to the moment of publishing. Kept as a bounded ring of the most recent
+values; nodes report the percentiles on ``/diagnostics`` and the latency benchmark reads them
+there, so measuring needs no subscriber that could itself fall behind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class LatencyStats:
+    capacity: int = 100_000
+    _ms: np.ndarray = field(init=False, repr=False)
+    _n: int = field(default=0, init=False)
+
+    def __post_init__(self) -> None:
+        self._ms = np.zeros(self.capacity)
+
+    def add(self, stamp_ns: int, now_ns: int) -> None:
+        self._ms[self._n % self.capacity] = (now_ns - stamp_ns) / 1e6
+        self._n += 1
+
+    @property
+    def count(self) -> int:
+        return self._n
+
+    def summary(self) -> dict[str, float]:
+        """p50, p99 and max over the values kept [ms]; empty dict before the first value."""
+        if self._n == 0:
+            return {}
+        v = self._ms[: min(self._n, self.capacity)]
+        return {"latency_p50_ms": float(np.percentile(v, 50)),
+                "latency_p99_ms": float(np.percentile(v, 99)),
+                "latency_max_ms": float(v.max()), "latency_n": float(self._n)}
