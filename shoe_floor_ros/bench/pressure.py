@@ -88,6 +88,27 @@ def run_config(cases: list[SyntheticCase], cfg: PressureEstimatorConfig,
             "valid": sum(r.valid for r in results), "frames": len(results)}
 
 
+def stance_cases(frames: int, noise: float) -> list[SyntheticCase]:
+    """Known synthetic fields over one stance (fixed seed), sampled by the PSECR layout."""
+    rng = np.random.default_rng(2024)
+    return [synthetic_case(float(s), cell_size_m=REFERENCE_CELL_M, noise_rel=noise, rng=rng)
+            for s in np.linspace(0.04, 0.96, frames)]
+
+
+def sweep_configs(default: PressureEstimatorConfig, cells: list[float]
+                  ) -> list[tuple[str, PressureEstimatorConfig]]:
+    """The knobs swept: Legendre order, cell size, section interpolation, fit options."""
+    rows: list[tuple[str, PressureEstimatorConfig]] = [("default", default)]
+    rows += [(f"order={k}", dataclasses.replace(default, legendre_order=k)) for k in (1, 2, 3, 4, 5)]
+    rows += [(f"cell={c * 1e3:g}mm", dataclasses.replace(default, cell_size_m=c)) for c in cells]
+    rows += [("interp=nearest", dataclasses.replace(default, section_interpolation="nearest"))]
+    rows += [("refinements=0", dataclasses.replace(default, lateral_refinements=0)),
+             ("tie_peaks", dataclasses.replace(default, tie_peaks=True)),
+             ("fixed_sigma", dataclasses.replace(default, fit_sigma=False)),
+             ("baseline_numpy", dataclasses.replace(default, use_numba=False))]
+    return rows
+
+
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pressure") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=24, help="frames over one stance")
@@ -103,19 +124,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pressure")
             os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
         except OSError:
             pass
-    rng = np.random.default_rng(2024)
-    stances = np.linspace(0.04, 0.96, a.frames)
-    cases = [synthetic_case(float(s), cell_size_m=REFERENCE_CELL_M, noise_rel=a.noise, rng=rng)
-             for s in stances]
+    cases = stance_cases(a.frames, a.noise)
     default = PressureEstimatorConfig()
-    rows: list[tuple[str, PressureEstimatorConfig]] = [("default", default)]
-    rows += [(f"order={k}", dataclasses.replace(default, legendre_order=k)) for k in (1, 2, 3, 4, 5)]
-    rows += [(f"cell={c * 1e3:g}mm", dataclasses.replace(default, cell_size_m=c)) for c in a.cells]
-    rows += [("interp=nearest", dataclasses.replace(default, section_interpolation="nearest"))]
-    rows += [("refinements=0", dataclasses.replace(default, lateral_refinements=0)),
-             ("tie_peaks", dataclasses.replace(default, tie_peaks=True)),
-             ("fixed_sigma", dataclasses.replace(default, fit_sigma=False)),
-             ("baseline_numpy", dataclasses.replace(default, use_numba=False))]
+    rows = sweep_configs(default, a.cells)
     out: dict[str, dict[str, Any]] = {}
     print(f"pressure estimator: {a.frames} frames over a stance, PSECR noise {a.noise:.0%}, "
           f"reference grid {REFERENCE_CELL_M * 1e3:g} mm; default cell "
