@@ -137,16 +137,19 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     fig, axes = plt.subplots(1, 4, figsize=(16, 4))
     for ax, m in zip(axes, models):
         rs = [r for r in rows if r["model"] == m]
+        floor = 1e-6  # errors of exactly 0 (the reference itself) drawn at the floor of the log axis
         for knob in sorted({r["knob"] for r in rs}):
-            k = [r for r in rs if r["knob"] == knob]
-            ax.plot([r["ms"] for r in k], [r["error"] for r in k], "o-", label=knob, ms=4)
+            k = sorted((r for r in rs if r["knob"] == knob), key=lambda r: r["ms"])
+            unit = k[0]["error_unit"]
+            ax.plot([r["ms"] for r in k], [max(r["error"], floor) for r in k], "o-" if m != "vision" else "o",
+                    label=f"{knob} [{unit}]", ms=4)
         for r in rs:
             if r["default"]:
-                ax.plot(r["ms"], r["error"], "k*", ms=12)
+                ax.plot(r["ms"], max(r["error"], floor), "k*", ms=12)
         ax.set_xscale("log")
-        ax.set_yscale("symlog", linthresh=1e-3)
+        ax.set_yscale("log")
         ax.set_xlabel("time [ms]")
-        ax.set_ylabel(rs[0]["error_unit"] if rs else "error")
+        ax.set_ylabel("error")
         ax.set_title(f"{m} (star = default)")
         ax.legend(fontsize=7)
     fig.suptitle("accuracy vs time, every model knob")
