@@ -18,36 +18,30 @@ import numpy as np
 from shoe_floor_ros.core.friction.alerts import Alert
 from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.grid import GridSpec
-from shoe_floor_ros.core.timebase import ns_to_sec_nsec
-from shoe_floor_ros.msgconv.pressure import _f64, _is_rosbags, _u8
+from shoe_floor_ros.msgconv.common import f64_array, finite_or_zero, is_rosbags, time_msg, u8_array
 
 ALERT_TYPES = {"partial_slip": 1, "onset": 2, "termination": 3}     # SlipAlert.TYPE_*
 ALERT_TYPE_NAMES = {v: k for k, v in ALERT_TYPES.items()}
 DOT_SLIP = 1                                                         # DotField.DOT_SLIP
 
 
-def _time(types: Any, ns: int) -> Any:
-    sec, nsec = ns_to_sec_nsec(ns)
-    return types.Time(sec=sec, nanosec=nsec)
 
 
-def _fin(v: float) -> float:
-    return float(v) if math.isfinite(v) else 0.0
 
 
 def build_friction_field(types: Any, res: FrictionResult | None, stamp_ns: int, frame_id: str,
                          grid: GridSpec | None = None) -> Any:
     """FrictionField on the beam grid (per-cell arrays, row-major; 0 outside contact)."""
-    rb = _is_rosbags(types.FrictionField)
+    rb = is_rosbags(types.FrictionField)
     if res is None:
         g = grid or GridSpec(0.0, 0.0, 1.0, 0, 0)
         z = np.zeros(g.nx * g.ny)
         return types.FrictionField(
-            header=types.Header(stamp=_time(types, stamp_ns), frame_id=frame_id), valid=False,
+            header=types.Header(stamp=time_msg(types, stamp_ns), frame_id=frame_id), valid=False,
             grid=types.GridSpec(origin_x_m=float(g.origin_x_m), origin_y_m=float(g.origin_y_m),
                                 cell_size_m=float(g.cell_size_m), nx=int(g.nx), ny=int(g.ny)),
-            in_contact=_u8(rb, z), friction_x_n=_f64(rb, z), friction_y_n=_f64(rb, z),
-            deflection_x_m=_f64(rb, z), deflection_y_m=_f64(rb, z), stick=_u8(rb, z),
+            in_contact=u8_array(rb, z), friction_x_n=f64_array(rb, z), friction_y_n=f64_array(rb, z),
+            deflection_x_m=f64_array(rb, z), deflection_y_m=f64_array(rb, z), stick=u8_array(rb, z),
             slip_fraction=0.0, global_slip=False, applied_friction_x_n=0.0,
             applied_friction_y_n=0.0, capacity_n=0.0, mu=0.0, iterations=0, residual_n=0.0,
             beam_count=0)
@@ -56,31 +50,33 @@ def build_friction_field(types: Any, res: FrictionResult | None, stamp_ns: int, 
     arrays = [np.nan_to_num(net.to_grid(a), nan=0.0, posinf=0.0, neginf=0.0) for a in
               (res.friction_x_n, res.friction_y_n, res.deflection_x_m, res.deflection_y_m)]
     return types.FrictionField(
-        header=types.Header(stamp=_time(types, stamp_ns), frame_id=frame_id),
+        header=types.Header(stamp=time_msg(types, stamp_ns), frame_id=frame_id),
         valid=bool(np.all([np.all(np.isfinite(a)) for a in
                            (res.friction_x_n, res.deflection_x_m)])),
         grid=types.GridSpec(origin_x_m=float(g.origin_x_m), origin_y_m=float(g.origin_y_m),
                             cell_size_m=float(g.cell_size_m), nx=int(g.nx), ny=int(g.ny)),
-        in_contact=_u8(rb, net.mask()), friction_x_n=_f64(rb, arrays[0]),
-        friction_y_n=_f64(rb, arrays[1]), deflection_x_m=_f64(rb, arrays[2]),
-        deflection_y_m=_f64(rb, arrays[3]), stick=_u8(rb, net.to_grid(res.stick.astype(np.uint8))),
-        slip_fraction=_fin(res.slip_fraction), global_slip=bool(res.global_slip),
-        applied_friction_x_n=_fin(res.applied_x_n), applied_friction_y_n=_fin(res.applied_y_n),
-        capacity_n=_fin(res.capacity_n), mu=_fin(res.mu), iterations=int(res.iterations) & 0xFFFFFFFF,
-        residual_n=_fin(res.residual_n), beam_count=int(res.beam_count))
+        in_contact=u8_array(rb, net.mask()), friction_x_n=f64_array(rb, arrays[0]),
+        friction_y_n=f64_array(rb, arrays[1]), deflection_x_m=f64_array(rb, arrays[2]),
+        deflection_y_m=f64_array(rb, arrays[3]), stick=u8_array(rb, net.to_grid(res.stick.astype(np.uint8))),
+        slip_fraction=finite_or_zero(res.slip_fraction), global_slip=bool(res.global_slip),
+        applied_friction_x_n=finite_or_zero(res.applied_x_n),
+        applied_friction_y_n=finite_or_zero(res.applied_y_n),
+        capacity_n=finite_or_zero(res.capacity_n), mu=finite_or_zero(res.mu),
+        iterations=int(res.iterations) & 0xFFFFFFFF,
+        residual_n=finite_or_zero(res.residual_n), beam_count=int(res.beam_count))
 
 
 def build_slip_alert(types: Any, alert: Alert, publish_ns: int, frame_id: str) -> Any:
     """SlipAlert: header.stamp = publish time, trigger_stamp = the triggering sample's stamp."""
     return types.SlipAlert(
-        header=types.Header(stamp=_time(types, publish_ns), frame_id=frame_id),
-        trigger_stamp=_time(types, alert.stamp_ns),
-        decision_stamp=_time(types, alert.decided_ns or alert.stamp_ns),
+        header=types.Header(stamp=time_msg(types, publish_ns), frame_id=frame_id),
+        trigger_stamp=time_msg(types, alert.stamp_ns),
+        decision_stamp=time_msg(types, alert.decided_ns or alert.stamp_ns),
         type=ALERT_TYPES[alert.type], foot=alert.foot,
         source=int(alert.source), evidence_mask=int(alert.evidence_mask) & 0xFF,
-        rcof=_fin(alert.rcof) if alert.rcof_valid else 0.0, rcof_valid=bool(alert.rcof_valid),
-        available_cof=_fin(alert.available_cof), slip_fraction=_fin(alert.slip_fraction),
-        confidence=_fin(alert.confidence), sequence=int(alert.sequence) & 0xFFFFFFFF)
+        rcof=finite_or_zero(alert.rcof) if alert.rcof_valid else 0.0, rcof_valid=bool(alert.rcof_valid),
+        available_cof=finite_or_zero(alert.available_cof), slip_fraction=finite_or_zero(alert.slip_fraction),
+        confidence=finite_or_zero(alert.confidence), sequence=int(alert.sequence) & 0xFFFFFFFF)
 
 
 def vision_slip_fraction(msg: Any) -> float | None:

@@ -8,7 +8,6 @@ setters reject numpy arrays) and as numpy arrays to rosbags classes.
 
 from __future__ import annotations
 
-import array
 from types import SimpleNamespace
 from typing import Any
 
@@ -18,7 +17,7 @@ from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
 from shoe_floor_ros.core.grid import GridField, GridSpec
 from shoe_floor_ros.core.pressure.estimator import PressureEstimate, PsecrFrame
 from shoe_floor_ros.core.pressure.model import PressureModelParams
-from shoe_floor_ros.core.timebase import ns_to_sec_nsec
+from shoe_floor_ros.msgconv.common import f64_array, header_msg, is_rosbags, u8_array
 
 
 def polygon_from_contour(msg: Any) -> ContactPolygon:
@@ -50,33 +49,16 @@ def psecr_from_msg(msg: Any) -> PsecrFrame:
     return PsecrFrame(force, status, ux, uy, sec)
 
 
-def _is_rosbags(cls: Any) -> bool:
-    return hasattr(cls, "__msgtype__")
 
 
-def _f64(rosbags: bool, values: Any) -> Any:
-    a = np.ascontiguousarray(values, dtype=np.float64).ravel()
-    if rosbags:
-        return a
-    out = array.array("d")
-    out.frombytes(a.tobytes())
-    return out
 
 
-def _u8(rosbags: bool, values: Any) -> Any:
-    a = np.ascontiguousarray(values, dtype=np.uint8).ravel()
-    if rosbags:
-        return a
-    out = array.array("B")
-    out.frombytes(a.tobytes())
-    return out
 
 
 def build_pressure_field(types: Any, est: PressureEstimate, stamp_ns: int,
                          frame_id: str) -> Any:
     """A PressureField message from an estimate. Invalid estimates carry zeros, never NaN."""
-    rb = _is_rosbags(types.PressureField)
-    sec, nsec = ns_to_sec_nsec(stamp_ns)
+    rb = is_rosbags(types.PressureField)
     g = est.field.grid
     p = est.params
     finite = np.all(np.isfinite(est.field.values))
@@ -91,17 +73,17 @@ def build_pressure_field(types: Any, est: PressureEstimate, stamp_ns: int,
     if coeffs.size and not np.all(np.isfinite(coeffs)):
         coeffs, sec_x = np.zeros(0), np.zeros(0)
     return types.PressureField(
-        header=types.Header(stamp=types.Time(sec=sec, nanosec=nsec), frame_id=frame_id),
+        header=header_msg(types, stamp_ns, frame_id),
         valid=bool(ok), flags=int(est.flags) & 0xFF, contour_source=int(est.contour_source),
         grid=types.GridSpec(origin_x_m=float(g.origin_x_m), origin_y_m=float(g.origin_y_m),
                             cell_size_m=float(g.cell_size_m), nx=int(g.nx), ny=int(g.ny)),
-        pressure_pa=_f64(rb, values), in_contact=_u8(rb, est.field.mask if ok else
+        pressure_pa=f64_array(rb, values), in_contact=u8_array(rb, est.field.mask if ok else
                                                      np.zeros(g.shape)),
         total_force_n=float(scal[0]), cop_x_m=float(scal[1]), cop_y_m=float(scal[2]),
         contact_length_m=float(scal[3]), heel_scale_n=float(scal[4]),
         toe_scale_n=float(scal[5]), heel_mu=float(scal[6]), heel_sigma=float(scal[7]),
         toe_mu=float(scal[8]), toe_sigma=float(scal[9]), legendre_order=int(p.legendre_order),
-        section_x_m=_f64(rb, sec_x), legendre_coefficients=_f64(rb, coeffs))
+        section_x_m=f64_array(rb, sec_x), legendre_coefficients=f64_array(rb, coeffs))
 
 
 def grid_from_msg(msg: Any) -> GridSpec:

@@ -14,7 +14,7 @@ from typing import Any
 from shoe_floor_ros.core.rcof.gait_events import HEEL_STRIKE, GaitEvent
 from shoe_floor_ros.core.rcof.monitor import RcofAlert, RcofSample
 from shoe_floor_ros.core.rcof.steps import StepSummaryData
-from shoe_floor_ros.core.timebase import ns_to_sec_nsec
+from shoe_floor_ros.msgconv.common import header_msg, time_msg
 
 PHASE_SWING, PHASE_STANCE = 0, 1
 TYPE_ONSET = 2      # SlipAlert.TYPE_ONSET: RCOF above ACOF = global slip predicted (seed 000 Sec. 4)
@@ -25,25 +25,20 @@ def to_ns(t0_ns: int, t_s: float) -> int:
     return int(t0_ns) + round(t_s * 1e9)
 
 
-def _time(types: Any, ns: int) -> Any:
-    sec, nsec = ns_to_sec_nsec(ns)
-    return types.Time(sec=sec, nanosec=nsec)
 
 
-def _header(types: Any, ns: int, frame_id: str) -> Any:
-    return types.Header(stamp=_time(types, ns), frame_id=frame_id)
 
 
 def build_rcof_state(types: Any, stamp_ns: int, frame_id: str, s: RcofSample) -> Any:
     """RcofState stamped with the input sample's stamp; rcof is 0 (never NaN) when not valid."""
-    return types.RcofState(header=_header(types, stamp_ns, frame_id), valid=bool(s.valid),
+    return types.RcofState(header=header_msg(types, stamp_ns, frame_id), valid=bool(s.valid),
                            rcof=float(s.rcof) if s.valid else 0.0, normal_force_n=float(s.normal_force_n),
                            shear_force_n=float(s.shear_force_n), stance_percent=float(s.stance_percent),
                            gait_phase=PHASE_STANCE if s.in_stance else PHASE_SWING)
 
 
 def build_gait_event(types: Any, t0_ns: int, frame_id: str, foot: str, ev: GaitEvent) -> Any:
-    return types.GaitEvent(header=_header(types, to_ns(t0_ns, ev.t_s), frame_id), type=int(ev.kind),
+    return types.GaitEvent(header=header_msg(types, to_ns(t0_ns, ev.t_s), frame_id), type=int(ev.kind),
                            foot=foot, normal_force_n=float(ev.normal_force_n), step_index=int(ev.step_index))
 
 
@@ -51,8 +46,8 @@ def build_step_summary(types: Any, t0_ns: int, frame_id: str, foot: str, st: Ste
     """StepSummary; header.stamp = the toe-off time."""
     to_ns_ = to_ns(t0_ns, st.toe_off_s)
     return types.StepSummary(
-        header=_header(types, to_ns_, frame_id), foot=foot, step_index=int(st.step_index),
-        heel_strike=_time(types, to_ns(t0_ns, st.heel_strike_s)), toe_off=_time(types, to_ns_),
+        header=header_msg(types, to_ns_, frame_id), foot=foot, step_index=int(st.step_index),
+        heel_strike=time_msg(types, to_ns(t0_ns, st.heel_strike_s)), toe_off=time_msg(types, to_ns_),
         stance_duration_s=float(st.stance_duration_s),
         peak_rcof_weight_acceptance=float(st.peak_rcof_weight_acceptance),
         peak_rcof_weight_acceptance_time_s=float(st.peak_rcof_weight_acceptance_time_s),
@@ -66,8 +61,8 @@ def build_rcof_alert(types: Any, publish_ns: int, trigger_ns: int, frame_id: str
                      a: RcofAlert) -> Any:
     """SlipAlert (TYPE_ONSET, SOURCE_RCOF); header.stamp = publish time, trigger_stamp = sample stamp."""
     return types.SlipAlert(
-        header=_header(types, publish_ns, frame_id), trigger_stamp=_time(types, trigger_ns),
-        decision_stamp=_time(types, trigger_ns), type=TYPE_ONSET,
+        header=header_msg(types, publish_ns, frame_id), trigger_stamp=time_msg(types, trigger_ns),
+        decision_stamp=time_msg(types, trigger_ns), type=TYPE_ONSET,
         foot=foot, source=SOURCE_RCOF, evidence_mask=SOURCE_RCOF, rcof=float(a.rcof), rcof_valid=True,
         available_cof=float(a.available_cof), slip_fraction=0.0, confidence=float(a.confidence),
         sequence=int(a.sequence))

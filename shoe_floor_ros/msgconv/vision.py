@@ -17,38 +17,19 @@ import cv2
 import numpy as np
 
 from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.timebase import ns_to_sec_nsec
 from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.pipeline import DOT_LOST, DOT_OUTSIDE, DOT_SLIP, FrameResult
+from shoe_floor_ros.msgconv.common import f64_array, header_msg, is_rosbags, typed_array
 
 _CHANNELS = {"mono8": 1, "8UC1": 1, "bgr8": 3, "rgb8": 3, "bgra8": 4, "rgba8": 4}
 
 
-def _is_rosbags(cls: Any) -> bool:
-    return hasattr(cls, "__msgtype__")
 
 
-def _f64(rb: bool, values: Any) -> Any:
-    a = np.ascontiguousarray(values, dtype=np.float64).ravel()
-    if rb:
-        return a
-    out = array.array("d")
-    out.frombytes(a.tobytes())
-    return out
 
 
-def _typed(rb: bool, values: Any, code: str, dtype: Any) -> Any:
-    a = np.ascontiguousarray(values, dtype=dtype).ravel()
-    if rb:
-        return a
-    out = array.array(code)
-    out.frombytes(a.tobytes())
-    return out
 
 
-def _header(types: Any, stamp_ns: int, frame_id: str) -> Any:
-    sec, nsec = ns_to_sec_nsec(stamp_ns)
-    return types.Header(stamp=types.Time(sec=sec, nanosec=nsec), frame_id=frame_id)
 
 
 # ----------------------------------------------------------------------------- images
@@ -78,10 +59,10 @@ def build_image(types: Any, img: np.ndarray, stamp_ns: int, frame_id: str = "cam
     """A mono8 sensor_msgs/Image from a 2-D uint8 array."""
     if img.dtype != np.uint8 or img.ndim != 2:
         raise ValueError(f"build_image needs a 2-D uint8 array, got {img.dtype} {img.shape}")
-    rb = _is_rosbags(types.Image)
+    rb = is_rosbags(types.Image)
     h, w = img.shape
     data = np.ascontiguousarray(img).ravel() if rb else _bytes_u8(img)
-    return types.Image(header=_header(types, stamp_ns, frame_id), height=h, width=w,
+    return types.Image(header=header_msg(types, stamp_ns, frame_id), height=h, width=w,
                        encoding="mono8", is_bigendian=0, step=w, data=data)
 
 
@@ -106,9 +87,9 @@ def build_compressed_image(types: Any, img: np.ndarray, stamp_ns: int,
     ok, enc = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_COMPRESSION, int(level)])
     if not ok:
         raise ValueError("PNG encoding failed")
-    rb = _is_rosbags(types.CompressedImage)
+    rb = is_rosbags(types.CompressedImage)
     data = enc.ravel() if rb else _bytes_u8(enc.ravel())
-    return types.CompressedImage(header=_header(types, stamp_ns, frame_id),
+    return types.CompressedImage(header=header_msg(types, stamp_ns, frame_id),
                                  format="mono8; png compressed", data=data)
 
 
@@ -129,9 +110,9 @@ def camera_from_info(msg: Any, floor_distance_m: float) -> CameraModel:
 def build_camera_info(types: Any, cam: CameraModel, stamp_ns: int,
                       frame_id: str = "camera_optical") -> Any:
     f = cam.to_camera_info_fields()
-    rb = _is_rosbags(types.CameraInfo)
-    kw = {"header": _header(types, stamp_ns, frame_id), "height": f["height"], "width": f["width"],
-          "distortion_model": f["distortion_model"], "d": _f64(rb, f["d"]),
+    rb = is_rosbags(types.CameraInfo)
+    kw = {"header": header_msg(types, stamp_ns, frame_id), "height": f["height"], "width": f["width"],
+          "distortion_model": f["distortion_model"], "d": f64_array(rb, f["d"]),
           "k": np.asarray(f["k"]) if rb else f["k"], "r": np.asarray(f["r"]) if rb else f["r"],
           "p": np.asarray(f["p"]) if rb else f["p"]}
     if rb:
@@ -144,15 +125,15 @@ def build_camera_info(types: Any, cam: CameraModel, stamp_ns: int,
 # ----------------------------------------------------------------------------- contour / dots
 def build_contact_contour(types: Any, res: FrameResult, frame_id: str) -> Any:
     """ContactContour from a frame result; invalid (and zeros, never NaN) without a contour."""
-    rb = _is_rosbags(types.ContactContour)
+    rb = is_rosbags(types.ContactContour)
     c: ContactPolygon = res.contour
     ok = bool(c.valid) and all(np.isfinite(v) for v in (c.origin_in_shoe_x_m, c.origin_in_shoe_y_m,
                                                         c.heading_in_shoe_rad))
     x = c.x_m if ok else np.zeros(0)
     y = c.y_m if ok else np.zeros(0)
     return types.ContactContour(
-        header=_header(types, res.stamp_ns, frame_id), source=int(c.source) if ok else 2,
-        valid=ok, x_m=_f64(rb, x), y_m=_f64(rb, y), area_m2=float(c.area_m2) if ok else 0.0,
+        header=header_msg(types, res.stamp_ns, frame_id), source=int(c.source) if ok else 2,
+        valid=ok, x_m=f64_array(rb, x), y_m=f64_array(rb, y), area_m2=float(c.area_m2) if ok else 0.0,
         length_m=float(c.length_m) if ok else 0.0,
         origin_in_shoe_x_m=float(c.origin_in_shoe_x_m) if ok else 0.0,
         origin_in_shoe_y_m=float(c.origin_in_shoe_y_m) if ok else 0.0,
@@ -161,19 +142,19 @@ def build_contact_contour(types: Any, res: FrameResult, frame_id: str) -> Any:
 
 def build_dot_field(types: Any, res: FrameResult, frame_id: str = "floor") -> Any:
     """DotField from a frame result (floor frame). Non-finite entries are never published."""
-    rb = _is_rosbags(types.DotField)
+    rb = is_rosbags(types.DotField)
     arrays = [res.ref_m, res.cur_m, res.disp_m]
     ok = res.dots_valid and all(np.all(np.isfinite(a)) for a in arrays)
     n = len(res.dot_ids) if ok else 0
     ref, cur, disp = (a if ok else np.zeros((0, 2)) for a in arrays)
     frac = float(res.slip_area_fraction) if ok and np.isfinite(res.slip_area_fraction) else 0.0
     return types.DotField(
-        header=_header(types, res.stamp_ns, frame_id), valid=bool(ok),
-        dot_id=_typed(rb, res.dot_ids[:n], "I", np.uint32),
-        ref_x_m=_f64(rb, ref[:, 0]), ref_y_m=_f64(rb, ref[:, 1]),
-        x_m=_f64(rb, cur[:, 0]), y_m=_f64(rb, cur[:, 1]),
-        disp_x_m=_f64(rb, disp[:, 0]), disp_y_m=_f64(rb, disp[:, 1]),
-        state=_typed(rb, res.state[:n], "B", np.uint8), slip_area_fraction=frac,
+        header=header_msg(types, res.stamp_ns, frame_id), valid=bool(ok),
+        dot_id=typed_array(rb, res.dot_ids[:n], "I", np.uint32),
+        ref_x_m=f64_array(rb, ref[:, 0]), ref_y_m=f64_array(rb, ref[:, 1]),
+        x_m=f64_array(rb, cur[:, 0]), y_m=f64_array(rb, cur[:, 1]),
+        disp_x_m=f64_array(rb, disp[:, 0]), disp_y_m=f64_array(rb, disp[:, 1]),
+        state=typed_array(rb, res.state[:n], "B", np.uint8), slip_area_fraction=frac,
         landmarks_found=int(res.landmarks_found))
 
 
@@ -201,7 +182,7 @@ def build_markers(types: Any, res: FrameResult, frame_id: str = "floor", ns: str
     """MarkerArray for RViz / Foxglove: contour (LINE_STRIP, yellow) and dots (SPHERE_LIST,
     green stick, red slip, blue outside, grey lost), in the floor frame at z = 0."""
     M = types.Marker
-    header = _header(types, res.stamp_ns, frame_id)
+    header = header_msg(types, res.stamp_ns, frame_id)
     life = types.Duration(sec=int(lifetime_s), nanosec=int((lifetime_s % 1) * 1e9))
 
     def marker(mid: int, mtype: int, show: bool, scale: float, rgba: tuple) -> Any:

@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from shoe_floor_ros.core.timebase import ns_to_sec_nsec, stamp_to_ns
+from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.msgconv.common import header_msg
 
 
 def wrench_stamp_ns(msg: Any) -> int:
@@ -42,10 +43,9 @@ def build_wrench_stamped(types: Any, stamp_ns: int, frame_id: str, force: Any,
 
     ``types`` may be any object with those attributes (see :func:`rosbags_geometry_types`).
     """
-    sec, nsec = ns_to_sec_nsec(stamp_ns)
     V = types.Vector3
     return types.WrenchStamped(
-        header=types.Header(stamp=types.Time(sec=sec, nanosec=nsec), frame_id=frame_id),
+        header=header_msg(types, stamp_ns, frame_id),
         wrench=types.Wrench(force=V(x=float(force[0]), y=float(force[1]), z=float(force[2])),
                             torque=V(x=float(torque[0]), y=float(torque[1]), z=float(torque[2]))))
 
