@@ -107,7 +107,7 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
             baseline = subprocess.Popen(
-                [sys.executable, "-m", "shoe_floor_ros.bench.pacing_probe", str(duration_s), "1000"],
+                [sys.executable, "-m", "shoe_floor_ros.bench._pacing_probe", str(duration_s), "1000"],
                 stdout=subprocess.PIPE, text=True)
             cpu0 = g.cpu()
             t0 = time.monotonic()

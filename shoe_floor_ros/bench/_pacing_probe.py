@@ -2,7 +2,7 @@
 fixed grid wakes up on this machine (no DDS, no UDP, no model). Run as a child next to the graph,
 its lateness percentiles are the scheduling floor any latency figure of the same run sits on.
 
-``python -m shoe_floor_ros.bench.pacing_probe SECONDS RATE_HZ`` prints one JSON line.
+``python -m shoe_floor_ros.bench._pacing_probe SECONDS RATE_HZ`` prints one JSON line.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ def pacing_lateness_ms(seconds: float, rate_hz: float) -> np.ndarray:
     return np.asarray(late)
 
 
-def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pacing_probe") -> int:
+def main(argv: list[str] | None = None, prog: str = "pacing probe") -> int:
     args = sys.argv[1:] if argv is None else argv
     seconds = float(args[0]) if args else 5.0
     rate = float(args[1]) if len(args) > 1 else 1000.0
