@@ -20,7 +20,12 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 from shoe_floor_msgs.msg import DotField, FrictionField, PressureField, SlipAlert
 
-from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig, StampPairer
+from shoe_floor_ros.core.friction.predictor import (
+    SlipPredictor,
+    SlipPredictorConfig,
+    StampPairer,
+    VisionLatch,
+)
 from shoe_floor_ros.core.grid import GridField
 from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.timebase import stamp_to_ns
@@ -36,8 +41,6 @@ from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
-
-VISION_MAX_AGE_NS = 20_000_000
 
 
 class SlipPredictorNode(Node):
@@ -55,7 +58,7 @@ class SlipPredictorNode(Node):
         self.alerts = 0
         self.compute_s = 0.0
         self.max_compute_s = 0.0
-        self._vision: tuple[int, float] | None = None
+        self.vision = VisionLatch()
         self.pub_field = self.create_publisher(FrictionField, "friction/field",
                                                for_topic("friction/field"))
         self.pub_alert = self.create_publisher(SlipAlert, "slip/alerts", for_topic("slip/alerts"))
@@ -99,17 +102,13 @@ class SlipPredictorNode(Node):
 
     def _on_dots(self, msg: DotField) -> None:
         try:
-            v = vision_slip_fraction(msg)
-            if v is not None:
-                self._vision = (stamp_to_ns(msg.header.stamp), v)
+            self.vision.add(stamp_to_ns(msg.header.stamp), vision_slip_fraction(msg))
         except (AttributeError, TypeError, ValueError) as exc:
             self._malformed("contact/dots", exc)
 
     def _run(self, pairs: list) -> None:
         for stamp, fld, w in pairs:
-            vis = None
-            if self._vision is not None and abs(self._vision[0] - stamp) <= VISION_MAX_AGE_NS:
-                vis = self._vision[1]
+            vis = self.vision.at(stamp)
             t0 = time.perf_counter()
             res, alerts = self.core.update(stamp, fld, w.fx_n, w.fy_n, w.fz_n, vis)
             msg = build_friction_field(self.types, res, stamp, f"{self.foot}_contact",

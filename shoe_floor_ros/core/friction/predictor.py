@@ -134,6 +134,24 @@ class SlipPredictor:
         return res, self.machine.update(ev)
 
 
+class VisionLatch:
+    """The newest vision slip fraction, used for a sample only if stamped within ``max_age_ns``
+    of it (the camera runs at 112 fps, not on the shoe's trigger)."""
+
+    def __init__(self, max_age_ns: int = 20_000_000) -> None:
+        self.max_age_ns = max_age_ns
+        self._last: tuple[int, float] | None = None
+
+    def add(self, stamp_ns: int, slip_fraction: float | None) -> None:
+        if slip_fraction is not None:
+            self._last = (stamp_ns, slip_fraction)
+
+    def at(self, stamp_ns: int) -> float | None:
+        if self._last is not None and abs(self._last[0] - stamp_ns) <= self.max_age_ns:
+            return self._last[1]
+        return None
+
+
 @dataclass
 class _Wrench:
     stamp_ns: int

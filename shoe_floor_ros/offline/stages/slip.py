@@ -22,7 +22,12 @@ from typing import Any
 
 from shoe_floor_ros.config import config_from_dict, node_params
 from shoe_floor_ros.core.friction.alerts import Alert
-from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig, StampPairer
+from shoe_floor_ros.core.friction.predictor import (
+    SlipPredictor,
+    SlipPredictorConfig,
+    StampPairer,
+    VisionLatch,
+)
 from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.grid import GridField
 from shoe_floor_ros.core.timebase import stamp_to_ns
@@ -41,7 +46,6 @@ ALERT_COLUMNS = ("stamp_s", "type", "source", "foot", "evidence", "rcof", "rcof_
 FRAME_COLUMNS = ("stamp_s", "beam_count", "slip_fraction", "global_slip", "mu", "demand_n",
                  "capacity_n", "iterations", "residual_n", "converged", "max_deflection_m",
                  "solve_ms")
-VISION_MAX_AGE_NS = 20_000_000
 
 
 def predictor_config(params: dict[str, dict[str, Any]], foot: str) -> SlipPredictorConfig:
@@ -71,7 +75,7 @@ class SlipStage(Stage):
         self.frames: list[list[Any]] = []
         self.malformed = 0
         self.compute_s = 0.0
-        self._vision: tuple[int, float] | None = None
+        self.vision = VisionLatch()
 
     def on_message(self, env: Envelope) -> None:
         rel = env.topic.split("/", 2)[2]
@@ -87,17 +91,13 @@ class SlipStage(Stage):
             elif rel == "ft/total_wrench":
                 pairs = self.pairer.add_wrench(wrench_stamp_ns(msg), *wrench_force(msg))
             else:
-                v = vision_slip_fraction(msg)
-                if v is not None:
-                    self._vision = (stamp_to_ns(msg.header.stamp), v)
+                self.vision.add(stamp_to_ns(msg.header.stamp), vision_slip_fraction(msg))
                 return
         except (AttributeError, TypeError, ValueError):
             self.malformed += 1
             return
         for stamp, fld, w in pairs:
-            vis = None
-            if self._vision is not None and abs(self._vision[0] - stamp) <= VISION_MAX_AGE_NS:
-                vis = self._vision[1]
+            vis = self.vision.at(stamp)
             t0 = time.perf_counter()
             res, alerts = self.core.update(stamp, fld, w.fx_n, w.fy_n, w.fz_n, vis)
             dt = time.perf_counter() - t0
