@@ -77,7 +77,7 @@ def _stamp(m: Any) -> int:
 
 
 def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
-             foot: str = "left") -> dict[str, Any]:
+             foot: str = "left", single_process: bool = False) -> dict[str, Any]:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -102,7 +102,8 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
     ex = SingleThreadedExecutor()
     ex.add_node(probe)
     try:
-        with tempfile.TemporaryDirectory() as tmp, LiveGraph(Path(tmp), foot, "soap", camera) as g:
+        with tempfile.TemporaryDirectory() as tmp, LiveGraph(Path(tmp), foot, "soap", camera,
+                                                           single_process=single_process) as g:
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
@@ -164,6 +165,15 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
     return out
 
 
+def _json_safe(v: Any) -> Any:
+    """NaN (no sample of that kind) as null: the last line stays strict JSON."""
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, float) and not np.isfinite(v):
+        return None
+    return v
+
+
 def _node(run: dict, node: str, key: str) -> float:
     for name, vals in run["reported"].items():
         if node in name and key in vals:
@@ -178,11 +188,14 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     ap.add_argument("--duration-100hz", type=float, default=12.0, help="seconds streamed at 100 Hz")
     ap.add_argument("--duration-1khz", type=float, default=6.0, help="seconds streamed at 1 kHz")
     ap.add_argument("--no-camera", action="store_true", help="without the 112 fps camera stream")
+    ap.add_argument("--single-process", action="store_true",
+                    help="all nodes in one process (shoe-floor graph --single-process)")
     args = ap.parse_args(argv)
     camera = not args.no_camera
-    runs = [run_once(100.0, args.duration_100hz, camera, args.bag),
-            run_once(1000.0, args.duration_1khz, camera, args.bag)]
-    print(f"machine: {os.cpu_count()} cores; camera {'on (112 fps, 1024x1024)' if camera else 'off'}")
+    runs = [run_once(100.0, args.duration_100hz, camera, args.bag, single_process=args.single_process),
+            run_once(1000.0, args.duration_1khz, camera, args.bag, single_process=args.single_process)]
+    print(f"machine: {os.cpu_count()} cores; camera {'on (112 fps, 1024x1024)' if camera else 'off'}; "
+          f"{'all nodes in one process' if args.single_process else 'one process per node'}")
     print("latency [ms] p50 / p99 / max; 'sample' = from the sample's stamp (scheduled trigger time),")
     print("'arrival' = from the datagram's arrival at the driver (kernel receive time)")
     print(f"{'rate':>5} {'what':<28} {'n':>6} {'p50':>8} {'p99':>8} {'max':>8}")
@@ -228,7 +241,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
            "rcof_node_p99_ms_1khz": r3(_node(b, "rcof_monitor", "state_latency_p99_ms")),
            "platform_sleep_p99_ms_1khz": r3(b["platform"]["p99_ms"]), "camera": camera,
            "cpu_percent_100hz": a["cpu_percent"], "cpu_percent_1khz": b["cpu_percent"]}
-    print(json.dumps(out))
+    out["single_process"] = args.single_process
+    print(json.dumps(_json_safe(out)))
     return 0
 
 

@@ -6,6 +6,7 @@ start only once every node is on the DDS graph, so no datagram is sent to a clos
 from __future__ import annotations
 
 import socket
+import sys
 import time
 from pathlib import Path
 from types import TracebackType
@@ -45,7 +46,8 @@ class LiveGraph:
     """Nodes of one foot (+ optional camera) from the default params, on free loopback ports."""
 
     def __init__(self, workdir: Path, foot: str = "left", floor: str = "soap", camera: bool = False,
-                 extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG) -> None:
+                 extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG,
+                 single_process: bool = False) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
@@ -65,6 +67,9 @@ class LiveGraph:
             self.nodes += [NodeSpec("camera_source", "/", "camera_source"),
                            NodeSpec("contour_extractor", f"/{foot}", "contour_extractor")]
         self.nodes += list(extra_nodes)
+        self.single_process = single_process
+        params["/shoe_floor_graph"] = {"ros__parameters": {
+            "nodes": [f"{n.node_type}:{n.fqn}" for n in self.nodes]}}
         self.params_file = workdir / "params.yaml"
         self.params_file.write_text(yaml.safe_dump(params, sort_keys=False))
         self.sup = Supervisor()
@@ -72,7 +77,11 @@ class LiveGraph:
         self.devices: list[Any] = []
 
     def start(self, timeout_s: float = 60.0) -> None:
-        for n in self.nodes:
+        if self.single_process:  # every node on one SingleThreadedExecutor (no DDS hop between them)
+            self.procs["all nodes"] = self.sup.start(
+                "all nodes", [sys.executable, "-m", "shoe_floor_ros.ros.single_process",
+                              str(self.params_file)], log=self.workdir / "all_nodes.log")
+        for n in [] if self.single_process else self.nodes:
             self.procs[n.fqn] = self.sup.start(f"node {n.fqn}", node_command(n, self.params_file),
                                                log=self.workdir / f"{n.name}.log")
         if not wait_for_nodes([n.fqn for n in self.nodes], timeout_s, self.sup):
