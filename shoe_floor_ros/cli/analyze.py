@@ -19,6 +19,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=None, help="output directory (CSV files, report.html)")
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="params file (thresholds, models)")
     p.add_argument("--feet", nargs="*", default=["left", "right"])
+    p.add_argument("--floor", choices=["dry", "soap"], default=None,
+                   help="floor condition: sets the available COF of the slip and RCOF models")
     p.add_argument("--stages", nargs="*", default=None, help="only these stages")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -41,6 +43,11 @@ def run(args: argparse.Namespace) -> int:
     from shoe_floor_ros.offline.pipeline import Pipeline
 
     params = load_params_file(args.config) if args.config else {}
+    if args.floor:
+        from shoe_floor_ros.core.friction.floors import floor_overrides
+
+        for fqn, values in floor_overrides(args.floor, args.feet).items():
+            params[fqn] = {**params.get(fqn, {}), **values}
     pipe = Pipeline(build_stages(params, args.feet, args.stages))
     n = pipe.run_bag(args.bag, progress=not args.no_progress)
     out = Path(args.out) if args.out else None

@@ -14,14 +14,11 @@ from typing import Any
 
 import yaml
 
+from shoe_floor_ros.core.friction.floors import floor_overrides
 from shoe_floor_ros.ros.launcher import NodeSpec, Supervisor, device_command, node_command, wait_for_nodes
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE_CONFIG = ROOT / "config" / "graph.yaml"
-# Available COF per floor for the slip predictor. Dry: seed 000 Table 1. Soap: the paper compares
-# the RCOF at the slip with mu_SoapDyn = 0.1 (Sec. 4.2), so both are 0.1 (docs/friction.md).
-FLOORS = {"soap": {"mu_static": 0.1, "mu_dynamic": 0.1},
-          "dry": {"mu_static": 1.05, "mu_dynamic": 0.75}}
 PIPELINE = ("ft_driver", "psecr_reader", "pressure_estimator", "slip_predictor", "rcof_monitor")
 
 
@@ -59,8 +56,8 @@ class LiveGraph:
 
         entry(f"/{foot}/ft_driver").update(listen_port=self.ft_port, foot=foot)
         entry(f"/{foot}/psecr_reader").update(listen_port=self.psecr_port, foot=foot)
-        entry(f"/{foot}/slip_predictor").update(FLOORS[floor])
-        entry(f"/{foot}/rcof_monitor").update(available_cof=FLOORS[floor]["mu_static"])
+        for fqn, values in floor_overrides(floor, (foot,)).items():
+            entry(fqn).update(values)
         self.nodes = [NodeSpec(t, f"/{foot}", t) for t in PIPELINE]
         if camera:
             entry("/camera_source").update(source="synthetic:56", rate_hz=112.0, loop=True)

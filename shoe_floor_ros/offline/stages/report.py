@@ -1,8 +1,9 @@
 """Last offline stage: ``DIR/report.html`` with PNG figures, after every other stage has written
 its CSVs (``rcof_<foot>.csv``, ``steps.csv``, ``alerts.csv``).
 
-Consumes ``/<foot>/pressure/field`` and ``/<foot>/friction/field`` (messages emitted by the
-pressure and slip stages, or recorded in the bag) and ``/<foot>/truth/slip`` (simulated bags).
+Consumes ``/<foot>/pressure/field``, ``/<foot>/friction/field`` and ``/<foot>/rcof/alerts``
+(messages emitted by the earlier stages, or recorded in the bag) and ``/<foot>/truth/slip``
+(simulated bags).
 Writes ``alerts_vs_truth.csv`` when the bag has ground truth: per true slip episode, the first
 onset alert and the first termination alert and their delays.
 """
@@ -51,14 +52,20 @@ class ReportStage(Stage):
         super().__init__()
         self.feet = tuple(feet)
         self.inputs = tuple(f"/{f}/{t}" for f in self.feet
-                            for t in ("pressure/field", "friction/field", "truth/slip"))
+                            for t in ("pressure/field", "friction/field", "truth/slip", "rcof/alerts"))
         self.pressure: dict[str, list[tuple[int, np.ndarray, tuple]]] = {f: [] for f in self.feet}
         self.friction: dict[str, list[tuple[int, dict]]] = {f: [] for f in self.feet}
         self.truth: dict[str, list[tuple[int, bool, bool, float]]] = {f: [] for f in self.feet}
+        self.rcof_alerts: list[dict[str, Any]] = []
 
     def on_message(self, env: Envelope) -> None:
         foot, rel = env.topic.split("/", 2)[1:]
         m = env.payload
+        if rel == "rcof/alerts":
+            self.rcof_alerts.append({"stamp_s": stamp_to_ns(m.trigger_stamp) / 1e9, "type": "onset",
+                                     "source": "rcof", "foot": foot, "rcof": float(m.rcof),
+                                     "available_cof": float(m.available_cof)})
+            return
         if rel == "truth/slip":
             self.truth[foot].append((stamp_to_ns(m.header.stamp), bool(m.in_contact),
                                      bool(m.global_slip), float(m.available_cof)))
@@ -85,8 +92,7 @@ class ReportStage(Stage):
         from shoe_floor_ros.report import figures
         from shoe_floor_ros.report.html import Section, write_report
 
-        alerts = _read_csv(out_dir / "alerts.csv") + [
-            {**r, "source": "rcof"} for r in _read_csv(out_dir / "rcof_alerts.csv")]
+        alerts = _read_csv(out_dir / "alerts.csv") + self.rcof_alerts
         alerts.sort(key=lambda a: a["stamp_s"])
         steps = _read_csv(out_dir / "steps.csv")
         sections: list[Section] = []
