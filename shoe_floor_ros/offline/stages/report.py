@@ -184,9 +184,10 @@ class ReportStage(Stage):
             return []
         t_on = round(onsets[0]["stamp_s"] * 1e9)
         stamps = np.array([f[0] for f in frames])
-        i = int(np.searchsorted(stamps, t_on))
-        picks = [("before onset", max(i - 3, 0)), ("at onset", min(i, len(frames) - 1)),
-                 ("after onset", min(i + 5, len(frames) - 1))]
+        i = min(int(np.searchsorted(stamps, t_on)), len(frames) - 1)
+        picks = [("at onset", i), ("after onset", min(i + 5, len(frames) - 1))]
+        if i > 0 and t_on - stamps[i - 1] < 100_000_000:  # a loaded frame shortly before onset
+            picks.insert(0, ("before onset", max(i - 3, 0)))
         return [(f"{lab} ({(frames[k][0] - t_on) / 1e6:+.0f} ms)", frames[k][1]) for lab, k in picks]
 
     def _truth_arrays(self, foot: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
