@@ -554,6 +554,20 @@ def _lnpdf(x: np.ndarray, mu: float, sigma: float) -> np.ndarray:
 
 
 @njit(cache=True)
+def _longitudinal_nb(x, length, mu_h, mu_t, s, s_h, s_t, inv):  # type: ignore[no-untyped-def]
+    """f_nx(x) of Eq. 1: heel log-normal at x plus toe log-normal at l_s - x (0 where <= 0)."""
+    f = 0.0
+    if x > 0:
+        z = (math.log(x) - mu_h) / s
+        f += s_h * math.exp(-0.5 * z * z) * inv / (x * s)
+    xt = length - x
+    if xt > 0:
+        z = (math.log(xt) - mu_t) / s
+        f += s_t * math.exp(-0.5 * z * z) * inv / (xt * s)
+    return f
+
+
+@njit(cache=True)
 def _residuals_nb(th, free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol,  # type: ignore[no-untyped-def]
                   cop_meas, cop_tol, prior_w, sigma_min, sigma_max, tie, margin):
     """numba twin of :func:`longitudinal_residuals` (same algorithm, loops)."""
@@ -574,15 +588,7 @@ def _residuals_nb(th, free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol,  
         num = 0.0
         den = 0.0
         for k in range(nk):
-            f = 0.0
-            x = xk[k]
-            if x > 0:
-                z = (math.log(x) - mu_h) / s
-                f += s_h * math.exp(-0.5 * z * z) * inv / (x * s)
-            xt = length - x
-            if xt > 0:
-                z = (math.log(xt) - mu_t) / s
-                f += s_t * math.exp(-0.5 * z * z) * inv / (xt * s)
+            f = _longitudinal_nb(xk[k], length, mu_h, mu_t, s, s_h, s_t, inv)
             out[b, k] = f
             num += f * qk[k]
             den += f * f
@@ -594,16 +600,8 @@ def _residuals_nb(th, free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol,  
         for i in range(xcol.size):
             if wcol[i] == 0:
                 continue
-            f = 0.0
             x = xcol[i]
-            if x > 0:
-                z = (math.log(x) - mu_h) / s
-                f += s_h * math.exp(-0.5 * z * z) * inv / (x * s)
-            xt = length - x
-            if xt > 0:
-                z = (math.log(xt) - mu_t) / s
-                f += s_t * math.exp(-0.5 * z * z) * inv / (xt * s)
-            f *= wcol[i]
+            f = _longitudinal_nb(x, length, mu_h, mu_t, s, s_h, s_t, inv) * wcol[i]
             tot += f
             mom += f * x
         cop = mom / tot if tot > 0 else 0.5 * length
