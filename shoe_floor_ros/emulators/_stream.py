@@ -44,9 +44,12 @@ def driver_config(args: argparse.Namespace, cls: type[C], node_type: str) -> C:
     return config_from_dict(cls, flat)
 
 
-def check_rate(rate_hz: float) -> None:
-    if not 1.0 <= rate_hz <= 5000.0:
-        raise SystemExit(f"error: --rate-hz {rate_hz} outside 1..5000 Hz")
+def check_args(args: Any) -> None:
+    """Arguments every emulator shares: a sane rate, and loopback only (never another address)."""
+    if not 1.0 <= args.rate_hz <= 5000.0:
+        raise SystemExit(f"error: --rate-hz {args.rate_hz} outside 1..5000 Hz")
+    if not args.host.startswith("127."):
+        raise SystemExit("error: the emulators stream on loopback (127.0.0.0/8) only")
 
 
 def parse_silences(items: list[str]) -> list[tuple[float, float]]:

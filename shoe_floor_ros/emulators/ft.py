@@ -101,9 +101,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
     p.add_argument("--status", type=lambda s: int(s, 0), default=0, help="status word to send")
     _stream.add_common(p)
     args = p.parse_args(argv)
-    _stream.check_rate(args.rate_hz)
-    if not args.host.startswith("127."):
-        raise SystemExit("error: the emulators stream on loopback (127.0.0.0/8) only")
+    _stream.check_args(args)
     cfg = _stream.driver_config(args, FtDriverConfig, "ft_driver")
     if args.dest_port is None:
         args.dest_port = cfg.listen_port

@@ -30,9 +30,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate psecr") 
     p.add_argument("--saturate-units", type=int, nargs="*", default=[], help="units at the ADC rail")
     _stream.add_common(p)
     args = p.parse_args(argv)
-    _stream.check_rate(args.rate_hz)
-    if not args.host.startswith("127."):
-        raise SystemExit("error: the emulators stream on loopback (127.0.0.0/8) only")
+    _stream.check_args(args)
     cfg = _stream.driver_config(args, PsecrReaderConfig, "psecr_reader")
     if args.dest_port is None:
         args.dest_port = cfg.listen_port
