@@ -13,8 +13,9 @@ from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.main import main as cli
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.gaitdata.location import gait_data_dir
 
-RAW = Path("/work/shared/data/gait/raw/btk_PiG_Motion3_FF.c3d")
+RAW = gait_data_dir() / "raw" / "btk_PiG_Motion3_FF.c3d"
 ACOF = 0.3   # low enough that both left stances exceed it: alerts are exercised
 
 
@@ -45,7 +46,7 @@ def test_node_replays_a_lab_recording(tmp_path: Path, spawn, shoe_floor) -> None
         rec.wait_for(f"subscribed {t}")
         node.wait_for(f"{t} matched 1 subscriber")    # events/steps are volatile: match first
     player = spawn(*shoe_floor, "replay", str(src), "--topics", "/left/ft/total_wrench",
-                   "--rate", "2", "--wait-subscribers", "1")
+                   "--rate", "0.5", "--wait-subscribers", "1")
     done = node.wait_for("[rcof_monitor] left step", timeout_s=60, count=2)[-1]
     gaps = int(done.rsplit("gaps", 1)[1])
     assert rec.wait(30) == 0, rec.output + node.output

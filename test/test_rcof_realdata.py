@@ -14,8 +14,9 @@ import pytest
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.main import main as cli
+from shoe_floor_ros.gaitdata.location import gait_data_dir
 
-DATA = Path("/work/shared/data/gait")
+DATA = gait_data_dir()
 pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason="shared gait data not present")
 
 # trial id -> (raw file, {CSV channel: foot}) -- the foot of each plate as the data README states it

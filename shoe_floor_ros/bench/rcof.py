@@ -21,8 +21,9 @@ import numpy as np
 
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.rcof.offline import analyze_record
+from shoe_floor_ros.gaitdata.location import gait_data_dir
 
-DATA = Path("/work/shared/data/gait/raw/opensim_rajagopal_grf_walk.mot")
+DATA = gait_data_dir() / "raw" / "opensim_rajagopal_grf_walk.mot"
 TARGET_X = 1000.0
 
 
