@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-QosClass = Literal["sensor", "reliable", "alert", "latched"]
+QosClass = Literal["sensor", "image", "reliable", "alert", "latched"]
 FEET: tuple[str, ...] = ("left", "right")
 
 
@@ -77,9 +77,9 @@ TOPICS: tuple[Topic, ...] = (
        "Pa", "simulator", "ground truth pressure field (bags only)"),
     _T("truth/friction", "shoe_floor_msgs/msg/FrictionField", "reliable", "<foot>_contact",
        "N, m", "simulator", "ground truth friction field (bags only)"),
-    _T("/camera/image_raw", "sensor_msgs/msg/Image", "sensor", "camera_optical",
+    _T("/camera/image_raw", "sensor_msgs/msg/Image", "image", "camera_optical",
        "px", "camera_source", "floor camera, mono8 1024x1024 at 112 fps"),
-    _T("/camera/image_compressed", "sensor_msgs/msg/CompressedImage", "sensor", "camera_optical",
+    _T("/camera/image_compressed", "sensor_msgs/msg/CompressedImage", "image", "camera_optical",
        "px", "simulator", "floor camera frames PNG-compressed (bags)"),
     _T("/camera/camera_info", "sensor_msgs/msg/CameraInfo", "latched", "camera_optical",
        "px", "camera_source", "intrinsics and distortion"),

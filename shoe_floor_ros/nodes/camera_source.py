@@ -35,6 +35,7 @@ from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.render import walking_sequence
 from shoe_floor_ros.msgconv.vision import build_camera_info, build_image, rclpy_vision_types
 from shoe_floor_ros.ros.diagnostics import ERROR, WARN, Diagnostics, Status
+from shoe_floor_ros.ros.discovery import wait_matched
 from shoe_floor_ros.ros.fastdds_profile import ensure_profile
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
@@ -147,10 +148,9 @@ class CameraSource(Node):
 
     def _run(self) -> None:
         cam = self.cfg.camera
-        while self.cfg.wait_subscribers > 0 and not self._stop.is_set():
-            if self.pub.get_subscription_count() >= self.cfg.wait_subscribers:
-                break
-            self._stop.wait(0.01)
+        if self.cfg.wait_subscribers > 0:
+            wait_matched(lambda: [self.pub.get_subscription_count()], self.cfg.wait_subscribers,
+                         float("inf"), self._stop)
         period = 1.0 / self.cfg.rate_hz
         next_t = time.monotonic()
         while not self._stop.is_set():

@@ -4,6 +4,8 @@
   depth of 100 instead of 5: it matches every SensorDataQoS peer, and a subscriber busy for up
   to a second at 100 Hz (first-call numba loading, a GC pause) still processes every sample
   rather than dropping all but the newest 5.
+- ``image``: ``qos_profile_sensor_data`` exactly (depth 5): camera frames are 1 MiB each, a deep
+  history would hold 100 MiB per endpoint, and only the newest frame matters to the extractor.
 - ``reliable``: reliable, keep-last 100 (events, steps, diagnostics, markers).
 - ``alert``: reliable, transient-local, keep-last 1000 so a late-joining or briefly busy
   assistive device loses no alert.
@@ -31,6 +33,8 @@ def profile(qos: QosClass) -> QoSProfile:
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=SENSOR_DEPTH,
                           reliability=qos_profile_sensor_data.reliability,
                           durability=qos_profile_sensor_data.durability)
+    if qos == "image":
+        return qos_profile_sensor_data
     if qos == "reliable":
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                           reliability=ReliabilityPolicy.RELIABLE,

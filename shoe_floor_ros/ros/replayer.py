@@ -14,6 +14,7 @@ import time
 from rclpy.node import Node
 
 from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.ros.discovery import wait_matched
 from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.qos import for_topic, profile
 
@@ -36,13 +37,10 @@ class Replayer(Node):
     def wait_for_subscribers(self, count: int, timeout_s: float,
                              per_topic: dict[str, int] | None = None) -> bool:
         """Wait until every topic has ``count`` matched subscribers (``per_topic`` overrides)."""
-        need = {t: (per_topic or {}).get(t, count) for t in self.pubs}
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if all(p.get_subscription_count() >= need[t] for t, p in self.pubs.items()):
-                return True
-            time.sleep(0.01)
-        return False
+        topics = list(self.pubs)
+        need = [(per_topic or {}).get(t, count) for t in topics]
+        return wait_matched(lambda: [self.pubs[t].get_subscription_count() for t in topics],
+                            lambda i: need[i], timeout_s)
 
     def play(self, rate: float = 1.0) -> int:
         """Publish every message; ``rate`` <= 0 publishes as fast as possible."""
