@@ -166,7 +166,12 @@ class CameraSource(Node):
             if img.shape != (cam.height_px, cam.width_px):
                 self.dropped_size += 1
                 continue
-            self.pub.publish(build_image(self.types, img, stamp_ns, self.cfg.frame_id))
+            try:
+                self.pub.publish(build_image(self.types, img, stamp_ns, self.cfg.frame_id))
+            except Exception:  # rclpy raises RCLError once Ctrl-C has shut the context down
+                if rclpy.ok():
+                    raise
+                break
             self.published += 1
             self._last_pub = time.monotonic()
             if 0 < self.cfg.max_frames <= self.published:
