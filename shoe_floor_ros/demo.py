@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor demo") -> int:
     alerts = [ln for ln in (out / "logs" / "alert_listener.log").read_text().splitlines()
               if ln.startswith("[alert]")]
     with BagReader(live_bag) as r:
-        counts = {c.topic: c.msgcount for c in r._reader.connections}
+        counts = r.message_counts
     print(f"[demo] the emulators sent {triggers} triggers; recorded per topic:")
     for t in sorted(counts):
         print(f"    {t:<28} {counts[t]:>6}")

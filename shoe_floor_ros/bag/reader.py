@@ -41,8 +41,16 @@ class BagReader:
         return {c.topic: c.msgtype for c in self._reader.connections}
 
     @property
+    def message_counts(self) -> dict[str, int]:
+        """Topic -> number of messages."""
+        out: dict[str, int] = {}
+        for c in self._reader.connections:
+            out[c.topic] = out.get(c.topic, 0) + c.msgcount
+        return out
+
+    @property
     def message_count(self) -> int:
-        return sum(c.msgcount for c in self._reader.connections)
+        return sum(self.message_counts.values())
 
     @property
     def duration_ns(self) -> int:

@@ -85,7 +85,7 @@ class Pipeline:
         n = 0
         with BagReader(bag) as reader:
             topics = [t for t in wanted if t in reader.topics]
-            total = sum(c.msgcount for c in reader._reader.connections if c.topic in topics)
+            total = sum(n for t, n in reader.message_counts.items() if t in topics)
             bar = _progress(total, f"analyze {Path(bag).name}", progress)
             for msg in reader.messages(topics):
                 self.dispatch(Envelope(msg.topic, msg.log_time_ns, reader.decode(msg)))
