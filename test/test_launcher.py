@@ -115,3 +115,17 @@ def _alert_bag(tmp_path: Path) -> Path:
     with BagWriter(path) as w:
         w.write("/left/slip/alerts", "shoe_floor_msgs/msg/SlipAlert", 1, alert)
     return path
+
+
+def test_group_runs_its_nodes_in_one_process(tmp_path, spawn, shoe_floor) -> None:
+    cfg = tmp_path / "graph.yaml"
+    cfg.write_text(GRAPH.replace('"alert_listener:/left/listener_a", "alert_listener:/listener_b"',
+                                 '"alert_listener:/left/listener_a@g", "alert_listener:/listener_b@g"'))
+    g = spawn(*shoe_floor, "graph", "--config", str(cfg))
+    g.wait_for("started group g")
+    probe = spawn(*shoe_floor, "replay", str(_alert_bag(tmp_path)), "--wait-subscribers", "2",
+                  "--wait-timeout", "30")
+    assert probe.wait() == 0, probe.output          # both nodes of the group are on the graph
+    assert len(_pids(g)) == 1                        # ... from one process
+    g.p.send_signal(signal.SIGINT)
+    assert g.wait() == 0, g.output

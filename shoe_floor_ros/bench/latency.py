@@ -77,7 +77,8 @@ def _stamp(m: Any) -> int:
 
 
 def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
-             foot: str = "left", single_process: bool = False) -> dict[str, Any]:
+             foot: str = "left", single_process: bool = False,
+             group_models: bool = False) -> dict[str, Any]:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -103,7 +104,8 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
     ex.add_node(probe)
     try:
         with tempfile.TemporaryDirectory() as tmp, LiveGraph(Path(tmp), foot, "soap", camera,
-                                                           single_process=single_process) as g:
+                                                           single_process=single_process,
+                                                           group_models=group_models) as g:
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
@@ -190,12 +192,16 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     ap.add_argument("--no-camera", action="store_true", help="without the 112 fps camera stream")
     ap.add_argument("--single-process", action="store_true",
                     help="all nodes in one process (shoe-floor graph --single-process)")
+    ap.add_argument("--group-models", action="store_true",
+                    help="pressure_estimator and slip_predictor of a foot in one process (@group)")
     args = ap.parse_args(argv)
     camera = not args.no_camera
-    runs = [run_once(100.0, args.duration_100hz, camera, args.bag, single_process=args.single_process),
-            run_once(1000.0, args.duration_1khz, camera, args.bag, single_process=args.single_process)]
+    mode = {"single_process": args.single_process, "group_models": args.group_models}
+    runs = [run_once(100.0, args.duration_100hz, camera, args.bag, **mode),
+            run_once(1000.0, args.duration_1khz, camera, args.bag, **mode)]
     print(f"machine: {os.cpu_count()} cores; camera {'on (112 fps, 1024x1024)' if camera else 'off'}; "
-          f"{'all nodes in one process' if args.single_process else 'one process per node'}")
+          f"{'all nodes in one process' if args.single_process else 'one process per node'}"
+          f"{'; pressure + slip grouped in one process' if args.group_models else ''}")
     print("latency [ms] p50 / p99 / max; 'sample' = from the sample's stamp (scheduled trigger time),")
     print("'arrival' = from the datagram's arrival at the driver (kernel receive time)")
     print(f"{'rate':>5} {'what':<28} {'n':>6} {'p50':>8} {'p99':>8} {'max':>8}")
@@ -241,7 +247,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
            "rcof_node_p99_ms_1khz": r3(_node(b, "rcof_monitor", "state_latency_p99_ms")),
            "platform_sleep_p99_ms_1khz": r3(b["platform"]["p99_ms"]), "camera": camera,
            "cpu_percent_100hz": a["cpu_percent"], "cpu_percent_1khz": b["cpu_percent"]}
-    out["single_process"] = args.single_process
+    out.update(mode)
     print(json.dumps(_json_safe(out)))
     return 0
 

@@ -8,8 +8,11 @@ The params file holds, besides each node's ``ros__parameters``, a pseudo-node en
         nodes: ["ft_driver:/left/ft_driver", "rcof_monitor:/left/rcof_monitor"]
         devices: ["emulate ft --protocol shoe --port 50100"]   # shoe-floor subcommands, optional
 
-``nodes`` entries are ``<type>:<fully qualified name>``; ``<type>`` is a module of
-:mod:`shoe_floor_ros.nodes` exposing ``NODE_CLASS`` and ``main``. By default each node runs in its
+``nodes`` entries are ``<type>:<fully qualified name>[@<group>]``; ``<type>`` is a module of
+:mod:`shoe_floor_ros.nodes` exposing ``NODE_CLASS`` and ``main``. Nodes that name the same
+``@group`` share one process and one SingleThreadedExecutor (like a component container: a
+message between them needs no cross-process wake-up), e.g. a foot's pressure estimator and slip
+predictor. By default each node runs in its
 own process (``--ros-args -r __node:=… -r __ns:=… --params-file FILE``); ``--single-process`` runs
 them all on one SingleThreadedExecutor (the stock MultiThreadedExecutor of rclpy 7.1 starves).
 Ctrl-C (SIGINT) or SIGTERM stops every child; children die with the launcher (PR_SET_PDEATHSIG);
@@ -41,6 +44,7 @@ class NodeSpec:
     node_type: str
     namespace: str
     name: str
+    group: str = ""
 
     @property
     def fqn(self) -> str:
@@ -55,6 +59,7 @@ class GraphSpec:
 
 
 def parse_node(entry: str, source: Path) -> NodeSpec:
+    entry, _, group = entry.partition("@")
     try:
         node_type, fqn = entry.split(":", 1)
     except ValueError:
@@ -69,7 +74,7 @@ def parse_node(entry: str, source: Path) -> NodeSpec:
         raise ConfigError(f"{source}: unknown node type {node_type!r} ({exc})") from None
     if not hasattr(mod, "NODE_CLASS"):
         raise ConfigError(f"{source}: shoe_floor_ros.nodes.{node_type} has no NODE_CLASS")
-    return NodeSpec(node_type, ns or "/", name)
+    return NodeSpec(node_type, ns or "/", name, group)
 
 
 def load_graph(path: str | Path) -> GraphSpec:
@@ -149,12 +154,24 @@ class Supervisor:
 
 
 def start_nodes(sup: Supervisor, spec: GraphSpec, params_file: Path, single_process: bool) -> None:
+    """One process per node, one per ``@group``, or (``single_process``) one for all."""
     if single_process:
-        sup.start("all nodes (single process)",
-                  [sys.executable, "-m", "shoe_floor_ros.ros.single_process", str(params_file)])
-    else:
-        for node in spec.nodes:
+        sup.start("all nodes (single process)", group_command(params_file))
+        return
+    started: set[str] = set()
+    for node in spec.nodes:
+        if not node.group:
             sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file))
+        elif node.group not in started:
+            started.add(node.group)
+            members = [n.fqn for n in spec.nodes if n.group == node.group]
+            sup.start(f"group {node.group} ({', '.join(members)})",
+                      group_command(params_file, node.group))
+
+
+def group_command(params_file: Path, group: str | None = None) -> list[str]:
+    return [sys.executable, "-m", "shoe_floor_ros.ros.single_process", str(params_file),
+            *([group] if group else [])]
 
 
 def wait_for_nodes(fqns: list[str], timeout_s: float, sup: Supervisor | None = None) -> bool:
@@ -231,8 +248,8 @@ def run_graph(path: str | Path, single_process: bool = False, duration_s: float 
         sup.stop()
 
 
-def spin_all(path: str | Path) -> int:
-    """Body of the single-process mode: every node of the graph on one SingleThreadedExecutor."""
+def spin_all(path: str | Path, group: str | None = None) -> int:
+    """Every node of the graph (or of one ``@group``) on one SingleThreadedExecutor."""
     from functools import partial
 
     from shoe_floor_ros.ros.runner import spin_nodes
@@ -241,7 +258,7 @@ def spin_all(path: str | Path) -> int:
     factories = [
         partial(importlib.import_module(f"shoe_floor_ros.nodes.{n.node_type}").NODE_CLASS,
                 node_name=n.name, namespace=n.namespace)
-        for n in spec.nodes
+        for n in spec.nodes if group is None or n.group == group
     ]
     return spin_nodes(factories, ["--ros-args", "--params-file", str(Path(path).resolve())])
 

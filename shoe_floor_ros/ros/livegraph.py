@@ -6,7 +6,6 @@ start only once every node is on the DDS graph, so no datagram is sent to a clos
 from __future__ import annotations
 
 import socket
-import sys
 import time
 from pathlib import Path
 from types import TracebackType
@@ -15,11 +14,19 @@ from typing import Any
 import yaml
 
 from shoe_floor_ros.core.friction.floors import floor_overrides
-from shoe_floor_ros.ros.launcher import NodeSpec, Supervisor, device_command, node_command, wait_for_nodes
+from shoe_floor_ros.ros.launcher import (
+    NodeSpec,
+    Supervisor,
+    device_command,
+    group_command,
+    node_command,
+    wait_for_nodes,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE_CONFIG = ROOT / "config" / "graph.yaml"
 PIPELINE = ("ft_driver", "psecr_reader", "pressure_estimator", "slip_predictor", "rcof_monitor")
+MODELS = ("pressure_estimator", "slip_predictor")
 
 
 def free_udp_port() -> int:
@@ -44,7 +51,7 @@ class LiveGraph:
 
     def __init__(self, workdir: Path, foot: str = "left", floor: str = "soap", camera: bool = False,
                  extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG,
-                 single_process: bool = False) -> None:
+                 single_process: bool = False, group_models: bool = False) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
@@ -58,7 +65,9 @@ class LiveGraph:
         entry(f"/{foot}/psecr_reader").update(listen_port=self.psecr_port, foot=foot)
         for fqn, values in floor_overrides(floor, (foot,)).items():
             entry(fqn).update(values)
-        self.nodes = [NodeSpec(t, f"/{foot}", t) for t in PIPELINE]
+        # group_models: the foot's pressure estimator and slip predictor share one process
+        self.nodes = [NodeSpec(t, f"/{foot}", t, f"{foot}_models" if group_models and t in MODELS else "")
+                      for t in PIPELINE]
         if camera:
             entry("/camera_source").update(source="synthetic:56", rate_hz=112.0, loop=True)
             self.nodes += [NodeSpec("camera_source", "/", "camera_source"),
@@ -66,7 +75,8 @@ class LiveGraph:
         self.nodes += list(extra_nodes)
         self.single_process = single_process
         params["/shoe_floor_graph"] = {"ros__parameters": {
-            "nodes": [f"{n.node_type}:{n.fqn}" for n in self.nodes]}}
+            "nodes": [f"{n.node_type}:{n.fqn}" + (f"@{n.group}" if n.group else "")
+                      for n in self.nodes]}}
         self.params_file = workdir / "params.yaml"
         self.params_file.write_text(yaml.safe_dump(params, sort_keys=False))
         self.sup = Supervisor()
@@ -76,9 +86,12 @@ class LiveGraph:
     def start(self, timeout_s: float = 60.0) -> None:
         if self.single_process:  # every node on one SingleThreadedExecutor (no DDS hop between them)
             self.procs["all nodes"] = self.sup.start(
-                "all nodes", [sys.executable, "-m", "shoe_floor_ros.ros.single_process",
-                              str(self.params_file)], log=self.workdir / "all_nodes.log")
-        for n in [] if self.single_process else self.nodes:
+                "all nodes", group_command(self.params_file), log=self.workdir / "all_nodes.log")
+        groups = [] if self.single_process else sorted({n.group for n in self.nodes if n.group})
+        for g in groups:
+            self.procs[g] = self.sup.start(f"group {g}", group_command(self.params_file, g),
+                                           log=self.workdir / f"{g}.log")
+        for n in [] if self.single_process else [n for n in self.nodes if not n.group]:
             self.procs[n.fqn] = self.sup.start(f"node {n.fqn}", node_command(n, self.params_file),
                                                log=self.workdir / f"{n.name}.log")
         if not wait_for_nodes([n.fqn for n in self.nodes], timeout_s, self.sup):
