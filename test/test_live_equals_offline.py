@@ -74,17 +74,24 @@ def test_live_graph_equals_offline(tmp_path: Path, spawn, shoe_floor) -> None:
     for t in OUTPUTS:
         if want[t]:
             rec.wait_for(f"subscribed {t}", timeout_s=60)
-    player = spawn(*shoe_floor, "replay", str(BAG), "--topics", *INPUTS, "--rate", "1",
+    # half speed: a loaded CI machine must not drop best-effort samples between the processes
+    player = spawn(*shoe_floor, "replay", str(BAG), "--topics", *INPUTS, "--rate", "0.5",
                    "--wait-subscribers", "1", "--expect", "/left/ft/total_wrench=3",
                    "--wait-timeout", "60")
     assert player.wait(60) == 0, player.output
     # every output message the offline pipeline made must arrive: the recorder stops at that count
-    assert rec.wait(60) == 0, rec.output + "\n".join(n.output for n in nodes)
+    try:
+        rec.wait(30)
+    except AssertionError:
+        rec.stop()  # SIGINT: the recorder closes the bag, so the shortfall can be named below
 
     with BagReader(out) as r:
         got: dict[str, list] = {t: [] for t in OUTPUTS}
         for m in r.messages():
             got[m.topic].append(r.decode(m))
+    counts = {t: (len(want[t]), len(got[t])) for t in OUTPUTS}
+    assert all(a == b for a, b in counts.values()), (
+        f"(offline, live) messages per topic: {counts}\n" + "\n".join(n.output for n in nodes))
     for t in OUTPUTS:
         a = {_key(t, m): m for m in want[t]}
         b = {_key(t, m): m for m in got[t]}
