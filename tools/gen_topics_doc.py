@@ -14,7 +14,7 @@ from shoe_floor_ros.topics import TOPICS
 DOC = Path(__file__).resolve().parents[1] / "docs" / "topics.md"
 BEGIN, END = "<!-- topics:begin -->", "<!-- topics:end -->"
 QOS_TEXT = {"sensor": "SensorDataQoS policies (best effort, volatile), depth 100",
-            "image": "SensorDataQoS (best effort, volatile, depth 5)",
+            "image": "SensorDataQoS policies (best effort, volatile), depth 30",
             "reliable": "reliable, volatile, depth 100",
             "alert": "reliable, transient local, depth 1000",
             "latched": "reliable, transient local, depth 1"}

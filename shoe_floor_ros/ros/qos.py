@@ -4,8 +4,9 @@
   depth of 100 instead of 5: it matches every SensorDataQoS peer, and a subscriber busy for up
   to a second at 100 Hz (first-call numba loading, a GC pause) still processes every sample
   rather than dropping all but the newest 5.
-- ``image``: ``qos_profile_sensor_data`` exactly (depth 5): camera frames are 1 MiB each, a deep
-  history would hold 100 MiB per endpoint, and only the newest frame matters to the extractor.
+- ``image``: SensorDataQoS policies with depth 30: camera frames are 1 MiB each, so a depth of
+  100 could hold 100 MiB per endpoint; 30 frames (270 ms at 112 fps) ride out the scheduling stalls
+  of this machine (up to ~250 ms measured) without loss, where depth 5 lost frames under CI load.
 - ``reliable``: reliable, keep-last 100 (events, steps, diagnostics, markers).
 - ``alert``: reliable, transient-local, keep-last 1000 so a late-joining or briefly busy
   assistive device loses no alert.
@@ -26,6 +27,7 @@ from shoe_floor_ros.topics import QosClass, topic
 
 ALERT_DEPTH = 1000
 SENSOR_DEPTH = 100
+IMAGE_DEPTH = 30
 
 
 def profile(qos: QosClass) -> QoSProfile:
@@ -34,7 +36,9 @@ def profile(qos: QosClass) -> QoSProfile:
                           reliability=qos_profile_sensor_data.reliability,
                           durability=qos_profile_sensor_data.durability)
     if qos == "image":
-        return qos_profile_sensor_data
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=IMAGE_DEPTH,
+                          reliability=qos_profile_sensor_data.reliability,
+                          durability=qos_profile_sensor_data.durability)
     if qos == "reliable":
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                           reliability=ReliabilityPolicy.RELIABLE,
