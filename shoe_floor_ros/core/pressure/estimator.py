@@ -85,6 +85,8 @@ class PressureEstimatorConfig:
     restart_cost: float = 1.0                 # warm fit worse than this: also try a cold start
     use_numba: bool = True                    # False: the NumPy reference of the fit residuals
     min_total_force_n: float = 20.0           # below: no contact
+    max_abs_force_n: float = 20_000.0         # above: not a shoe load (sensor fault, bad frame)
+    max_abs_moment_nm: float = 2_000.0
     edge_of_stance_fraction: float = 0.05     # paper drops the first/last 5 % of stance
 
     def __post_init__(self) -> None:
@@ -186,7 +188,6 @@ class PressureEstimator:
                  stance_fraction: float | None = None,
                  grid: GridSpec | None = None) -> PressureEstimate:
         cfg = self.cfg
-        order = int(cfg.legendre_order)
         flags = PressureFlags.OK
         if stance_fraction is not None and math.isfinite(stance_fraction) and (
                 stance_fraction < cfg.edge_of_stance_fraction
@@ -198,6 +199,11 @@ class PressureEstimator:
         if not all(math.isfinite(float(v)) for v in vals):
             return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
                                  "non-finite wrench")
+        if (max(abs(forces.normal_force_n), abs(forces.heel_force_n), abs(forces.toe_force_n))
+                > cfg.max_abs_force_n
+                or max(abs(forces.moment_x_nm), abs(forces.moment_y_nm)) > cfg.max_abs_moment_nm):
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 "wrench outside the physical range")
         if forces.normal_force_n < cfg.min_total_force_n:
             self.reset()
             return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
@@ -216,6 +222,21 @@ class PressureEstimator:
         mcx, mcy = frame.shoe_to_contact(-forces.moment_y_nm / fz, forces.moment_x_nm / fz)
         cop_meas_x, cop_meas_y = float(mcx), float(mcy)
 
+        try:
+            return self._fit(polygon, frame, grid, forces, psecr, flags, src, cop_meas_x, cop_meas_y)
+        except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
+            # a frame the fit cannot take (e.g. an absurd PSECR reading): flagged, never a number
+            self.reset()
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 f"fit failed: {exc}")
+
+    def _fit(self, polygon: ContactPolygon, frame: ContactFrame, grid: GridSpec,
+             forces: ForceInput, psecr: PsecrFrame, flags: int, src: int, cop_meas_x: float,
+             cop_meas_y: float) -> PressureEstimate:
+        """Lateral (Eq. 2) and longitudinal (Eq. 1) fit and the field, for validated input."""
+        cfg = self.cfg
+        order = int(cfg.legendre_order)
+        fz = float(forces.normal_force_n)
         # ---- lateral (Eq. 2) per section
         sec_x, coeffs, q, q_ok, under, used, dropped = self._lateral(frame, psecr, order)
         if under.any():
@@ -282,7 +303,8 @@ class PressureEstimator:
         force = np.asarray(psecr.force_n, float)
         status = np.asarray(psecr.status)
         geom_ok = np.isfinite(ux) & np.isfinite(uy)
-        good = geom_ok & np.isfinite(force) & (status == STATUS_OK) & (force >= 0)
+        good = (geom_ok & np.isfinite(force) & (status == STATUS_OK) & (force >= 0)
+                & (force <= self.cfg.max_abs_force_n))
         dropped = int((~good).sum())
         slot, slot_ok = self._grouping(np.asarray(psecr.section_index), geom_ok)
         n_sec = slot.shape[0]
