@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import json
 from pathlib import Path
 
@@ -32,8 +31,6 @@ def build_stages(params: dict, feet: list[str], only: list[str] | None = None) -
     stages = []
     for mod in STAGE_MODULES:
         if only and mod not in only:
-            continue
-        if importlib.util.find_spec(f"shoe_floor_ros.offline.stages.{mod}") is None:
             continue
         stages += importlib.import_module(f"shoe_floor_ros.offline.stages.{mod}").build(params, feet)
     return stages

@@ -8,13 +8,14 @@ reference stamp ``t0_ns``; ``stamp_ns = t0_ns + round(t_s * 1e9)``.
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 from typing import Any
 
 from shoe_floor_ros.core.rcof.gait_events import HEEL_STRIKE, GaitEvent
 from shoe_floor_ros.core.rcof.monitor import RcofAlert, RcofSample
 from shoe_floor_ros.core.rcof.steps import StepSummaryData
-from shoe_floor_ros.msgconv.common import header_msg, time_msg
+from shoe_floor_ros.msgconv.common import finite_or_zero, header_msg, time_msg
 
 PHASE_SWING, PHASE_STANCE = 0, 1
 TYPE_ONSET = 2      # SlipAlert.TYPE_ONSET: RCOF above ACOF = global slip predicted (seed 000 Sec. 4)
@@ -63,8 +64,9 @@ def build_rcof_alert(types: Any, publish_ns: int, trigger_ns: int, frame_id: str
     return types.SlipAlert(
         header=header_msg(types, publish_ns, frame_id), trigger_stamp=time_msg(types, trigger_ns),
         decision_stamp=time_msg(types, trigger_ns), type=TYPE_ONSET,
-        foot=foot, source=SOURCE_RCOF, evidence_mask=SOURCE_RCOF, rcof=float(a.rcof), rcof_valid=True,
-        available_cof=float(a.available_cof), slip_fraction=0.0, confidence=float(a.confidence),
+        foot=foot, source=SOURCE_RCOF, evidence_mask=SOURCE_RCOF, rcof=finite_or_zero(a.rcof),
+        rcof_valid=math.isfinite(a.rcof), available_cof=finite_or_zero(a.available_cof),
+        slip_fraction=0.0, confidence=finite_or_zero(a.confidence),
         sequence=int(a.sequence))
 
 

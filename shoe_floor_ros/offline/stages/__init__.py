@@ -5,6 +5,5 @@
 (use :func:`shoe_floor_ros.config.node_params` with the node's FQN, e.g. ``/left/rcof_monitor``).
 """
 
-# Order matters: a stage sees the outputs of the stages before it. A module listed here that does
-# not exist yet is skipped by shoe_floor_ros.cli.analyze.build_stages.
+# Order matters: a stage sees the outputs of the stages before it.
 STAGE_MODULES: list[str] = ["rcof", "vision", "pressure", "slip", "report"]
