@@ -103,7 +103,7 @@ def test_node_survives_bad_wrenches(tmp_path: Path, spawn, shoe_floor) -> None:
     rec.wait_for("subscribed /left/gait/steps")
     node.wait_for("/left/gait/steps matched 1 subscriber")
     node.wait_for("/left/rcof/state matched 1 subscriber")
-    player = spawn(*shoe_floor, "replay", str(src), "--rate", "4", "--wait-subscribers", "1")
+    player = spawn(*shoe_floor, "replay", str(src), "--rate", "1", "--wait-subscribers", "1")
     assert rec.wait(30) == 0, rec.output + node.output
     assert player.wait(30) == 0
     assert node.p.poll() is None, node.output
