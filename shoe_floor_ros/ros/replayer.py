@@ -18,6 +18,8 @@ from shoe_floor_ros.ros.discovery import wait_matched
 from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.qos import for_topic, profile
 
+LINGER_S = 0.5
+
 
 class Replayer(Node):
     def __init__(self, bag: str, topics: list[str] | None = None,
@@ -79,6 +81,10 @@ def replay(bag: str, rate: float, topics: list[str] | None, wait_subscribers: in
         while time.monotonic() < deadline and not all(
                 p.wait_for_all_acked(rclpy.duration.Duration(seconds=0.1)) for p in node.pubs.values()):
             pass
+        # Fast DDS sends asynchronously and best-effort samples are never acknowledged: a process
+        # that ends right after its last publish could lose the last samples in flight (seen
+        # under CI load: the bag's final sample missing). Linger before tearing the writers down.
+        time.sleep(LINGER_S)
     except KeyboardInterrupt:
         pass
     finally:
