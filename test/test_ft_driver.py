@@ -220,10 +220,18 @@ def test_tare_service_is_explicit_and_averages(spawn, collector: Collector) -> N
         res = fut.result()
         assert res.success, res.message
         assert "forefoot bias F=(2.000,0.000,16.000)" in res.message
-        n = len(w)
-        collector.wait(lambda: len(w) > n + 5, what="samples after tare")
+        # samples published before the bias took effect may still be queued: judge the ones
+        # sampled after the response (host-clock stamps), not merely the next ones to arrive
+        t_resp = time.time_ns() + 20_000_000
+        tot = collector.msgs["/left/ft/total_wrench"]
+
+        def stamp(m) -> int:  # type: ignore[no-untyped-def]
+            return m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+
+        collector.wait(lambda: w and tot and stamp(w[-1]) > t_resp and stamp(tot[-1]) > t_resp,
+                       what="samples after tare")
         assert abs(w[-1].wrench.force.z) < 1e-9 and abs(w[-1].wrench.torque.x) < 1e-9
-        assert abs(collector.msgs["/left/ft/total_wrench"][-1].wrench.force.z) < 1e-9
+        assert abs(tot[-1].wrench.force.z) < 1e-9
     finally:
         stop.set()
         th.join(2.0)
