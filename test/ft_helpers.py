@@ -141,12 +141,11 @@ def prime(collector: Collector, topics: list[str], send_trigger: Callable[[int],
         pace(t0_perf_ns, k, period_ns)
         send_trigger(k)
         k += 1
-    # quiescence: the primers still in flight have landed when nothing new arrives for 0.5 s
-    # (this VM can deschedule a process for ~250 ms; 100 ms let a late primer through)
+    # quiescence: the primers still in flight have landed when nothing new arrives for 100 ms
     seen = -1
     while seen != sum(len(v) for v in collector.msgs.values()):
         seen = sum(len(v) for v in collector.msgs.values())
-        time.sleep(0.5)
+        time.sleep(0.1)
     with collector._cv:
         for t in collector.msgs:
             collector.msgs[t].clear()

@@ -72,16 +72,24 @@ def test_shoe_protocol_values_stamps_gaps_and_total(spawn, collector: Collector)
         pace(t0_perf, k, period)
         trigger(k)
     m = collector.msgs
-    collector.wait(lambda: len(m["/left/ft/hindfoot/sample"]) == n
-                   and len(m["/left/ft/forefoot/sample"]) == n - 1
-                   and len(m["/left/ft/total_wrench"]) == n - 1, what="every datagram published")
-    hind, fore = m["/left/ft/hindfoot/sample"], m["/left/ft/forefoot/sample"]
+
+    def ours(topic: str) -> list:  # a primer delayed by a VM stall may land after prime() cleared
+        return [s for s in m[topic] if s.sequence >= k0]
+
+    def since_first(topic: str) -> list:
+        first = min((stamp_to_ns(s.header.stamp) for s in ours("/left/ft/hindfoot/sample")), default=0)
+        return [w for w in m[topic] if stamp_to_ns(w.header.stamp) >= first - period // 2]
+
+    collector.wait(lambda: len(ours("/left/ft/hindfoot/sample")) == n
+                   and len(ours("/left/ft/forefoot/sample")) == n - 1
+                   and len(since_first("/left/ft/total_wrench")) == n - 1, what="every datagram published")
+    hind, fore = ours("/left/ft/hindfoot/sample"), ours("/left/ft/forefoot/sample")
     assert [s.sequence for s in hind] == list(range(k0, k0 + n))
     assert [s.sequence for s in fore] == [k for k in range(k0, k0 + n) if k not in lost_fore]
     assert all(s.header.frame_id == "left_hindfoot_ft" for s in hind)
     assert hind[-1].wrench.force.z == pytest.approx(300.0) and hind[-1].wrench.force.x == pytest.approx(-30.0)
     assert fore[-1].wrench.force.z == pytest.approx(100.0)
-    assert [stamp_to_ns(w.header.stamp) for w in m["/left/ft/hindfoot/wrench"]] == [
+    assert [stamp_to_ns(w.header.stamp) for w in since_first("/left/ft/hindfoot/wrench")] == [
         stamp_to_ns(s.header.stamp) for s in hind]
     # header.stamp = device time mapped to the host clock: close to the true send schedule, and never
     # later than the receive time; device_time_s is the raw device clock
