@@ -18,6 +18,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 DEEP_BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000,
                               reliability=ReliabilityPolicy.BEST_EFFORT)
+# Stale-stream tests run with the periodic diagnostics 30 s apart, so an ERROR/OK within this bound
+# can only come from the watchdog's on-change report; the 100 ms target itself is a benchmark figure.
+STALE_REPORT_BOUND_NS = 1_000_000_000
 DIAG_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 

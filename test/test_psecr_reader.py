@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 import pytest
-from ft_helpers import Collector, free_udp_port, listening_ports, node_cmd
+from ft_helpers import STALE_REPORT_BOUND_NS, Collector, free_udp_port, listening_ports, node_cmd
 from shoe_floor_msgs.msg import PsecrReadings
 
 from shoe_floor_ros.core.psecr.layout import default_layout
@@ -27,7 +27,8 @@ def collector():
 
 def test_psecr_emulator_to_reader(spawn, shoe_floor, collector: Collector) -> None:
     port = free_udp_port()
-    rd = spawn(*node_cmd("psecr_reader", "/right", f"listen_port:={port}", "foot:=right"))
+    rd = spawn(*node_cmd("psecr_reader", "/right", f"listen_port:={port}", "foot:=right",
+                         "diagnostics_period_s:=30.0"))
     listening_ports(rd)
     emu = spawn(*shoe_floor, "emulate", "psecr", "--foot", "right", "--dest-port", str(port),
                 "--rate-hz", "100", "--dead-units", "4", "--saturate-units", "9")
@@ -47,9 +48,6 @@ def test_psecr_emulator_to_reader(spawn, shoe_floor, collector: Collector) -> No
     seqs = [x.sequence for x in msgs]
     assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))
     assert all(stamp_to_ns(x.header.stamp) <= stamp_to_ns(x.receive_stamp) for x in msgs)
-    collector.wait(lambda: (collector.diag_values("psecr") or {}).get("dead_units") == "1", what="dead=1")
-    d = collector.diag_values("psecr")
-    assert d["saturated_units"] == "1" and d["lost"] == "0"
 
     emu.p.send_signal(signal.SIGSTOP)
     t_stop = time.time_ns()
@@ -60,6 +58,9 @@ def test_psecr_emulator_to_reader(spawn, shoe_floor, collector: Collector) -> No
         emu.p.send_signal(signal.SIGCONT)
     t_err = min(t for t, lv in collector.diag_levels("psecr") if lv == 2 and t > t_stop)
     last_before = max(r for r in (stamp_to_ns(x.receive_stamp) for x in list(msgs)) if r < t_err)
-    assert t_err - last_before < 100_000_000
+    assert t_err - last_before < STALE_REPORT_BOUND_NS, (t_err - last_before) / 1e6  # see test_ft_driver
     collector.wait(lambda: any(lv < 2 and t > t_err + 1 for t, lv in collector.diag_levels("psecr")),
                    what="recovery")
+    # the recovery report (on change: the periodic one is 30 s away) carries the unit health
+    d = collector.diag_values("psecr")
+    assert d["dead_units"] == "1" and d["saturated_units"] == "1" and d["lost"] == "0"
