@@ -35,6 +35,7 @@
     weight_acceptance_fraction: 0.30
     available_cof: 0.88
     alert_rearm_fraction: 0.9
+    unloading_fraction: 0.3       # no alert once F_z < this x the stance peak (toe-off)
     online_cutoff_hz: 0.0
     offline_cutoff_hz: 0.0
     filter_order: 2
@@ -53,6 +54,7 @@
     weight_acceptance_fraction: 0.30
     available_cof: 0.88
     alert_rearm_fraction: 0.9
+    unloading_fraction: 0.3       # no alert once F_z < this x the stance peak (toe-off)
     online_cutoff_hz: 0.0
     offline_cutoff_hz: 0.0
     filter_order: 2
@@ -131,6 +133,7 @@
     beam_cell_size_m: 0.0
     min_normal_force_n: 20.0
     rcof_gate_n: 50.0
+    unloading_fraction: 0.3       # no new warning / onset once F_z < this x the stance peak
     sole:
       shore_a: 70.0
       thickness_m: 0.005
@@ -160,6 +163,7 @@
     beam_cell_size_m: 0.0
     min_normal_force_n: 20.0
     rcof_gate_n: 50.0
+    unloading_fraction: 0.3       # no new warning / onset once F_z < this x the stance peak
     sole:
       shore_a: 70.0
       thickness_m: 0.005

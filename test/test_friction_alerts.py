@@ -64,3 +64,13 @@ def test_nan_evidence_never_leaks():
     a = m.update(Evidence(5, True, float("nan"), float("nan"), True, float("nan")))
     assert a[0].type == "onset"
     assert a[0].rcof == 0.0 and not a[0].rcof_valid and a[0].slip_fraction == 0.0
+
+
+def test_unloaded_evidence_raises_no_new_alert_but_a_slip_still_terminates():
+    m = SlipAlertMachine("left", AlertConfig(debounce_samples=1), 0.1, 0.1)
+    unloaded = Evidence(1000, True, 1.0, 0.2, True, 0.95, loaded=False)
+    assert m.update(unloaded) == []                               # no source may raise an onset
+    assert m.update(Evidence(1001, False, 0.5, 0.09, True, 0.5, loaded=False)) == []  # nor a warning
+    assert m.update(Evidence(1002, True, 1.0, 0.2, True, 0.95))[0].type == "onset"
+    end = m.update(Evidence(1003, False, 0.2, 0.05, True, 0.1, loaded=False))
+    assert [a.type for a in end] == ["termination"]

@@ -249,3 +249,24 @@ def test_nan_inputs_are_counted_and_dropped():
         solve_ramp_frame(build_network(f, HARD_SOLE), float("inf"), 0.0, MU)
     res, _ = pred.update(3, f, -50.0, 0.0, 300.0, vision_slip_fraction=float("nan"))
     assert res is not None and np.all(np.isfinite(res.friction_x_n))
+
+
+def test_predictor_gives_no_onset_at_toe_off_unloading() -> None:
+    """Named hard case: toe-off on soap. RCOF 0.09 (< mu 0.1) through the stance, then, with the
+    foot unloading to 60 N, a few newtons of shear noise push it to 0.12: no onset; with the gate
+    off the same samples give one (the test can fail)."""
+    from shoe_floor_ros.core.friction.synthetic import footprint_field
+
+    def run(fraction: float) -> list:
+        pred = SlipPredictor(SlipPredictorConfig(mu_static=0.1, mu_dynamic=0.1,
+                                                 unloading_fraction=fraction))
+        alerts = []
+        loads = [200.0, 500.0, 800.0, 700.0, 400.0, 150.0, 80.0, 60.0, 60.0]
+        for k, fz in enumerate(loads):
+            ratio = 0.09 if fz > 100.0 else 0.12
+            fld = footprint_field(0.2, 0.09, 0.006, fz, 0.5)
+            alerts += pred.update(1_000_000_000 + k * 10_000_000, fld, ratio * fz, 0.0, fz)[1]
+        return [a.type for a in alerts]
+
+    assert "onset" not in run(0.3)
+    assert run(0.0).count("onset") == 1

@@ -13,7 +13,7 @@ from shoe_floor_ros.core.rcof.filters import CausalLowpass, causal_lowpass, desi
 from shoe_floor_ros.core.rcof.gait_events import HEEL_STRIKE, TOE_OFF, GaitEventConfig
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.rcof.offline import analyze_record
-from shoe_floor_ros.core.rcof.rcof import gate_from_config, rcof_gated, rcof_gated_array
+from shoe_floor_ros.core.rcof.rcof import UnloadingGate, gate_from_config, rcof_gated, rcof_gated_array
 from shoe_floor_ros.core.rcof.stance import StanceEstimator, exact_stance_percent
 from shoe_floor_ros.core.rcof.steps import SLIP_LOGISTIC_SLOPE, slip_probability
 
@@ -302,3 +302,28 @@ def test_online_filter_reduces_an_impact_transient() -> None:
     off = analyze_record(t, fx, fy, fz, RcofMonitorConfig(offline_cutoff_hz=20.0)).steps[0]
     assert filt.peak_rcof_weight_acceptance < 0.8 * raw.peak_rcof_weight_acceptance
     assert off.peak_rcof_weight_acceptance < 0.8 * raw.peak_rcof_weight_acceptance
+
+
+def test_toe_off_noise_gives_no_alert_while_unloading() -> None:
+    """Named hard case: toe-off with RCOF noise. The shear stays at 0.2 F_z (below ACOF 0.25) but
+    a 6 N shear offset (a few N of sensor noise / drift) makes RCOF > ACOF once F_z < 120 N as
+    the foot unloads. No alert then; with the gate off the same record alerts (the test can fail)."""
+    t, fx, fy, fz = gait(1, shear_ratio=0.2)
+    fx = fx + np.where(fz > 0, 6.0, 0.0)
+    late = (t > 0.2 + 0.3) & (fz > 50.0) & (np.hypot(fx, fy) / np.maximum(fz, 1e-9) > 0.25)
+    assert late.any()                                           # the case is really in the record
+    _, _, _, _, alerts = run_stream(RcofMonitorConfig(available_cof=0.25), t, fx, fy, fz)
+    assert alerts == []
+    _, _, _, _, alerts = run_stream(RcofMonitorConfig(available_cof=0.25, unloading_fraction=0.0),
+                                    t, fx, fy, fz)
+    assert len(alerts) == 1 and alerts[0].t_s > 0.5
+
+
+def test_unloading_gate() -> None:
+    g = UnloadingGate(0.3)
+    assert [g.update(f) for f in (100.0, 800.0, 300.0, 239.0, 900.0)] == [False, False, False, True, False]
+    g.reset()
+    assert g.update(50.0) is False                              # a new contact starts unarmed
+    assert UnloadingGate(0.0).update(0.0) is False
+    with pytest.raises(ValueError, match="unloading_fraction"):
+        UnloadingGate(1.0)

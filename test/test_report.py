@@ -31,6 +31,12 @@ def test_analyze_writes_report_with_figures_and_truth(tmp_path: Path) -> None:
         episodes = list(csv.DictReader(fh))
     assert len(episodes) == 1                               # the bag's one true slip episode
     assert episodes[0]["onset_alert_s"] and episodes[0]["termination_alert_s"]
+    assert abs(float(episodes[0]["onset_delay_ms"])) <= 20.0
+    with (out / "alert_scores.csv").open() as fh:
+        scores = {r["emitter"]: r for r in csv.DictReader(fh)}
+    for emitter in ("slip_predictor", "rcof_monitor"):
+        assert scores[emitter]["detected"] == "1" and scores[emitter]["false_onsets"] == "0", emitter
+    assert "alert scores against ground truth" in html
     with (out / "steps.csv").open() as fh:
         steps = list(csv.DictReader(fh))
     assert len(steps) == 1 and float(steps[0]["peak_rcof_stance"]) > 0.1

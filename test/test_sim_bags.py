@@ -65,7 +65,9 @@ def test_delayed_slip_bag_contents() -> None:
     hs = st[np.flatnonzero(arr[:, 0])[0]]
     onset = st[np.flatnonzero(arr[:, 1])[0]]
     assert abs((onset - hs) * 1e-9 - 0.07) <= 0.011
-    assert set(arr[arr[:, 1] > 0, 3]) == {0.1}                       # dynamic COF in slip
+    cof = arr[arr[:, 1] > 0, 3]                                       # sliding COF in slip:
+    assert cof[0] == pytest.approx(0.1) and 0.125 < cof.max() <= 0.13 + 1e-6  # mu_d, speed-strengthened
+    assert set(arr[(arr[:, 0] > 0) & (arr[:, 1] == 0), 3]) == {0.55}  # Table 1 static while holding
 
 
 def test_simulate_cli_writes_bag_and_reports_errors(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

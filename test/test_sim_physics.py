@@ -49,7 +49,15 @@ def test_delayed_slip_reference_behaviour() -> None:
     idx = np.flatnonzero(k.global_slip)
     assert abs(k.t_s[idx[0]] - hs - 0.070) <= 0.011                  # onset 70 ms after HS
     assert abs(k.stance_fraction[idx[-1]] - 0.45) <= 0.02             # ends at 45 % of stance
-    np.testing.assert_allclose(_rcof(k)[idx], 0.1, rtol=1e-9)         # RCOF = mu_soap_dyn
+    r = _rcof(k)
+    # sliding: RCOF = mu_soap_dyn at the onset, up to 0.13 at the peak slide speed (seed 000 Sec. 4)
+    assert r[idx[0]] == pytest.approx(0.1, rel=1e-9) and 0.125 < r[idx].max() <= 0.13 + 1e-9
+    assert (r[idx] >= 0.1 - 1e-9).all()
+    # outside the slip the demand stays inside the floor's COF: the slip is where the truth says
+    loaded = k.in_contact & ~k.global_slip & (k.grf_n[:, 2] > 50.0)
+    assert r[loaded].max() < 0.1
+    pre = loaded & (k.t_s < k.t_s[idx[0]])
+    assert r[pre].max() > 0.08                          # ... but only just, 10 ms before the onset
     assert (k.grf_n[idx, 2] <= n.grf_n[idx, 2] + 1e-9).all()          # normal force drops
     assert (k.grf_n[idx, 2] < 0.9 * n.grf_n[idx, 2]).any()
     partial = (k.stance_fraction > 0.08) & (k.t_s - hs < 0.07) & k.in_contact

@@ -18,6 +18,7 @@ from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Pipeline
 from shoe_floor_ros.offline.stages.slip import build
+from shoe_floor_ros.report import scoring
 
 SOAP = {"/left/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}
 
@@ -108,3 +109,17 @@ def test_simulated_bags_against_truth() -> None:
                  if a.global_slip and not b.global_slip)
     terms = [a for a in alerts if a.type == "termination"]
     assert len(terms) == 1 and abs(terms[0].stamp_ns - t_end) <= 30_000_000
+    # the onset lands on the true one (the simulator keeps the demand inside the cone before it),
+    # and nothing else is called a slip: no onset at toe-off
+    t_start = next(stamp_to_ns(b.header.stamp) for a, b in itertools.pairwise(truth)
+                   if b.global_slip and not a.global_slip)
+    onsets = [a for a in alerts if a.type == "onset"]
+    assert len(onsets) == 1 and abs(onsets[0].stamp_ns - t_start) <= 20_000_000
+    # slip-and-stop: two stances, each slip found within 20 ms and no false onset
+    alerts, truth = _analyze(root / "slip_and_stop_soap", soap)
+    t = np.array([stamp_to_ns(m.header.stamp) for m in truth]) / 1e9
+    eps = scoring.episodes(t, np.array([m.global_slip for m in truth]))
+    rows = [{"type": a.type, "stamp_s": a.stamp_ns / 1e9} for a in alerts]
+    (sc, _) = scoring.scores("left", eps, rows)
+    assert sc["true_episodes"] == 2 and sc["detected"] == 2 and sc["false_onsets"] == 0
+    assert sc["onset_delay_ms_max"] <= 20.0

@@ -6,11 +6,13 @@ contact; braking shear at heel strike is F_x < 0), sampled at the sensor rate (1
 * ``normal``: double-hump vertical force (1.15 BW at S = 23 %, 0.75 BW at 50 %, 1.12 BW at 77 %),
   braking then propulsive F_x (peak RCOF in weight acceptance ~0.22, seed 001: 0.246 +- 0.014),
   small medio-lateral F_y. Monotone cubic (PCHIP) through the knots below.
-* ``delayed_slip`` (seed 000 Sec. 4): partial slip from S = 8 %, whole-patch slip at 70 ms after
-  heel strike with RCOF = mu_dynamic, slip ends at 45 % of stance; the normal force drops during
-  the slip (up to ``slip_fz_drop`` = 25 %).
-* ``slip_and_stop``: slips from heel strike and stops after 130 ms, RCOF = mu_dynamic meanwhile,
-  with the same normal-force drop.
+* ``delayed_slip`` (seed 000 Sec. 4): the required COF rises to mu_dynamic at 70 ms after
+  heel strike (partial slip from S = 8 %), then whole-patch slip with
+  RCOF from mu_dynamic up to 1.3 mu_dynamic at the peak slide speed (a speed-strengthening
+  lubricated contact) until 45 % of stance; the normal force drops during the slip (up to 25 %);
+  after the slip the required COF stays below 0.9 mu_dynamic.
+* ``slip_and_stop``: slips from heel strike and stops after 130 ms, with the same sliding
+  friction, normal-force drop and post-slip limit.
 * ``heel_slip``: the first 400 ms come from the seed-001 heel model (effect ``heel_contact``),
   then the normal profile.
 
@@ -40,6 +42,12 @@ _fy = PchipInterpolator(_SY, _FY)
 
 SLIP_ONSET_S = {"delayed_slip": 0.070, "slip_and_stop": 0.0}   # after heel strike [s]
 SLIP_END = {"delayed_slip": ("stance", 0.45), "slip_and_stop": ("time", 0.130)}
+# delayed slip before the onset: required COF / mu_dynamic against the time since heel strike [s]
+# (the shape of core.friction.synthetic's delayed-slip RCOF, reaching the cone at the onset)
+PRE_ONSET_TAU = (0.0, 0.020, SLIP_ONSET_S["delayed_slip"])
+PRE_ONSET_RATIO = (0.0, 0.2, 1.0)
+SLIP_SPEED_GAIN = 0.3     # sliding RCOF / mu_dynamic - 1 at the peak slide speed
+POST_SLIP_RATIO = 0.9     # after a slip, required COF <= this x mu_dynamic
 
 
 def normal_profile_bw(stance_fraction: np.ndarray, foot: str = "left") -> np.ndarray:
@@ -81,8 +89,12 @@ class Kinematics:
 
     @property
     def available_cof(self) -> np.ndarray:
-        """mu in force: static while the patch holds, dynamic in global slip."""
-        return np.where(self.global_slip, self.mu_dynamic, self.mu_static)
+        """mu in force: static while the patch holds; in global slip the sliding COF, i.e. the
+        prescribed shear / F_z (mu_dynamic, strengthened with the slide speed)."""
+        fz = self.grf_n[:, 2]
+        sliding = np.hypot(self.grf_n[:, 0], self.grf_n[:, 1]) / np.where(fz > 0, fz, 1.0)
+        return np.where(self.global_slip & (fz > 0), np.maximum(sliding, self.mu_dynamic),
+                        self.mu_static)
 
 
 def sample_times(scene: Scene) -> tuple[np.ndarray, np.ndarray, float, float]:
@@ -136,12 +148,30 @@ def build_kinematics(scene: Scene, foot: str, heel: object | None = None) -> Kin
         ph = np.where(in_slip, (tau - t_on) / max(t_end - t_on, 1e-9), 0.0)
         bump = np.sin(np.pi * np.clip(ph, 0.0, 1.0))
         grf[:, 2] = np.where(in_slip, grf[:, 2] * (1.0 - 0.25 * bump), grf[:, 2])
-        # friction on the shoe opposes the forward slide: F_x = -mu_d F_z, no lateral shear
-        grf[:, 0] = np.where(in_slip, -mu_d * grf[:, 2], grf[:, 0])
+        # friction on the shoe opposes the forward slide, no lateral shear; on the lubricated
+        # floor it strengthens with the slide speed: RCOF = mu_d at the onset and the end, up
+        # to (1 + SLIP_SPEED_GAIN) mu_d at the peak speed (seed 000 Sec. 4: ~0.13 after onset)
+        grf[:, 0] = np.where(in_slip, -mu_d * (1.0 + SLIP_SPEED_GAIN * bump) * grf[:, 2], grf[:, 0])
         grf[:, 1] = np.where(in_slip, 0.0, grf[:, 1])
+        # after the slip the walker keeps the demand below the floor's COF (a cautious push-off)
+        post = contact & (tau > t_end)
+        shear = np.hypot(grf[:, 0], grf[:, 1])
+        cap = POST_SLIP_RATIO * mu_d * grf[:, 2]
+        scale = np.where(post & (shear > cap), cap / np.maximum(shear, 1e-12), 1.0)
+        grf[:, 0] *= scale
+        grf[:, 1] *= scale
         vel[:, 0] = np.where(in_slip, peak_speed * bump, 0.0)
         sfr = np.where(in_slip, 1.0, 0.0)
         if kind == "delayed_slip":
+            # the whole patch slips at RCOF ~ mu_dynamic (seed 000 Sec. 4), so before the onset
+            # the required COF stays below it: the tangential force keeps the normal profile's
+            # direction while its ratio to F_z rises to mu_dynamic at the onset
+            pre = contact & (tau < t_on)
+            ratio = mu_d * np.interp(tau, PRE_ONSET_TAU, PRE_ONSET_RATIO)
+            shear = np.hypot(grf[:, 0], grf[:, 1])
+            scale = np.where(pre & (shear > 0), ratio * grf[:, 2] / np.maximum(shear, 1e-12), 1.0)
+            grf[:, 0] *= np.minimum(scale, 1.0)
+            grf[:, 1] *= np.minimum(scale, 1.0)
             # partial slip from S = 8 % growing to the whole patch at onset (seed 000 Sec. 4)
             s_on = t_on / stance
             ramp = contact & (sfrac >= 0.08) & (tau < t_on)

@@ -34,11 +34,10 @@ from typing import Any
 
 import yaml
 
+from shoe_floor_ros.core.friction.floors import TABLE_1_COF
 from shoe_floor_ros.topics import FEET
 
 GAIT_KINDS = ("normal", "delayed_slip", "slip_and_stop", "heel_slip")
-#: seed 000 Table 1 (text-confirmed): (static, dynamic)
-FLOORS = {"dry": (1.05, 0.75), "soap": (0.55, 0.10)}
 SENSOR_EFFECTS = ("ft", "psecr", "camera")
 DEFAULT_EPOCH_NS = 1_700_000_000_000_000_000
 SCENES_DIR = Path(__file__).resolve().parents[2] / "config" / "scenes"
@@ -70,7 +69,7 @@ class Floor:
 
     @property
     def mu(self) -> tuple[float, float]:
-        s, d = FLOORS[self.contaminant]
+        s, d = TABLE_1_COF[self.contaminant]
         return (s if self.mu_static is None else self.mu_static,
                 d if self.mu_dynamic is None else self.mu_dynamic)
 
@@ -221,9 +220,9 @@ def parse_scene(data: Any, source: str = "<scene>") -> Scene:
     if gait.kind not in GAIT_KINDS:
         raise SceneError(f"{source}: gait.kind {gait.kind!r} unknown (known: {', '.join(GAIT_KINDS)})")
     floor = _section(source, data, "floor", Floor)
-    if floor.contaminant not in FLOORS:
+    if floor.contaminant not in TABLE_1_COF:
         raise SceneError(f"{source}: floor.contaminant {floor.contaminant!r} unknown "
-                         f"(known: {', '.join(FLOORS)})")
+                         f"(known: {', '.join(TABLE_1_COF)})")
     ms, md = floor.mu
     if md > ms:
         raise SceneError(f"{source}: floor: mu_dynamic {md} > mu_static {ms}")

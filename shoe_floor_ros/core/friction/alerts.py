@@ -81,7 +81,8 @@ class Evidence:
     rcof: float = 0.0
     rcof_valid: bool = False
     vision_slip_fraction: float | None = None
-    loaded: bool = True                     # normal force above the gate: partial slip meaningful
+    loaded: bool = True                     # above the load gate, not unloading: a new warning or
+                                            # onset is meaningful
 
 
 @dataclass
@@ -152,7 +153,7 @@ class SlipAlertMachine:
         if ev.global_slip is not None:
             avail |= SOURCE_MODEL
             sf = _finite01(ev.slip_fraction)
-            if kind == ONSET and ev.global_slip:
+            if kind == ONSET and ev.loaded and ev.global_slip:
                 vote |= SOURCE_MODEL
             elif (kind == PARTIAL_SLIP and ev.loaded and not ev.global_slip
                   and sf >= c.partial_on_fraction):
@@ -165,15 +166,17 @@ class SlipAlertMachine:
         if ev.rcof_valid and math.isfinite(ev.rcof):
             avail |= SOURCE_RCOF
             r = ev.rcof
-            if ((kind == ONSET and r >= mu) or (kind == PARTIAL_SLIP and r >= c.rcof_partial_ratio * mu)
+            if ((kind == ONSET and ev.loaded and r >= mu)
+                    or (kind == PARTIAL_SLIP and ev.loaded and r >= c.rcof_partial_ratio * mu)
                     or (kind == "rearm" and r < c.rcof_partial_ratio * mu)
                     or (kind == TERMINATION and r < mu)):
                 vote |= SOURCE_RCOF
         if ev.vision_slip_fraction is not None and math.isfinite(ev.vision_slip_fraction):
             avail |= SOURCE_VISION
             v = ev.vision_slip_fraction
-            if ((kind == ONSET and v >= c.vision_onset_fraction)
-                    or (kind == PARTIAL_SLIP and c.vision_partial_fraction <= v < c.vision_onset_fraction)
+            if ((kind == ONSET and ev.loaded and v >= c.vision_onset_fraction)
+                    or (kind == PARTIAL_SLIP and ev.loaded
+                        and c.vision_partial_fraction <= v < c.vision_onset_fraction)
                     or (kind == "rearm" and v < c.vision_partial_fraction)
                     or (kind == TERMINATION and v < c.vision_stick_fraction)):
                 vote |= SOURCE_VISION

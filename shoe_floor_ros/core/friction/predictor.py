@@ -24,7 +24,7 @@ from shoe_floor_ros.core.friction.solver import (
     warm_up,
 )
 from shoe_floor_ros.core.grid import GridField
-from shoe_floor_ros.core.rcof.rcof import rcof_gated  # issue 6: gated RCOF (models.md Sec. 4)
+from shoe_floor_ros.core.rcof.rcof import UnloadingGate, rcof_gated  # issue 6: gated RCOF (models.md Sec. 4)
 
 
 @dataclass
@@ -48,6 +48,7 @@ class SlipPredictorConfig:
     beam_cell_size_m: float = 0.0      # 0: one beam per pressure-grid cell
     min_normal_force_n: float = 20.0   # below: no contact, the model is not run
     rcof_gate_n: float = 50.0
+    unloading_fraction: float = 0.3    # no new warning / onset below this x stance peak F_z (0 = off)
     pair_tolerance_s: float = 0.006    # pressure field <-> wrench stamp matching
     sole: SoleConfig = field(default_factory=SoleConfig)
     solver: FrictionSolverConfig = field(default_factory=FrictionSolverConfig)
@@ -83,6 +84,7 @@ class SlipPredictor:
         self.machine = SlipAlertMachine(self.cfg.foot or "left", self.cfg.alerts, self.cfg.mu_static,
                                         self.cfg.mu_dynamic)
         self.counters = Counters()
+        self.unloading = UnloadingGate(self.cfg.unloading_fraction)
         warm_up(self.cfg.solver.backend)
 
     def _bad(self, msg: str) -> None:
@@ -123,14 +125,17 @@ class SlipPredictor:
             c.no_contact += 1
             self.solver.reset()
             self.machine.reset()
+            self.unloading.reset()
             return None, []
+        unloading = self.unloading.update(fz_n)
         frac = None
         if res is not None:
             frac = (res.slip_load_fraction if self.cfg.alerts.fraction_basis == "load"
                     else res.slip_fraction)
         ev = Evidence(stamp_ns,
                       None if res is None else res.global_slip, frac,
-                      rcof, rcof_ok, vision_slip_fraction, fz_n >= self.cfg.rcof_gate_n)
+                      rcof, rcof_ok, vision_slip_fraction,
+                      fz_n >= self.cfg.rcof_gate_n and not unloading)
         return res, self.machine.update(ev)
 
 

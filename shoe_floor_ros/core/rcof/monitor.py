@@ -17,7 +17,7 @@ import numpy as np
 
 from shoe_floor_ros.core.rcof.filters import CausalLowpass
 from shoe_floor_ros.core.rcof.gait_events import GaitEvent, GaitEventConfig, GaitEventDetector, Stance
-from shoe_floor_ros.core.rcof.rcof import gate_from_config, rcof_gated
+from shoe_floor_ros.core.rcof.rcof import UnloadingGate, gate_from_config, rcof_gated
 from shoe_floor_ros.core.rcof.stance import DEFAULT_STANCE_S, StanceEstimator
 from shoe_floor_ros.core.rcof.steps import (
     SLIP_LOGISTIC_SLOPE,
@@ -43,6 +43,7 @@ class RcofMonitorConfig:
     weight_acceptance_fraction: float = 0.30
     available_cof: float = 0.88             # ACOF of the floor condition (seed 001: clean 0.88)
     alert_rearm_fraction: float = 0.9       # alert re-arms when RCOF < fraction * ACOF
+    unloading_fraction: float = 0.3         # no alert once F_z < this x the stance peak (0 = off)
     slip_logistic_slope: float = SLIP_LOGISTIC_SLOPE
     slip_logistic_offset: float = 0.0
     online_cutoff_hz: float = 0.0           # causal Butterworth on the wrench online (0 = off)
@@ -124,6 +125,7 @@ class RcofMonitor:
         self._prev_t: float | None = None
         self._armed = True
         self._alert_seq = 0
+        self.unloading = UnloadingGate(self.cfg.unloading_fraction)
         self._filter: CausalLowpass | None = None
         self._rate_dts: list[float] = []
         self.counts = {"samples": 0, "dropped_nonfinite": 0, "dropped_time": 0, "saturated": 0,
@@ -192,6 +194,7 @@ class RcofMonitor:
                 self._buf.clear()
                 self._overflow = False
                 self._armed = True
+                self.unloading.reset()
             if len(self._buf) == self._buf.maxlen:
                 self._overflow = True
             self._buf.append((t_s, rcof, valid, fz))
@@ -199,8 +202,10 @@ class RcofMonitor:
         pct = self.stance.percent(t_s, self.detector.heel_strike_s) if in_stance else 0.0
         shear = math.hypot(fx, fy)
         out.sample = RcofSample(t_s, valid, rcof, fz, shear, pct, in_stance, fx, fy)
-        # alert: RCOF above the available COF (rising edge, re-armed below a fraction of it)
-        if valid and rcof > cfg.available_cof and self._armed:
+        # alert: RCOF above the available COF (rising edge, re-armed below a fraction of it), not
+        # while the foot unloads at toe-off
+        unloading = self.detector.in_contact and self.unloading.update(fz)
+        if valid and rcof > cfg.available_cof and self._armed and not unloading:
             self._armed = False
             self.counts["alerts"] += 1
             out.alert = RcofAlert(t_s, rcof, cfg.available_cof,

@@ -54,3 +54,26 @@ def gate_from_config(gate_n: float, gate_bw_fraction: float, body_weight_n: floa
     if gate_bw_fraction > 0.0 and body_weight_n > 0.0:
         return float(gate_bw_fraction * body_weight_n)
     return float(gate_n)
+
+
+class UnloadingGate:
+    """Toe-off: true once F_z < ``fraction`` x the stance's peak F_z so far (0 = never).
+
+    Late in stance a few newtons of noise on ~100 N swing the RCOF by 0.01 or more; a slip
+    alert there is noise, not a hazard. Both alert emitters (slip predictor, RCOF monitor) use
+    this gate for new alerts; call :meth:`reset` when the contact ends.
+    """
+
+    def __init__(self, fraction: float) -> None:
+        if not (0.0 <= fraction < 1.0):
+            raise ValueError(f"unloading_fraction must be in [0, 1), got {fraction}")
+        self.fraction = fraction
+        self.peak_fz_n = 0.0
+
+    def reset(self) -> None:
+        self.peak_fz_n = 0.0
+
+    def update(self, fz_n: float) -> bool:
+        """Feed one sample's (finite) F_z; True while the foot unloads below the fraction."""
+        self.peak_fz_n = max(self.peak_fz_n, fz_n)
+        return fz_n < self.fraction * self.peak_fz_n

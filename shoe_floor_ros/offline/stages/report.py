@@ -4,8 +4,9 @@ its CSVs (``rcof_<foot>.csv``, ``steps.csv``, ``alerts.csv``).
 Consumes ``/<foot>/pressure/field``, ``/<foot>/friction/field`` and ``/<foot>/rcof/alerts``
 (messages emitted by the earlier stages, or recorded in the bag) and ``/<foot>/truth/slip``
 (simulated bags).
-Writes ``alerts_vs_truth.csv`` when the bag has ground truth: per true slip episode, the first
-onset alert and the first termination alert and their delays.
+Writes, when the bag has ground truth (:mod:`shoe_floor_ros.report.scoring`),
+``alerts_vs_truth.csv``: per true slip episode, the first onset and termination alerts and their
+delays; ``alert_scores.csv``: per alert emitter, detected / missed episodes and false onsets.
 """
 
 from __future__ import annotations
@@ -21,8 +22,13 @@ from shoe_floor_ros.offline.pipeline import Envelope, Stage
 
 STANCE_POINTS_PCT = (12.0, 46.0, 92.0)     # seed 000 Fig. 8
 MAX_FIELDS_PER_FOOT = 30000
-TRUTH_COLUMNS = ("foot", "truth_slip_start_s", "truth_slip_end_s", "onset_alert_s", "onset_delay_ms",
-                 "termination_alert_s", "termination_delay_ms")
+
+
+def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict[str, Any]]) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, columns)
+        w.writeheader()
+        w.writerows(rows)
 
 
 def _read_csv(path: Path) -> list[dict[str, Any]]:
@@ -63,8 +69,8 @@ class ReportStage(Stage):
         m = env.payload
         if rel == "rcof/alerts":
             self.rcof_alerts.append({"stamp_s": stamp_to_ns(m.trigger_stamp) / 1e9, "type": "onset",
-                                     "source": "rcof", "foot": foot, "rcof": float(m.rcof),
-                                     "available_cof": float(m.available_cof)})
+                                     "source": "rcof", "emitter": "rcof_monitor", "foot": foot,
+                                     "rcof": float(m.rcof), "available_cof": float(m.available_cof)})
             return
         if rel == "truth/slip":
             self.truth[foot].append((stamp_to_ns(m.header.stamp), bool(m.in_contact),
@@ -89,7 +95,7 @@ class ReportStage(Stage):
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         if out_dir is None:
             return {}
-        from shoe_floor_ros.report import figures
+        from shoe_floor_ros.report import figures, scoring
         from shoe_floor_ros.report.html import Section, write_report
 
         alerts = _read_csv(out_dir / "alerts.csv") + self.rcof_alerts
@@ -98,6 +104,7 @@ class ReportStage(Stage):
         sections: list[Section] = []
         t0_candidates: list[float] = []
         truth_rows: list[dict[str, Any]] = []
+        score_rows: list[dict[str, Any]] = []
         figs_made = 0
         for foot in self.feet:
             samples = _read_csv(out_dir / f"rcof_{foot}.csv")
@@ -121,7 +128,11 @@ class ReportStage(Stage):
             if panels:
                 sec.figures.append(figures.friction_before_after(
                     out_dir / f"friction_onset_{foot}.png", foot, panels))
-            truth_rows += self._against_truth(foot, foot_alerts)
+            if self.truth[foot]:
+                t, _, slip = self._truth_arrays(foot)
+                eps = scoring.episodes(t, slip)
+                truth_rows += scoring.episode_rows(foot, eps, foot_alerts)
+                score_rows += scoring.scores(foot, eps, foot_alerts)
             sec.tables.append((f"steps ({foot})", [s for s in steps if s.get("foot") == foot]))
             figs_made += len(sec.figures)
             sections.append(sec)
@@ -133,12 +144,11 @@ class ReportStage(Stage):
             tl.figures.append(figures.alert_timeline(out_dir / "alert_timeline.png", self.feet,
                                                      alerts, truth, t0))
             tl.tables.append(("alerts", alerts))
-            if truth_rows:
-                tl.tables.append(("alerts against ground truth", truth_rows))
-                with (out_dir / "alerts_vs_truth.csv").open("w", newline="") as fh:
-                    w = csv.DictWriter(fh, TRUTH_COLUMNS)
-                    w.writeheader()
-                    w.writerows(truth_rows)
+            if score_rows:
+                tl.tables.append(("alert scores against ground truth", score_rows))
+                tl.tables.append(("alerts against ground truth, per true slip episode", truth_rows))
+                _write_csv(out_dir / "alert_scores.csv", scoring.SCORE_COLUMNS, score_rows)
+                _write_csv(out_dir / "alerts_vs_truth.csv", scoring.EPISODE_COLUMNS, truth_rows)
             figs_made += 1
             sections.append(tl)
         write_report(out_dir / "report.html", "shoe_floor_ros offline analysis",
@@ -147,7 +157,8 @@ class ReportStage(Stage):
                      "Per-sample data: rcof_<foot>.csv, pressure_<foot>.csv, friction_<foot>.csv; "
                      "steps.csv, alerts.csv.", sections)
         return {"report": str(out_dir / "report.html"), "figures": figs_made,
-                "truth_episodes": len(truth_rows)}
+                "truth_episodes": len(truth_rows),
+                "false_onsets": {f"{r['foot']}_{r['emitter']}": r["false_onsets"] for r in score_rows}}
 
     def _available_cof(self, foot: str, steps: list[dict]) -> float | None:
         if self.truth[foot]:
@@ -194,27 +205,6 @@ class ReportStage(Stage):
         tr = self.truth[foot]
         return (np.array([t[0] for t in tr]) / 1e9, np.array([t[1] for t in tr]),
                 np.array([t[2] for t in tr]))
-
-    def _against_truth(self, foot: str, alerts: list[dict]) -> list[dict[str, Any]]:
-        if not self.truth[foot]:
-            return []
-        t, _, slip = self._truth_arrays(foot)
-        s = slip.astype(int)
-        starts = np.flatnonzero(np.diff(np.r_[0, s]) == 1)
-        ends = np.flatnonzero(np.diff(np.r_[s, 0]) == -1)
-        rows = []
-        for a, b in zip(starts, ends):
-            ts, te = float(t[a]), float(t[b])
-            on = [x["stamp_s"] for x in alerts
-                  if x["type"] == "onset" and ts - 0.2 <= x["stamp_s"] <= te]
-            term = [x["stamp_s"] for x in alerts
-                    if x["type"] == "termination" and ts <= x["stamp_s"] <= te + 0.3]
-            rows.append({"foot": foot, "truth_slip_start_s": ts, "truth_slip_end_s": te,
-                         "onset_alert_s": on[0] if on else "",
-                         "onset_delay_ms": round(1e3 * (on[0] - ts), 1) if on else "",
-                         "termination_alert_s": term[0] if term else "",
-                         "termination_delay_ms": round(1e3 * (term[0] - te), 1) if term else ""})
-        return rows
 
 
 def build(params: dict[str, dict[str, Any]], feet: list[str] | tuple[str, ...]) -> list[Stage]:

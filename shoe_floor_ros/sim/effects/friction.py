@@ -1,7 +1,8 @@
 """Effect ``friction``: the true friction / slip field per sample from the project's beam-spring
 solver (:mod:`shoe_floor_ros.core.friction`, seed 000 Sec. 3.2) fed with the true pressure field
 and the true shear. Live-mode solver (state carried from frame to frame, reset at heel strike);
-mu in force is mu_static while the patch holds and mu_dynamic in (prescribed) global slip.
+mu in force is mu_static while the patch holds and the sliding COF in (prescribed) global slip
+(``Kinematics.available_cof``).
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ def run(ctx: Any, params: Params, products: dict[str, dict[str, Any]]) -> None:
         kin = products[foot]["kinematics"]
         pres = products[foot]["pressure"]
         solver = StatefulFrictionSolver(cfg)
+        cof = kin.available_cof
         out: list[FrictionResult | None] = []
         last_step = -2
         for i in range(kin.n):
@@ -68,7 +70,8 @@ def run(ctx: Any, params: Params, products: dict[str, dict[str, Any]]) -> None:
                 continue
             net = build_network(fld, material)
             fx, fy = float(kin.grf_n[i, 0]), float(kin.grf_n[i, 1])
-            # global slip sits on the cone: a hair below mu_d keeps it there despite rounding
-            mu = kin.mu_dynamic * (1 - 1e-9) if kin.global_slip[i] else kin.mu_static
+            # global slip sits on the cone of the sliding COF: a hair below keeps it there
+            # despite rounding
+            mu = float(cof[i]) * (1 - 1e-9) if kin.global_slip[i] else kin.mu_static
             out.append(solver.step(net, fx, fy, mu))
         products[foot]["friction"] = FrictionTruth(out)

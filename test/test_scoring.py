@@ -1,0 +1,31 @@
+"""Alerts scored against ground truth: episodes, detection windows, false onsets, per emitter."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shoe_floor_ros.report.scoring import Episode, episode_rows, episodes, scores
+
+
+def test_episodes_from_truth_samples() -> None:
+    t = np.arange(10) * 0.01
+    slip = np.array([0, 1, 1, 0, 0, 1, 0, 0, 1, 1], bool)
+    assert episodes(t, slip) == [Episode(0.01, 0.02), Episode(0.05, 0.05), Episode(0.08, 0.09)]
+    assert episodes(t, np.zeros(10, bool)) == []
+
+
+def test_scores_count_hits_misses_and_false_onsets_per_emitter() -> None:
+    eps = [Episode(1.0, 1.2), Episode(3.0, 3.1)]
+    alerts = [{"type": "onset", "stamp_s": 0.9},                        # 100 ms early: a hit
+              {"type": "onset", "stamp_s": 1.1},                        # second onset, same slip
+              {"type": "termination", "stamp_s": 1.25},
+              {"type": "onset", "stamp_s": 2.0},                        # no slip there: false
+              {"type": "onset", "stamp_s": 3.5},                        # after the end: false
+              {"type": "onset", "stamp_s": 3.02, "emitter": "rcof_monitor"}]
+    sp, rm = scores("left", eps, alerts)
+    assert (sp["emitter"], sp["detected"], sp["missed"], sp["false_onsets"]) == ("slip_predictor", 1, 1, 2)
+    assert sp["onset_delay_ms_median"] == -100.0 and sp["termination_delay_ms_median"] == 50.0
+    assert (rm["detected"], rm["missed"], rm["false_onsets"], rm["onset_delay_ms_max"]) == (1, 1, 0, 20.0)
+    rows = episode_rows("left", eps, alerts)
+    assert rows[0]["onset_delay_ms"] == -100.0 and rows[0]["rcof_monitor_alert_s"] == ""
+    assert rows[1]["onset_alert_s"] == "" and rows[1]["rcof_monitor_delay_ms"] == 20.0
