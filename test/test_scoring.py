@@ -29,3 +29,17 @@ def test_scores_count_hits_misses_and_false_onsets_per_emitter() -> None:
     rows = episode_rows("left", eps, alerts)
     assert rows[0]["onset_delay_ms"] == -100.0 and rows[0]["rcof_monitor_alert_s"] == ""
     assert rows[1]["onset_alert_s"] == "" and rows[1]["rcof_monitor_delay_ms"] == 20.0
+
+
+def test_bench_alerts_quick_default_finds_every_slip_without_false_onsets() -> None:
+    import json
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "shoe_floor_ros.bench.alerts", "--quick", "--steps", "1"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    last = json.loads(r.stdout.strip().splitlines()[-1])
+    assert last["default_episodes"] == 4 and last["default_detected"] == 4  # 2 scenes x 2 noise levels
+    assert last["default_false_onsets"] == 0
+    assert 0.0 <= last["default_worst_seen_delay_ms"] <= 40.0

@@ -10,7 +10,10 @@ Rows come from the models' own benchmarks, run here on reduced sizes (same code 
 - vision (``bench/vision.py``): contour downsampling, region of interest, sub-pixel method;
   error = median dot-centroid error [px] (IoU and identification in the CSV);
 - simulator (``bench/sim.py``): heel-contact integration step, wear cap, pressure grid; errors
-  against each effect's fine reference.
+  against each effect's fine reference;
+- alerts (``bench/alerts.py``, 2 stances per scene): debounce, unloading gate, decision rule;
+  here "time" is the worst onset delay an assistive device sees (debounce included, transport
+  not) and the error is the count of false onsets over the simulated soap stances.
 
 Operating point: for each per-sample model (pressure, friction) the most accurate setting whose
 time fits its share of the budget. Budget = half the sample period per foot, split between
@@ -107,6 +110,20 @@ def sim_rows() -> list[dict[str, Any]]:
     return rows
 
 
+def alert_rows(steps: int = 2) -> list[dict[str, Any]]:
+    from shoe_floor_ros.bench import alerts
+
+    rows = []
+    for label, s in alerts.per_setting(alerts.run_sweep(steps, list(alerts.SWEEP))).items():
+        c = s["cfg"]
+        knob = "decision" if c["alerts.decision"] != "model" else "debounce+unloading"
+        rows.append({"model": "alerts", "knob": knob, "setting": label.replace(", ", "/"),
+                     "ms": s["worst_seen_delay_ms"], "error": float(s["false_onsets"]),
+                     "error_unit": f"false onsets ({s['detected']}/{s['episodes']} slips found)",
+                     "default": c == alerts.DEFAULT})
+    return rows
+
+
 def operating_point(rows: list[dict[str, Any]], rate_hz: float) -> dict[str, Any]:
     """Most accurate setting per model within its share of the per-sample budget."""
     budget_ms = 0.5 * 1e3 / rate_hz
@@ -133,19 +150,26 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    models = ["pressure", "friction", "vision", "sim"]
-    fig, axes = plt.subplots(1, 4, figsize=(16, 4))
+    models = ["pressure", "friction", "vision", "sim", "alerts"]
+    fig, axes = plt.subplots(1, 5, figsize=(20, 4))
     for ax, m in zip(axes, models):
         rs = [r for r in rows if r["model"] == m]
-        floor = 1e-6  # errors of exactly 0 (the reference itself) drawn at the floor of the log axis
+        floor = 1e-6 if m != "alerts" else 0.0  # errors of exactly 0 at the floor of the log axis
         for knob in sorted({r["knob"] for r in rs}):
             k = sorted((r for r in rs if r["knob"] == knob), key=lambda r: r["ms"])
             unit = k[0]["error_unit"]
-            ax.plot([r["ms"] for r in k], [max(r["error"], floor) for r in k], "o-" if m != "vision" else "o",
+            style = "o" if m in ("vision", "alerts") else "o-"
+            ax.plot([r["ms"] for r in k], [max(r["error"], floor) for r in k], style,
                     label=f"{knob} [{unit}]", ms=4)
         for r in rs:
             if r["default"]:
                 ax.plot(r["ms"], max(r["error"], floor), "k*", ms=12)
+        if m == "alerts":  # latency an assistive device waits vs false onsets (linear)
+            ax.set_xlabel("worst onset delay seen [ms]")
+            ax.set_ylabel("false onsets")
+            ax.set_title("alerts (star = default)")
+            ax.legend(fontsize=7)
+            continue
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("time [ms]")
@@ -166,7 +190,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench accuracy")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
-        rows = pressure_rows(args.frames) + friction_rows(Path(tmp)) + vision_rows(args.frames) + sim_rows()
+        rows = (pressure_rows(args.frames) + friction_rows(Path(tmp)) + vision_rows(args.frames)
+                + sim_rows() + alert_rows())
     print(f"{'model':<9} {'knob':<14} {'setting':<26} {'ms':>9} {'error':>11}  unit")
     for r in rows:
         print(f"{r['model']:<9} {r['knob']:<14} {r['setting']:<26} {r['ms']:>9.3f} {r['error']:>11.4g}  "
