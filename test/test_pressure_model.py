@@ -16,10 +16,6 @@ from shoe_floor_ros.core.pressure import (
     field_total_force_n,
 )
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
-from shoe_floor_ros.core.pressure.estimator import (
-    _residuals_nb,
-    longitudinal_residuals,
-)
 from shoe_floor_ros.core.pressure.legendre import (
     default_coefficients,
     edge_constraints,
@@ -27,6 +23,7 @@ from shoe_floor_ros.core.pressure.legendre import (
     fit_sections,
 )
 from shoe_floor_ros.core.pressure.lognormal import lognormal_pdf, mu_for_peak, peak_of
+from shoe_floor_ros.core.pressure.longitudinal_fit import longitudinal_residuals, residuals_nb
 from shoe_floor_ros.core.pressure.model import evaluate_points
 from shoe_floor_ros.core.pressure.stance_contour import SoleOutlineConfig, stance_contour
 
@@ -151,7 +148,7 @@ def test_numba_residuals_match_numpy_reference() -> None:
             args = (free, np.zeros(3), 0.26, 400.0, 300.0, xk, qk, float(qk.max()), xcol, wcol,
                     0.12, 0.002, 0.05, 0.05, 1.2, tie, 0.04)
             a = longitudinal_residuals(th, *args)
-            b = _residuals_nb(th, *args)
+            b = residuals_nb(th, *args)
             assert np.allclose(a, b, rtol=1e-10, atol=1e-10)
 
 
