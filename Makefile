@@ -19,6 +19,7 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check shoe_floor_ros test tools
+	$(VENV)/bin/mypy
 
 bench: $(STAMP)
 	$(VENV)/bin/shoe-floor bench all

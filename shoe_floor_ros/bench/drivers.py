@@ -171,7 +171,7 @@ def _udp_baseline(rate_hz: float, n: int) -> np.ndarray:
             got += 1
     p.join(5)
     rx.close()
-    s = np.frombuffer(send.get_obj(), dtype=np.int64).reshape(2, n)
+    s = np.frombuffer(memoryview(send.get_obj()), dtype=np.int64).reshape(2, n)
     ok = recv > 0
     return (recv[ok] - s[ok]) * 1e-6
 
@@ -269,7 +269,7 @@ def _run_rate(rate_hz: float, duration_s: float, env: dict[str, str], rt_priorit
         except subprocess.TimeoutExpired:
             drv.kill()
         log.close()
-    sent = np.frombuffer(send.get_obj(), dtype=np.int64).reshape(2, n)
+    sent = np.frombuffer(memoryview(send.get_obj()), dtype=np.int64).reshape(2, n)
     ok = (recv > 0) & (sent > 0)
     lat = (recv[ok] - sent[ok]) * 1e-6
     if os.environ.get("BENCH_DUMP"):

@@ -232,7 +232,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
     res_nb, ts_nb = _run_sequence(net, seq, default)
     k = min(args.numpy_frames, len(seq))
     k0 = len(seq) // 3                          # frames with partial slip
-    sub = seq[k0:k0 + k]
+    timed = seq[k0:k0 + k]
     st_nb = StatefulFrictionSolver(default)
     st_np = StatefulFrictionSolver(replace(default, backend="numpy"))
     t_nb = t_np = 0.0
@@ -241,7 +241,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
         st_nb.step(net, fx, fy, MU)
         st_np._keys, st_np._dx, st_np._dy = st_nb._keys, st_nb._dx.copy(), st_nb._dy.copy()
         st_np._f_prev, st_np._cell_size_m = st_nb._f_prev, st_nb._cell_size_m
-    for fx, fy in sub:
+    for fx, fy in timed:
         t0 = time.perf_counter()
         a = st_nb.step(net, fx, fy, MU)
         t1 = time.perf_counter()

@@ -40,6 +40,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -86,7 +87,7 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
 
     rclpy.init(args=[])
     p = f"/{foot}/"
-    topics = {
+    topics: dict[str, Callable[[Any], Any]] = {
         p + "slip/alerts": lambda m: (_stamp(m), stamp_to_ns(m.decision_stamp), m.type,
                                       stamp_to_ns(m.trigger_stamp)),
         "/diagnostics": _latency_values,

@@ -16,6 +16,7 @@ import json
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -151,7 +152,7 @@ def _filter_table(cutoff_hz: float) -> list[dict]:
                 res[mode] = [s for s in analyze_record(rec.t_s, f[:, 0], f[:, 1], f[:, 2], cfg, fm).steps
                              if not s.partial]
             for s in res["raw"]:
-                def match(lst: list, s=s) -> object:  # type: ignore[no-untyped-def]
+                def match(lst: list, s=s) -> Any:  # type: ignore[no-untyped-def]
                     return min(lst, key=lambda x: abs(x.heel_strike_s - s.heel_strike_s))
                 z, c = match(res["zero_lag"]), match(res["causal"])
                 wa = "peak_rcof_weight_acceptance"

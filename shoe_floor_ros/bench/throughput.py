@@ -18,6 +18,7 @@ import json
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
@@ -73,7 +74,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         return build_stages(params, feet, ["rcof", "vision", "pressure", "slip"])
 
     rows = []
-    figures: dict[str, float] = {}
+    figures: dict[str, Any] = {}
     for label, camera in (("no camera", False), ("camera", True)):
         if camera and not has_camera:
             rows.append((label, float("nan"), float("nan")))

@@ -32,13 +32,13 @@ import numpy as np
 from shoe_floor_ros.core.vision.contour import ContourConfig, polygon_iou
 from shoe_floor_ros.core.vision.dots import DotConfig
 from shoe_floor_ros.core.vision.pipeline import DOT_LOST, VisionConfig, VisionPipeline
-from shoe_floor_ros.core.vision.render import walking_sequence
+from shoe_floor_ros.core.vision.render import GroundTruth, walking_sequence
 
 FRAME_HZ = 112.0
 REQUIRED_MS = 1e3 / FRAME_HZ
 
 
-def walking_frames(n: int, seed: int = 0) -> list[tuple[np.ndarray, object]]:
+def walking_frames(n: int, seed: int = 0) -> list[tuple[np.ndarray, GroundTruth]]:
     return walking_sequence(n, seed=seed)
 
 

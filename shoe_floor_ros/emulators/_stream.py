@@ -88,7 +88,7 @@ class Faults:
     def silent(self, t_s: float) -> bool:
         return any(a <= t_s < a + b for a, b in self.silences)
 
-    def send(self, key: Any, data: bytes, t_s: float, send: Callable[[bytes], None]) -> None:
+    def send(self, key: Any, data: bytes, t_s: float, send: Callable[[bytes], object]) -> None:
         c = self.counts
         if self.silent(t_s):
             c.silenced += 1

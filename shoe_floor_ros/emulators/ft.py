@@ -16,6 +16,7 @@ flipped bit, caught by the CRC; RDT has no checksum: a truncated record), silenc
 from __future__ import annotations
 
 import argparse
+import functools
 import selectors
 import socket
 import sys
@@ -28,6 +29,10 @@ from shoe_floor_ros.core.ft import rdt_protocol, shoe_protocol
 from shoe_floor_ros.core.ft.calibration import FtCalibration
 from shoe_floor_ros.core.ft.driver import SENSORS, FtDriverConfig
 from shoe_floor_ros.emulators import _series, _stream
+
+
+def _send_to(sock: socket.socket, dest: tuple[str, int], data: bytes) -> int:
+    return sock.sendto(data, dest)
 
 
 def _load_series(args: argparse.Namespace, cfg: FtDriverConfig) -> _series.Series:
@@ -173,7 +178,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate ft") -> 
                                                  tuple(int(c) for c in counts - box.bias))  # type: ignore[arg-type]
                     dest = box.dest
                     faults.send(s, rdt_protocol.encode_record(rec), pacer.elapsed_s(),
-                                lambda d, dest=dest: out.sendto(d, dest))
+                                functools.partial(_send_to, out, dest))
     except KeyboardInterrupt:
         pass
     c = faults.counts

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -92,7 +93,7 @@ def load_c3d(path: Path, plate_feet: dict[str, str] | None = None) -> Recording:
         cops[name] = np.asarray(p["center_of_pressure"], dtype=np.float64).T / scale
     if base is not None:
         notes.append(f"FORCE_PLATFORM:ZERO baseline over analog samples {base.start}-{base.stop - 1} removed")
-    feet_markers = {"L": [], "R": []}
+    feet_markers: dict[str, list[int]] = {"L": [], "R": []}
     for i, lb in enumerate(labels):
         m = FOOT_MARKER.match(lb.strip())
         if m:
@@ -154,5 +155,5 @@ class warnings_off:  # noqa: N801 - context manager used like a function
         self._cm.__enter__()
         warnings.simplefilter("ignore", RuntimeWarning)
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, *exc: Any) -> None:
         self._cm.__exit__(*exc)

@@ -100,9 +100,9 @@ def field_from_msg(msg: Any) -> GridField:
         raise ValueError(f"pressure_pa has {values.size} cells, grid {grid.nx}x{grid.ny}")
     values = values.reshape(grid.shape)
     raw = msg.in_contact
-    mask = (np.frombuffer(bytes(raw), dtype=np.uint8) if isinstance(raw, (bytes, bytearray))
-            else np.asarray(raw, dtype=np.uint8))
-    mask = mask.reshape(grid.shape).astype(bool) if mask.size == values.size else values > 0
+    flags = (np.frombuffer(bytes(raw), dtype=np.uint8) if isinstance(raw, (bytes, bytearray))
+             else np.asarray(raw, dtype=np.uint8))
+    mask = flags.reshape(grid.shape).astype(bool) if flags.size == values.size else values > 0
     return GridField(grid, values, mask)
 
 

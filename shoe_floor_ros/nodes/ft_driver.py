@@ -12,6 +12,7 @@ request to each box and re-sends it while the stream is stale. Parameters: FtDri
 
 from __future__ import annotations
 
+import functools
 import gc
 import os
 import selectors
@@ -102,7 +103,7 @@ class FtDriver(Node):
         self._rate_hz = dict.fromkeys(self.core.sensors, 0.0)
         self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id=f"{foot} F/T")
         for s in self.core.sensors:
-            self.diag.add(f"ft {s}", lambda st, s=s: self._diag_sensor(s, st))
+            self.diag.add(f"ft {s}", functools.partial(self._diag_sensor, s))
         self.diag.add("ft transport", self._diag_transport)
         # latency: move everything allocated so far out of the collector's reach, so a full
         # (generation 2) collection no longer stalls the reader thread for ~10 ms
@@ -111,9 +112,10 @@ class FtDriver(Node):
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="ft_reader", daemon=True)
         self._thread.start()
-        for ep, s in self.endpoints:
+        for ep, only in self.endpoints:
             print(f"[ft_driver] {self.get_fully_qualified_name()} protocol={self.cfg.protocol} "
-                  f"listening on {ep.address[0]}:{ep.port}" + (f" for {s}" if s else ""), flush=True)
+                  f"listening on {ep.address[0]}:{ep.port}" + (f" for {only}" if only else ""),
+                  flush=True)
 
     # --- reader thread ------------------------------------------------------------------------
     def _run(self) -> None:

@@ -16,6 +16,7 @@ used (``contour_source`` = STANCE_MODEL). Bad frames are published with ``valid 
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable
 
@@ -65,7 +66,7 @@ class PressureEstimatorNode(Node):
         ]
         for stream, name in WRENCH_TOPICS.items():
             self.subs.append(self.create_subscription(
-                WrenchStamped, name, lambda msg, s=stream: self._on_wrench(s, msg), for_topic(name)))
+                WrenchStamped, name, functools.partial(self._on_wrench, stream), for_topic(name)))
         self.diag = Diagnostics(self, hardware_id=f"shoe_{self.foot}")
         self.diag.add("pressure", self._diagnose)
         print(f"[pressure_estimator] {self.get_fully_qualified_name()} foot={self.foot} "

@@ -116,8 +116,8 @@ class RcofMonitorNode(Node):
         st.set("malformed", self.malformed)
         st.set("gate_n", self.monitor.gate_n)
         st.set("expected_stance_s", self.monitor.stance.expected_stance_s)
-        for k, v in self.latency.summary().items():  # rcof/state publish time - sample stamp
-            st.set(f"state_{k}", v)
+        for k, ms in self.latency.summary().items():  # rcof/state publish time - sample stamp
+            st.set(f"state_{k}", ms)
         bad = c["dropped_nonfinite"] + c["dropped_time"] + c["saturated"] + self.malformed
         if bad:
             st.worst(WARN, f"{bad} bad samples (non-finite, out of order, saturated or malformed)")

@@ -6,6 +6,7 @@ the stamps are on, docs/topics.md "Clocks"), read first thing in the callback.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections import defaultdict
 from collections.abc import Callable
@@ -29,7 +30,7 @@ class Probe(Node):
         for name, extract in topics.items():
             cls = message_class(contract(name).msgtype)
             self._subs.append(self.create_subscription(
-                cls, name, lambda m, n=name, f=extract: self._on(n, f, m), for_topic(name)))
+                cls, name, functools.partial(self._on, name, extract), for_topic(name)))
 
     def _on(self, name: str, extract: Callable[[Any], Any], msg: Any) -> None:
         now = time.time_ns()

@@ -8,6 +8,7 @@ not dropped. Log time = host receive time; header stamps inside the messages are
 
 from __future__ import annotations
 
+import functools
 import sys
 import time
 from pathlib import Path
@@ -66,7 +67,7 @@ class Recorder(Node):
                 self._subs[topic] = None
                 continue
             self._subs[topic] = self.create_subscription(
-                cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+                cls, topic, functools.partial(self._on_message, topic), qos, raw=True)
             print(f"[record] subscribed {topic} ({msgtype})", flush=True)
 
     def _on_message(self, topic: str, data: bytes) -> None:

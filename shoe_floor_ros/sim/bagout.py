@@ -106,7 +106,7 @@ def write_bag(res: SimResult, path: str | Path) -> int:
                 stance_percent=float(100.0 * kin.stance_fraction[i]),
                 available_cof=float(kin.available_cof[i])))
             fld = pres.fields[i] if pres is not None else None
-            if fld is not None:
+            if fld is not None and pres is not None:
                 pp = pres.params[i]
                 poly = pres.polygons[i]
                 vals = np.where(fld.mask, fld.values, 0.0)
@@ -134,7 +134,7 @@ def write_bag(res: SimResult, path: str | Path) -> int:
 
                 def cells(v: np.ndarray, dtype: type = np.float64, _n: int = n_cells,
                           _idx: np.ndarray = idx) -> np.ndarray:
-                    out = np.zeros(_n, dtype=dtype)
+                    out: np.ndarray = np.zeros(_n, dtype=dtype)
                     out[_idx] = v
                     return out
 

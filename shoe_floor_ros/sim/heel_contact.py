@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -290,7 +291,7 @@ def simulate_heel_slip(p: HeelSlipParams, use_numba: bool = True) -> HeelSlipRes
                           out[:, 5], out[:, 6], p.cof_a)
 
 
-def heel_displacement_400ms_m(cof_a: float, cm_velocity_m_s: float, **kw: float) -> float:
+def heel_displacement_400ms_m(cof_a: float, cm_velocity_m_s: float, **kw: Any) -> float:
     """Seed 001's outcome: forward heel displacement 400 ms after heel strike [m]."""
     return simulate_heel_slip(HeelSlipParams(cof_a=cof_a, cm_velocity_m_s=cm_velocity_m_s,
                                              duration_s=0.4, **kw)).final_displacement_m

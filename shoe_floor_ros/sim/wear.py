@@ -129,7 +129,7 @@ def simulate_wear(p: WearParams) -> WearResult:
     while dist < p.sliding_distance_m - 1e-9 and it < p.max_iterations:
         pressures = [contact_pressure_pa(p, xs, inside, wear, a, winkler) for a in p.angles_deg]
         # wear per metre of sliding this iteration (each angle for 1/n of the distance)
-        rate = sum(k * pr for pr in pressures) / n_ang
+        rate = np.asarray(sum(k * pr for pr in pressures), dtype=float) / n_ang
         peak = float(rate.max())
         if not peak > 0:
             break

@@ -193,7 +193,8 @@ class StampPairer:
                    ) -> list[tuple[int, GridField | None, _Wrench]]:
         w = _Wrench(stamp_ns, fx_n, fy_n, fz_n)
         self._wrenches.append(w)
-        ready, keep = [], deque(maxlen=self._fields.maxlen)
+        ready: list[tuple[int, GridField | None, _Wrench]] = []
+        keep: deque[tuple[int, GridField | None]] = deque(maxlen=self._fields.maxlen)
         for s, f in self._fields:
             m = self._match(s)
             if m is not None:

@@ -43,7 +43,7 @@ class FtCalibration:
         return tuple(r[i][0] * raw[0] + r[i][1] * raw[1] + r[i][2] * raw[2] + r[i][3] * raw[3]
                      + r[i][4] * raw[4] + r[i][5] * raw[5] for i in range(6))  # type: ignore[return-value]
 
-    def invert(self, wrench: Sequence[float]) -> np.ndarray:
+    def invert(self, wrench: Sequence[float] | np.ndarray) -> np.ndarray:
         """Raw channels that calibrate to ``wrench`` (emulators streaming recorded wrenches)."""
         return np.linalg.solve(np.asarray(self._rows), np.asarray(wrench, dtype=float))
 

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from shoe_floor_ros.core.contour import ContactPolygon
 
@@ -75,7 +76,7 @@ class ContactFrame:
         u = np.where(width > 0, -1.0 + 2.0 * (np.asarray(y_m, float) - y_minus) / safe, 0.0)
         return u, width
 
-    def shoe_to_contact(self, x_shoe_m: np.ndarray, y_shoe_m: np.ndarray
+    def shoe_to_contact(self, x_shoe_m: npt.ArrayLike, y_shoe_m: npt.ArrayLike
                         ) -> tuple[np.ndarray, np.ndarray]:
         """Map shoe-frame points into B (inverse of B's planar pose in the shoe frame)."""
         c, s = math.cos(self.heading_in_shoe_rad), math.sin(self.heading_in_shoe_rad)
@@ -83,7 +84,7 @@ class ContactFrame:
         dy = np.asarray(y_shoe_m, float) - self.origin_in_shoe_y_m
         return c * dx + s * dy, -s * dx + c * dy
 
-    def contact_to_shoe(self, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def contact_to_shoe(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         c, s = math.cos(self.heading_in_shoe_rad), math.sin(self.heading_in_shoe_rad)
         x, y = np.asarray(x_m, float), np.asarray(y_m, float)
         return self.origin_in_shoe_x_m + c * x - s * y, self.origin_in_shoe_y_m + s * x + c * y

@@ -26,8 +26,9 @@ zero field; a non-finite, dead or saturated unit is dropped and counted.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import IntFlag
 
 import numpy as np
@@ -155,7 +156,7 @@ class PressureEstimate:
     underdetermined_sections: int = 0
     clamped_fraction: float = 0.0
     iterations: int = 0
-    notes: list[str] = field(default_factory=list)
+    notes: list[str] = dataclasses.field(default_factory=list)  # (a member is named field)
 
 
 def _zero_params(order: int) -> PressureModelParams:
@@ -395,7 +396,7 @@ class PressureEstimator:
         cfg = self.cfg
         default = self._theta_default()
         warm = self._theta_prev is not None
-        prior = self._theta_prev if warm else default
+        prior = self._theta_prev if self._theta_prev is not None else default
         free = [0, 1, 2]
         if cfg.tie_peaks:
             free.remove(1)

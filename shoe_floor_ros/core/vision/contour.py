@@ -14,6 +14,7 @@ the floor and :mod:`.pipeline` into the contact frame B.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -67,7 +68,7 @@ def _offset_polygon(poly: np.ndarray, dist: float) -> np.ndarray:
 
 
 def _ring_centre_line(mask: np.ndarray, min_area: float, eps: float
-                      ) -> tuple[np.ndarray | None, tuple]:
+                      ) -> tuple[np.ndarray | None, Sequence[np.ndarray]]:
     """Centre line of the largest closed laser ring in ``mask`` (or None) and all contours."""
     contours, hier = cv2.findContours(mask, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_NONE)
     if not contours:
@@ -136,7 +137,7 @@ def detect_contour(img: np.ndarray, cfg: ContourConfig,
         if poly is None:
             return ContourResult.invalid("laser ring not closed", frac)
     # reduced-pixel centres -> full-resolution pixel coordinates
-    poly = poly * ds + 0.5 * (ds - 1) + np.array([u0, v0], float)
+    poly = np.asarray(poly) * ds + 0.5 * (ds - 1) + np.array([u0, v0], float)
     if len(poly) < 3 or not np.all(np.isfinite(poly)):
         return ContourResult.invalid("degenerate laser ring", frac)
     a2 = np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(poly[:, 1], np.roll(poly[:, 0], -1))

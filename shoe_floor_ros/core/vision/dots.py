@@ -28,6 +28,7 @@ Seed 000 Sec. 2 (Figs. 2(d), 10, 11): 3 mm black dots measure the sole's deforma
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -132,7 +133,7 @@ def auto_dot_threshold(img: np.ndarray, cfg: DotConfig) -> int:
     return int(np.clip(ink + cfg.dot_threshold_fraction * (sole - ink), ink + 5, 250))
 
 
-def _polygon_stats(contours: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _polygon_stats(contours: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Area, centroid and bounding extent of every contour polygon, vectorised over all of them
     (shoelace sums with ``np.add.reduceat``; the same figures as ``cv2.moments`` of a contour)."""
     lens = np.fromiter((len(c) for c in contours), dtype=np.int64, count=len(contours))
@@ -197,7 +198,8 @@ def _moment_centroids(img: np.ndarray, centres: np.ndarray, radius_px: float) ->
         if iu - half < 0 or iv - half < 0 or iu + half >= w or iv + half >= h:
             continue
         patch = img[iv - half:iv + half + 1, iu - half:iu + half + 1]
-        inv = cv2.subtract(int(np.median(patch[0])), patch)  # saturating: background -> 0
+        # saturating: background -> 0
+        inv = cv2.subtract(np.full_like(patch, int(np.median(patch[0]))), patch)
         m = cv2.moments(inv)
         if m["m00"] > 0:
             out[i] = (iu - half + m["m10"] / m["m00"], iv - half + m["m01"] / m["m00"])

@@ -212,7 +212,7 @@ def render_frame(pose: tuple[float, float, float], contact_polygon_shoe_m: np.nd
              else np.asarray(landmark_disp_shoe_m, float).reshape(lay.landmarks_m.shape))
     h, w = cam.height_px, cam.width_px
     px_per_m = 1.0 / cam.scale_m_per_px
-    img = np.full((h, w), o.background_level, dtype=np.float32)
+    img: np.ndarray = np.full((h, w), o.background_level, dtype=np.float32)
 
     if o.draw_sole:
         outline_px = cam.floor_to_px(transform_points(_densify(lay.outline_m, 2e-3), pose))
