@@ -123,6 +123,9 @@ def test_global_slip_exactly_at_capacity():
     _check_guarantees(below, tol_rel=1e-3)
     at = solve_ramp_frame(net, -cap, 0.0, MU)
     assert at.global_slip and at.slip_fraction == 1.0
+    # equal up to the rounding of the field's normalisation: still global slip, in both modes
+    assert solve_ramp_frame(net, -cap * (1 - 1e-12), 0.0, MU).global_slip
+    assert StatefulFrictionSolver().step(net, -cap * (1 - 1e-12), 0.0, MU).global_slip
     assert at.friction_x_n.sum() == pytest.approx(-cap)
     assert np.allclose(np.hypot(at.friction_x_n, at.friction_y_n), MU * net.fz_n)
     above = StatefulFrictionSolver().step(net, 0.0, cap * 1.5, MU)

@@ -123,3 +123,10 @@ def test_simulated_bags_against_truth() -> None:
     (sc, _) = scoring.scores("left", eps, rows)
     assert sc["true_episodes"] == 2 and sc["detected"] == 2 and sc["false_onsets"] == 0
     assert sc["onset_delay_ms_max"] <= 20.0
+    # seed 001 heel slip: Coulomb sliding at exactly COF_A = mu (demand = capacity up to rounding)
+    alerts, truth = _analyze(root / "heel_slip", soap)
+    t = np.array([stamp_to_ns(m.header.stamp) for m in truth]) / 1e9
+    eps = scoring.episodes(t, np.array([m.global_slip for m in truth]))
+    (sc, _) = scoring.scores("left", eps, [{"type": a.type, "stamp_s": a.stamp_ns / 1e9} for a in alerts])
+    assert sc["detected"] == 1 and sc["false_onsets"] == 0 and sc["onset_delay_ms_max"] <= 20.0
+    assert sc["termination_delay_ms_median"] <= 30.0

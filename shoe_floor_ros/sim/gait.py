@@ -14,7 +14,7 @@ contact; braking shear at heel strike is F_x < 0), sampled at the sensor rate (1
 * ``slip_and_stop``: slips from heel strike and stops after 130 ms, with the same sliding
   friction, normal-force drop and post-slip limit.
 * ``heel_slip``: the first 400 ms come from the seed-001 heel model (effect ``heel_contact``),
-  then the normal profile.
+  then the normal profile, its shear held below 0.9 COF_A (the post-slip limit).
 
 During global slip the heel slides forward with a half-sine speed profile (peak
 ``slip_peak_speed_m_s``); the heel displacement is its integral.
@@ -48,6 +48,16 @@ PRE_ONSET_TAU = (0.0, 0.020, SLIP_ONSET_S["delayed_slip"])
 PRE_ONSET_RATIO = (0.0, 0.2, 1.0)
 SLIP_SPEED_GAIN = 0.3     # sliding RCOF / mu_dynamic - 1 at the peak slide speed
 POST_SLIP_RATIO = 0.9     # after a slip, required COF <= this x mu_dynamic
+
+
+def _cap_after_slip(grf: np.ndarray, after: np.ndarray, mu_d: float) -> None:
+    """After a slip the walker keeps the demand below the floor's COF (a cautious push-off):
+    |F_t| <= POST_SLIP_RATIO mu_d F_z on the ``after`` samples, direction kept (in place)."""
+    shear = np.hypot(grf[:, 0], grf[:, 1])
+    cap = POST_SLIP_RATIO * mu_d * grf[:, 2]
+    scale = np.where(after & (shear > cap), cap / np.maximum(shear, 1e-12), 1.0)
+    grf[:, 0] *= scale
+    grf[:, 1] *= scale
 
 
 def normal_profile_bw(stance_fraction: np.ndarray, foot: str = "left") -> np.ndarray:
@@ -153,13 +163,7 @@ def build_kinematics(scene: Scene, foot: str, heel: object | None = None) -> Kin
         # to (1 + SLIP_SPEED_GAIN) mu_d at the peak speed (seed 000 Sec. 4: ~0.13 after onset)
         grf[:, 0] = np.where(in_slip, -mu_d * (1.0 + SLIP_SPEED_GAIN * bump) * grf[:, 2], grf[:, 0])
         grf[:, 1] = np.where(in_slip, 0.0, grf[:, 1])
-        # after the slip the walker keeps the demand below the floor's COF (a cautious push-off)
-        post = contact & (tau > t_end)
-        shear = np.hypot(grf[:, 0], grf[:, 1])
-        cap = POST_SLIP_RATIO * mu_d * grf[:, 2]
-        scale = np.where(post & (shear > cap), cap / np.maximum(shear, 1e-12), 1.0)
-        grf[:, 0] *= scale
-        grf[:, 1] *= scale
+        _cap_after_slip(grf, contact & (tau > t_end), mu_d)
         vel[:, 0] = np.where(in_slip, peak_speed * bump, 0.0)
         sfr = np.where(in_slip, 1.0, 0.0)
         if kind == "delayed_slip":
@@ -198,6 +202,7 @@ def build_kinematics(scene: Scene, foot: str, heel: object | None = None) -> Kin
         sfr = np.where(gslip, 1.0, 0.0)
         vel[:, 0] = np.where(w, vh, 0.0)
         mu_s = mu_d = float(heel.cof_a)                         # type: ignore[attr-defined]
+        _cap_after_slip(grf, contact & (tau > ht[-1]), mu_d)
     # heel displacement: integral of the slide speed within each step (trapezoid)
     dt = 1.0 / scene.rate_hz
     for j in range(scene.steps):

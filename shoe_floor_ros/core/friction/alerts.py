@@ -30,6 +30,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from shoe_floor_ros.core.rcof.rcof import at_or_above
+
 PARTIAL_SLIP = "partial_slip"
 ONSET = "onset"
 TERMINATION = "termination"
@@ -166,10 +168,10 @@ class SlipAlertMachine:
         if ev.rcof_valid and math.isfinite(ev.rcof):
             avail |= SOURCE_RCOF
             r = ev.rcof
-            if ((kind == ONSET and ev.loaded and r >= mu)
+            if ((kind == ONSET and ev.loaded and at_or_above(r, mu))
                     or (kind == PARTIAL_SLIP and ev.loaded and r >= c.rcof_partial_ratio * mu)
                     or (kind == "rearm" and r < c.rcof_partial_ratio * mu)
-                    or (kind == TERMINATION and r < mu)):
+                    or (kind == TERMINATION and not at_or_above(r, mu))):
                 vote |= SOURCE_RCOF
         if ev.vision_slip_fraction is not None and math.isfinite(ev.vision_slip_fraction):
             avail |= SOURCE_VISION

@@ -112,9 +112,16 @@ class FrictionResult:
         return float(np.max(np.hypot(self.deflection_x_m, self.deflection_y_m)))
 
 
+CAPACITY_REL_TOL = 1e-9  # the pressure field's total matches the measured F_z to this (issue 4)
+
+
 def is_global_slip(demand_n: float, capacity_n: float) -> bool:
-    """Global slip exactly when |F_f| >= mu sum f_z (a zero demand never slips)."""
-    return demand_n > 0.0 and demand_n >= capacity_n
+    """Global slip exactly when |F_f| >= mu sum f_z (a zero demand never slips).
+
+    "Exactly" up to ``CAPACITY_REL_TOL``: sum f_z is the estimated field, normalised to the
+    measured F_z only to rounding, so a demand of exactly mu F_z (Coulomb sliding) would
+    otherwise flip between stick and slip on the last bits."""
+    return demand_n > 0.0 and demand_n >= capacity_n * (1.0 - CAPACITY_REL_TOL)
 
 
 def _check_inputs(net: BeamNetwork, fx: float, fy: float, mu: float) -> None:

@@ -17,7 +17,7 @@ import numpy as np
 
 from shoe_floor_ros.core.rcof.filters import CausalLowpass
 from shoe_floor_ros.core.rcof.gait_events import GaitEvent, GaitEventConfig, GaitEventDetector, Stance
-from shoe_floor_ros.core.rcof.rcof import UnloadingGate, gate_from_config, rcof_gated
+from shoe_floor_ros.core.rcof.rcof import UnloadingGate, at_or_above, gate_from_config, rcof_gated
 from shoe_floor_ros.core.rcof.stance import DEFAULT_STANCE_S, StanceEstimator
 from shoe_floor_ros.core.rcof.steps import (
     SLIP_LOGISTIC_SLOPE,
@@ -202,10 +202,10 @@ class RcofMonitor:
         pct = self.stance.percent(t_s, self.detector.heel_strike_s) if in_stance else 0.0
         shear = math.hypot(fx, fy)
         out.sample = RcofSample(t_s, valid, rcof, fz, shear, pct, in_stance, fx, fy)
-        # alert: RCOF above the available COF (rising edge, re-armed below a fraction of it), not
+        # alert: RCOF at or above the available COF (rising edge, re-armed below a fraction of it), not
         # while the foot unloads at toe-off
         unloading = self.detector.in_contact and self.unloading.update(fz)
-        if valid and rcof > cfg.available_cof and self._armed and not unloading:
+        if valid and at_or_above(rcof, cfg.available_cof) and self._armed and not unloading:
             self._armed = False
             self.counts["alerts"] += 1
             out.alert = RcofAlert(t_s, rcof, cfg.available_cof,

@@ -56,6 +56,15 @@ def gate_from_config(gate_n: float, gate_bw_fraction: float, body_weight_n: floa
     return float(gate_n)
 
 
+COF_REL_TOL = 1e-9
+
+
+def at_or_above(rcof: float, available_cof: float) -> bool:
+    """RCOF >= ACOF, equality up to a relative 1e-9: a shear of exactly ACOF x F_z (Coulomb
+    sliding) is at the friction limit, whatever the last bits of the division say."""
+    return rcof >= available_cof * (1.0 - COF_REL_TOL)
+
+
 class UnloadingGate:
     """Toe-off: true once F_z < ``fraction`` x the stance's peak F_z so far (0 = never).
 
