@@ -8,6 +8,11 @@
   ros__parameters:
     nodes: ["camera_source:/camera_source", "contour_extractor:/left/contour_extractor"]
     devices: []
+    # the camera pipeline yields to the alert chain when the cores are short (bench latency
+    # --camera-nice, docs/benchmarks.md: alert path p50 7-13 ms at nice 10 vs 19-87 ms at 0 on
+    # 2 cores, camera frames missed the same)
+    background_nodes: ["/camera_source", "/left/contour_extractor"]
+    background_nice: 10
 
 /camera_source:
   ros__parameters:

@@ -80,6 +80,10 @@ def test_dying_node_stops_graph_with_clear_message(tmp_path, spawn, shoe_floor) 
     ("/x:\n  ros__parameters: {}\n", "no '/shoe_floor_graph' entry"),
     ("/shoe_floor_graph:\n  ros__parameters:\n    nodes: ['no_such_node:/a']\n", "unknown node type"),
     ("/shoe_floor_graph:\n  ros__parameters:\n    nodes: ['alert_listener']\n", "is not '<type>"),
+    ("/shoe_floor_graph:\n  ros__parameters:\n    nodes: ['alert_listener:/a']\n"
+     "    background_nodes: ['/b']\n", "background_nodes names nodes not in 'nodes': ['/b']"),
+    ("/shoe_floor_graph:\n  ros__parameters:\n    nodes: ['alert_listener:/a']\n"
+     "    background_nodes: ['/a']\n    background_nice: 40\n", "background_nice must be an integer 1..19"),
 ])
 def test_bad_graph_config_gives_one_clear_error(tmp_path, text, needle) -> None:
     cfg = tmp_path / "bad.yaml"
@@ -127,5 +131,21 @@ def test_group_runs_its_nodes_in_one_process(tmp_path, spawn, shoe_floor) -> Non
                   "--wait-timeout", "30")
     assert probe.wait() == 0, probe.output          # both nodes of the group are on the graph
     assert len(_pids(g)) == 1                        # ... from one process
+    g.p.send_signal(signal.SIGINT)
+    assert g.wait() == 0, g.output
+
+
+def test_background_nodes_run_niced_and_the_others_not(tmp_path, spawn, shoe_floor) -> None:
+    cfg = tmp_path / "graph.yaml"
+    cfg.write_text(GRAPH.replace("    nodes:", '    background_nodes: ["/listener_b"]\n'
+                                 "    background_nice: 7\n    nodes:"))
+    g = spawn(*shoe_floor, "graph", "--config", str(cfg))
+    g.wait_for("(pid", count=2)
+    started = {m.group(1): int(m.group(2)) for ln in g.lines
+               for m in [re.search(r"started node (\S+) .*\(pid (\d+)", ln)] if m}
+    base = os.getpriority(os.PRIO_PROCESS, 0)
+    assert os.getpriority(os.PRIO_PROCESS, started["/listener_b"]) == min(base + 7, 19)
+    assert os.getpriority(os.PRIO_PROCESS, started["/left/listener_a"]) == base
+    assert "nice +7" in g.output
     g.p.send_signal(signal.SIGINT)
     assert g.wait() == 0, g.output

@@ -63,11 +63,27 @@ ROWS = (("alert", "alert published, sample"), ("alert_arrival", "alert published
         ("rcof", "rcof received, sample"), ("rcof_arrival", "rcof received, arrival"))
 
 
+CAMERA_COUNTERS = ("frames", "missing_frames_by_stamp")   # contour_extractor's /diagnostics
+
+
+def _camera_missed(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> float:
+    """Share of camera frames the contour extractor missed while the probe listened (its
+    counters' change between the first and the last report; nan without the camera)."""
+    series = [v for _, d in diags for name, v in d.items()
+              if "contour_extractor" in name and all(k in v for k in CAMERA_COUNTERS)]
+    if len(series) < 2:
+        return float("nan")
+    done = series[-1]["frames"] - series[0]["frames"]
+    missed = series[-1]["missing_frames_by_stamp"] - series[0]["missing_frames_by_stamp"]
+    return missed / (done + missed) if done + missed > 0 else float("nan")
+
+
 def _latency_values(m: Any) -> dict[str, dict[str, float]]:
     """Latency key/values the nodes report on /diagnostics (core/latency.py)."""
     out = {}
     for st in m.status:
-        vals = {kv.key: float(kv.value) for kv in st.values if "latency" in kv.key}
+        vals = {kv.key: float(kv.value) for kv in st.values
+                if "latency" in kv.key or kv.key in CAMERA_COUNTERS}
         if vals:
             out[st.name] = vals
     return out
@@ -79,7 +95,7 @@ def _stamp(m: Any) -> int:
 
 def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
              foot: str = "left", single_process: bool = False,
-             group_models: bool = False) -> dict[str, Any]:
+             group_models: bool = False, camera_nice: int = 0) -> dict[str, Any]:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -106,7 +122,8 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
     try:
         with tempfile.TemporaryDirectory() as tmp, LiveGraph(Path(tmp), foot, "soap", camera,
                                                            single_process=single_process,
-                                                           group_models=group_models) as g:
+                                                           group_models=group_models,
+                                                           camera_nice=camera_nice) as g:
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
@@ -161,7 +178,7 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
         "rcof": lat([(rx, st) for rx, st in rcof]),
         "rcof_arrival": lat([(rx, ft_arrival[st]) for rx, st in rcof if st in ft_arrival]),
         "reported": reported,
-        "platform": base, "cpu_percent": cpu,
+        "platform": base, "cpu_percent": cpu, "camera_missed": _camera_missed(rec["/diagnostics"]),
     }
     n_rcof = reported.get(f"{p.strip('/')}/rcof_monitor: rcof", {}).get("state_latency_n", 0.0)
     out["loss"] = (1.0 - n_rcof / triggers) if triggers else float("nan")
@@ -195,14 +212,19 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
                     help="all nodes in one process (shoe-floor graph --single-process)")
     ap.add_argument("--group-models", action="store_true",
                     help="pressure_estimator and slip_predictor of a foot in one process (@group)")
+    ap.add_argument("--camera-nice", type=int, default=10, choices=range(20), metavar="0..19",
+                    help="camera_source and contour_extractor niced, as config/graph_camera.yaml "
+                         "runs them (launcher background_nodes; 0 = same priority as the rest)")
     args = ap.parse_args(argv)
     camera = not args.no_camera
-    mode = {"single_process": args.single_process, "group_models": args.group_models}
+    mode = {"single_process": args.single_process, "group_models": args.group_models,
+            "camera_nice": args.camera_nice}
     runs = [run_once(100.0, args.duration_100hz, camera, args.bag, **mode),
             run_once(1000.0, args.duration_1khz, camera, args.bag, **mode)]
     print(f"machine: {os.cpu_count()} cores; camera {'on (112 fps, 1024x1024)' if camera else 'off'}; "
           f"{'all nodes in one process' if args.single_process else 'one process per node'}"
-          f"{'; pressure + slip grouped in one process' if args.group_models else ''}")
+          f"{'; pressure + slip grouped in one process' if args.group_models else ''}"
+          f"{f'; camera pipeline at nice +{args.camera_nice}' if camera and args.camera_nice else ''}")
     print("latency [ms] p50 / p99 / max; 'sample' = from the sample's stamp (scheduled trigger time),")
     print("'arrival' = from the datagram's arrival at the driver (kernel receive time)")
     print(f"{'rate':>5} {'what':<28} {'n':>6} {'p50':>8} {'p99':>8} {'max':>8}")
@@ -223,6 +245,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
               f"{b['p99_ms']:>8.2f} {b['max_ms']:>8.2f}")
         print(f"{r['rate_hz']:>5.0f} loss {r['loss']:.4f} of {r['triggers']} triggers; CPU %: "
               + ", ".join(f"{k} {v}" for k, v in r["cpu_percent"].items()))
+        if camera:
+            print(f"{r['rate_hz']:>5.0f} camera frames missed by contour_extractor: "
+                  f"{100 * r['camera_missed']:.1f} %")
     a, b = runs
 
     def r3(x: float) -> float:
@@ -247,7 +272,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
            "rcof_node_p99_ms_100hz": r3(_node(a, "rcof_monitor", "state_latency_p99_ms")),
            "rcof_node_p99_ms_1khz": r3(_node(b, "rcof_monitor", "state_latency_p99_ms")),
            "platform_sleep_p99_ms_1khz": r3(b["platform"]["p99_ms"]), "camera": camera,
-           "cpu_percent_100hz": a["cpu_percent"], "cpu_percent_1khz": b["cpu_percent"]}
+           "cpu_percent_100hz": a["cpu_percent"], "cpu_percent_1khz": b["cpu_percent"],
+           "camera_missed_100hz": r3(a["camera_missed"]), "camera_missed_1khz": r3(b["camera_missed"])}
     out.update(mode)
     print(json.dumps(_json_safe(out)))
     return 0

@@ -7,6 +7,8 @@ The params file holds, besides each node's ``ros__parameters``, a pseudo-node en
       ros__parameters:
         nodes: ["ft_driver:/left/ft_driver", "rcof_monitor:/left/rcof_monitor"]
         devices: ["emulate ft --protocol shoe --port 50100"]   # shoe-floor subcommands, optional
+        background_nodes: ["/left/contour_extractor"]         # optional: run these niced
+        background_nice: 10                                   # their nice increment (1..19)
 
 ``nodes`` entries are ``<type>:<fully qualified name>[@<group>]``; ``<type>`` is a module of
 :mod:`shoe_floor_ros.nodes` exposing ``NODE_CLASS`` and ``main``. Nodes that name the same
@@ -18,6 +20,9 @@ them all on one SingleThreadedExecutor (the stock MultiThreadedExecutor of rclpy
 Ctrl-C (SIGINT) or SIGTERM stops every child; children die with the launcher (PR_SET_PDEATHSIG);
 a node that exits on its own stops the graph with a clear message and a non-zero exit code; a
 device that ends with code 0 has streamed all it had, and when every device has, the graph stops.
+``background_nodes`` start with ``background_nice`` (the kernel then prefers the alert chain when
+the cores are short, e.g. the 112 fps camera pipeline on 2 cores; ``shoe-floor bench latency
+--camera-nice``); a group is niced only if all its members are.
 """
 
 from __future__ import annotations
@@ -30,7 +35,8 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from shoe_floor_ros.config import ConfigError, load_params_file
@@ -56,6 +62,11 @@ class GraphSpec:
     params_file: Path
     nodes: tuple[NodeSpec, ...]
     devices: tuple[tuple[str, ...], ...]
+    niceness: dict[str, int] = field(default_factory=dict)   # fqn -> nice increment
+
+    def nice_of(self, fqns: list[str]) -> int:
+        """Nice increment of a process running ``fqns``: 0 unless every one is in the background."""
+        return min((self.niceness.get(f, 0) for f in fqns), default=0)
 
 
 def parse_node(entry: str, source: Path) -> NodeSpec:
@@ -94,7 +105,22 @@ def load_graph(path: str | Path) -> GraphSpec:
     dup = {f for f in fqns if fqns.count(f) > 1}
     if dup:
         raise ConfigError(f"{path}: node names used twice: {sorted(dup)}")
-    return GraphSpec(path, specs, tuple(tuple(shlex.split(d)) for d in devices))
+    return GraphSpec(path, specs, tuple(tuple(shlex.split(d)) for d in devices),
+                     parse_niceness(graph, fqns, path))
+
+
+def parse_niceness(graph: dict, fqns: list[str], path: Path) -> dict[str, int]:
+    """``background_nodes`` / ``background_nice`` of the graph entry -> {fqn: nice}."""
+    names = graph.get("background_nodes") or []
+    nice = graph.get("background_nice", 10)
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise ConfigError(f"{path}: {GRAPH_KEY}.background_nodes must be a list of node names")
+    unknown = sorted(set(names) - set(fqns))
+    if unknown:
+        raise ConfigError(f"{path}: {GRAPH_KEY}.background_nodes names nodes not in 'nodes': {unknown}")
+    if isinstance(nice, bool) or not isinstance(nice, int) or not 1 <= nice <= 19:
+        raise ConfigError(f"{path}: {GRAPH_KEY}.background_nice must be an integer 1..19, got {nice!r}")
+    return dict.fromkeys(names, nice)
 
 
 def _die_with_parent() -> None:
@@ -102,6 +128,14 @@ def _die_with_parent() -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
     except OSError:
         pass
+
+
+def _child_setup(nice: int) -> Callable[[], None]:
+    def setup() -> None:
+        _die_with_parent()
+        if nice:
+            os.nice(nice)
+    return setup
 
 
 def node_command(spec: NodeSpec, params_file: Path) -> list[str]:
@@ -121,14 +155,16 @@ class Supervisor:
         self.children: list[tuple[str, subprocess.Popen]] = []  # type: ignore[type-arg]
 
     def start(self, label: str, cmd: list[str], log: Path | None = None,
-              env: dict[str, str] | None = None) -> subprocess.Popen:  # type: ignore[type-arg]
-        """Start ``cmd``; its output goes to ``log`` (a file) when given, else to ours."""
+              env: dict[str, str] | None = None, nice: int = 0) -> subprocess.Popen:  # type: ignore[type-arg]
+        """Start ``cmd`` (niced by ``nice``); its output goes to ``log`` (a file) when given, else
+        to ours."""
         out = None if log is None else log.open("w")
-        proc = subprocess.Popen(cmd, preexec_fn=_die_with_parent, stdout=out,  # noqa: PLW1509
+        proc = subprocess.Popen(cmd, preexec_fn=_child_setup(nice), stdout=out,  # noqa: PLW1509
                                 stderr=subprocess.STDOUT if out else None,
                                 env=None if env is None else {**os.environ, **env})
         self.children.append((label, proc))
-        print(f"[graph] started {label} (pid {proc.pid})", flush=True)
+        print(f"[graph] started {label} (pid {proc.pid}{f', nice +{nice}' if nice else ''})",
+              flush=True)
         return proc
 
     def first_exited(self, ignore: set[str] = frozenset()) -> tuple[str, int] | None:  # type: ignore[assignment]
@@ -161,12 +197,13 @@ def start_nodes(sup: Supervisor, spec: GraphSpec, params_file: Path, single_proc
     started: set[str] = set()
     for node in spec.nodes:
         if not node.group:
-            sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file))
+            sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file),
+                      nice=spec.nice_of([node.fqn]))
         elif node.group not in started:
             started.add(node.group)
             members = [n.fqn for n in spec.nodes if n.group == node.group]
             sup.start(f"group {node.group} ({', '.join(members)})",
-                      group_command(params_file, node.group))
+                      group_command(params_file, node.group), nice=spec.nice_of(members))
 
 
 def group_command(params_file: Path, group: str | None = None) -> list[str]:

@@ -51,7 +51,8 @@ class LiveGraph:
 
     def __init__(self, workdir: Path, foot: str = "left", floor: str = "soap", camera: bool = False,
                  extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG,
-                 single_process: bool = False, group_models: bool = False) -> None:
+                 single_process: bool = False, group_models: bool = False,
+                 camera_nice: int = 0) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
@@ -74,9 +75,15 @@ class LiveGraph:
                            NodeSpec("contour_extractor", f"/{foot}", "contour_extractor")]
         self.nodes += list(extra_nodes)
         self.single_process = single_process
-        params["/shoe_floor_graph"] = {"ros__parameters": {
-            "nodes": [f"{n.node_type}:{n.fqn}" + (f"@{n.group}" if n.group else "")
-                      for n in self.nodes]}}
+        # camera_nice: the camera pipeline in the background (launcher ``background_nodes``)
+        self.niceness = ({n.fqn: camera_nice for n in self.nodes
+                          if n.node_type in ("camera_source", "contour_extractor")}
+                         if camera and camera_nice else {})
+        graph: dict[str, Any] = {"nodes": [f"{n.node_type}:{n.fqn}" + (f"@{n.group}" if n.group else "")
+                                           for n in self.nodes]}
+        if self.niceness:
+            graph.update(background_nodes=sorted(self.niceness), background_nice=camera_nice)
+        params["/shoe_floor_graph"] = {"ros__parameters": graph}
         self.params_file = workdir / "params.yaml"
         self.params_file.write_text(yaml.safe_dump(params, sort_keys=False))
         self.sup = Supervisor()
@@ -93,7 +100,8 @@ class LiveGraph:
                                            log=self.workdir / f"{g}.log")
         for n in [] if self.single_process else [n for n in self.nodes if not n.group]:
             self.procs[n.fqn] = self.sup.start(f"node {n.fqn}", node_command(n, self.params_file),
-                                               log=self.workdir / f"{n.name}.log")
+                                               log=self.workdir / f"{n.name}.log",
+                                               nice=self.niceness.get(n.fqn, 0))
         if not wait_for_nodes([n.fqn for n in self.nodes], timeout_s, self.sup):
             raise RuntimeError(f"graph did not come up in {timeout_s} s; logs in {self.workdir}")
         self.check_alive()
