@@ -23,15 +23,15 @@ import multiprocessing as mp
 import os
 import random
 import socket
-import subprocess
 import sys
-import tempfile
 import time
 from typing import Any
 
 import numpy as np
 
+from shoe_floor_ros.bench._node_process import NodeProcess, private_node
 from shoe_floor_ros.core.ft import shoe_protocol as shoe
+from shoe_floor_ros.ros.livegraph import free_udp_port
 
 SENSORS = ("hindfoot", "forefoot")
 CPT = 1000.0  # torque z = trigger index / 1000 N m: identifies the datagram, well inside the range check
@@ -100,16 +100,10 @@ def _dds_publisher(rate_hz: float, n: int, env: dict[str, str]) -> None:
 
 def _dds_baseline(rate_hz: float, duration_s: float, env: dict[str, str]) -> np.ndarray:
     """Plain rclpy WrenchStamped publisher process -> this process, two topics, no driver."""
-    import rclpy
     from geometry_msgs.msg import WrenchStamped
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     n = int(rate_hz * duration_s)
-    ctx = Context()
-    rclpy.init(context=ctx, args=[sys.argv[0]])
-    node = rclpy.create_node("bench_dds_baseline", context=ctx)
     lat: list[float] = []
 
     def cb(msg: WrenchStamped) -> None:
@@ -118,25 +112,21 @@ def _dds_baseline(rate_hz: float, duration_s: float, env: dict[str, str]) -> np.
             lat.append((t - msg.header.stamp.sec * 1_000_000_000 - msg.header.stamp.nanosec) * 1e-6)
 
     qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.BEST_EFFORT)
-    for s in SENSORS:
-        node.create_subscription(WrenchStamped, f"/bench_dds/{s}", cb, qos)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    proc = mp.get_context("spawn").Process(target=_dds_publisher, args=(rate_hz, n, env))
-    proc.start()
-    gc.collect()
-    gc.freeze()
-    gc.disable()
-    try:
-        deadline = time.monotonic() + duration_s + 30
-        while proc.is_alive() and len(lat) < 2 * n and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
-    finally:
-        gc.enable()
-        proc.join(5)
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+    with private_node("bench_dds_baseline") as (node, ex):
+        for s in SENSORS:
+            node.create_subscription(WrenchStamped, f"/bench_dds/{s}", cb, qos)
+        proc = mp.get_context("spawn").Process(target=_dds_publisher, args=(rate_hz, n, env))
+        proc.start()
+        gc.collect()
+        gc.freeze()
+        gc.disable()
+        try:
+            deadline = time.monotonic() + duration_s + 30
+            while proc.is_alive() and len(lat) < 2 * n and time.monotonic() < deadline:
+                ex.spin_once(timeout_sec=0.05)
+        finally:
+            gc.enable()
+            proc.join(5)
     return np.asarray(lat)
 
 
@@ -177,98 +167,77 @@ def _udp_baseline(rate_hz: float, n: int) -> np.ndarray:
 
 
 def _run_rate(rate_hz: float, duration_s: float, env: dict[str, str], rt_priority: int) -> dict[str, Any]:
-    import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import WrenchStamped
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     n = int(rate_hz * duration_s)
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    log = tempfile.TemporaryFile()  # never a pipe nobody reads: a full pipe blocks the driver
-    drv = subprocess.Popen(
-        [sys.executable, "-m", "shoe_floor_ros.nodes.ft_driver", "--ros-args", "-r", "__ns:=/bench",
-         "-p", f"listen_port:={port}", "-p", f"hindfoot.counts_per_torque:={CPT}",
-         "-p", f"forefoot.counts_per_torque:={CPT}", "-p", f"hindfoot.rate_hz:={rate_hz}",
-         "-p", f"forefoot.rate_hz:={rate_hz}",
-         "-p", f"reader_rt_priority:={rt_priority}"],
-        env=env, stdout=log, stderr=subprocess.STDOUT)
-    ctx = Context()
-    rclpy.init(context=ctx, args=[sys.argv[0]])
-    node = rclpy.create_node("bench_drivers", context=ctx)
-    recv = np.zeros((2, n), np.int64)
-    counts = [0, 0]
-    k0 = mp.get_context("spawn").Value("q", -1)
-    primed = [False]
+    port = free_udp_port()
+    drv = NodeProcess("ft_driver", {
+        "listen_port": port, "hindfoot.counts_per_torque": CPT, "forefoot.counts_per_torque": CPT,
+        "hindfoot.rate_hz": rate_hz, "forefoot.rate_hz": rate_hz, "reader_rt_priority": rt_priority},
+        env)
+    with drv, private_node("bench_drivers") as (node, ex):
+        recv = np.zeros((2, n), np.int64)
+        counts = [0, 0]
+        k0 = mp.get_context("spawn").Value("q", -1)
+        primed = [False]
 
-    def cb(j: int):
-        def f(msg: WrenchStamped) -> None:
-            t = time.time_ns()
-            primed[0] = True
-            i = round(msg.wrench.torque.z * CPT) - k0.value
-            if k0.value >= 0 and 0 <= i < n:
-                recv[j, i] = t
-                counts[j] += 1
-        return f
+        def cb(j: int):
+            def f(msg: WrenchStamped) -> None:
+                t = time.time_ns()
+                primed[0] = True
+                i = round(msg.wrench.torque.z * CPT) - k0.value
+                if k0.value >= 0 and 0 <= i < n:
+                    recv[j, i] = t
+                    counts[j] += 1
+            return f
 
-    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.BEST_EFFORT)
-    subs = [node.create_subscription(WrenchStamped, f"/bench/ft/{s}/wrench", cb(j), qos)
-            for j, s in enumerate(SENSORS)]
-    inside: dict[str, dict[str, str]] = {}
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000,
+                         reliability=ReliabilityPolicy.BEST_EFFORT)
+        subs = [node.create_subscription(WrenchStamped, f"/bench/ft/{s}/wrench", cb(j), qos)
+                for j, s in enumerate(SENSORS)]
+        inside: dict[str, dict[str, str]] = {}
 
-    def on_diag(arr: DiagnosticArray) -> None:
-        for st in arr.status:
-            for sensor in SENSORS:
-                if st.name.endswith(f"ft {sensor}"):
-                    inside[sensor] = {kv.key: kv.value for kv in st.values}
+        def on_diag(arr: DiagnosticArray) -> None:
+            for st in arr.status:
+                for sensor in SENSORS:
+                    if st.name.endswith(f"ft {sensor}"):
+                        inside[sensor] = {kv.key: kv.value for kv in st.values}
 
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    mctx = mp.get_context("spawn")
-    send = mctx.Array("q", 2 * n)
-    go, done = mctx.Event(), mctx.Event()
-    proc = mctx.Process(target=_sender, args=(port, rate_hz, n, send, go, done, k0))
-    try:
-        deadline = time.monotonic() + 30
-        while not all(s.get_publisher_count() for s in subs) and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.02)
-        proc.start()
-        while not primed[0] and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.02)
-        # priming arrived: discovery is complete both ways; let in-flight primers land, then measure
-        t_quiet = time.monotonic() + 0.2
-        while time.monotonic() < t_quiet:
-            ex.spin_once(timeout_sec=0.01)
-        # the receiver is a consumer like any node: keep its own garbage-collector pauses (tens of
-        # ms with rclpy loaded) out of the driver's figures
-        gc.collect()
-        gc.freeze()
-        gc.disable()
-        go.set()
-        t_end = time.monotonic() + duration_s + 20
-        while time.monotonic() < t_end and not (done.is_set() and sum(counts) >= 2 * n):
-            ex.spin_once(timeout_sec=0.05)
-            if done.is_set() and t_end > time.monotonic() + 1.0:
-                t_end = time.monotonic() + 1.0  # drain for at most 1 s after the last datagram
-        t_diag = time.monotonic() + 1.5  # one more diagnostics period: the driver's own figures
-        while time.monotonic() < t_diag:
-            ex.spin_once(timeout_sec=0.05)
-    finally:
-        gc.enable()
-        proc.join(5)
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
-        drv.send_signal(2)
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
+        mctx = mp.get_context("spawn")
+        send = mctx.Array("q", 2 * n)
+        go, done = mctx.Event(), mctx.Event()
+        proc = mctx.Process(target=_sender, args=(port, rate_hz, n, send, go, done, k0))
         try:
-            drv.wait(10)
-        except subprocess.TimeoutExpired:
-            drv.kill()
-        log.close()
+            deadline = time.monotonic() + 30
+            while not all(s.get_publisher_count() for s in subs) and time.monotonic() < deadline:
+                ex.spin_once(timeout_sec=0.02)
+            proc.start()
+            while not primed[0] and time.monotonic() < deadline:
+                ex.spin_once(timeout_sec=0.02)
+            # priming arrived: discovery is complete both ways; let in-flight primers land, then measure
+            t_quiet = time.monotonic() + 0.2
+            while time.monotonic() < t_quiet:
+                ex.spin_once(timeout_sec=0.01)
+            # the receiver is a consumer like any node: keep its own garbage-collector pauses (tens of
+            # ms with rclpy loaded) out of the driver's figures
+            gc.collect()
+            gc.freeze()
+            gc.disable()
+            go.set()
+            t_end = time.monotonic() + duration_s + 20
+            while time.monotonic() < t_end and not (done.is_set() and sum(counts) >= 2 * n):
+                ex.spin_once(timeout_sec=0.05)
+                if done.is_set() and t_end > time.monotonic() + 1.0:
+                    t_end = time.monotonic() + 1.0  # drain for at most 1 s after the last datagram
+            t_diag = time.monotonic() + 1.5  # one more diagnostics period: the driver's own figures
+            while time.monotonic() < t_diag:
+                ex.spin_once(timeout_sec=0.05)
+        finally:
+            gc.enable()
+            proc.join(5)
     sent = np.frombuffer(memoryview(send.get_obj()), dtype=np.int64).reshape(2, n)
     ok = (recv > 0) & (sent > 0)
     lat = (recv[ok] - sent[ok]) * 1e-6

@@ -22,9 +22,7 @@ import json
 import os
 import random
 import socket
-import subprocess
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Callable
@@ -33,8 +31,10 @@ from typing import Any
 
 import numpy as np
 
+from shoe_floor_ros.bench._node_process import NodeProcess, private_node
 from shoe_floor_ros.core.ft import shoe_protocol as shoe
 from shoe_floor_ros.core.psecr import protocol as psecr
+from shoe_floor_ros.ros.livegraph import free_udp_port
 
 TARGET_MS = 100.0
 DIAG_PERIOD_S = 30.0
@@ -88,24 +88,12 @@ def _sleep_overshoot_ms(stop: threading.Event) -> list[float]:
 
 
 def _run_device(dev: Device, gaps: int, burst_s: float, gap_s: float, env: dict[str, str]) -> dict[str, Any]:
-    import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    log = tempfile.TemporaryFile()  # never a pipe nobody reads: a full pipe blocks the driver
-    drv = subprocess.Popen(
-        [sys.executable, "-m", f"shoe_floor_ros.nodes.{dev.node}", "--ros-args", "-r", "__ns:=/bench",
-         "-p", f"listen_port:={port}", "-p", f"diagnostics_period_s:={DIAG_PERIOD_S}",
-         "-p", f"stale_timeout_s:={dev.stale_timeout_s}"],
-        env=env, stdout=log, stderr=subprocess.STDOUT)
-    ctx = Context()
-    rclpy.init(context=ctx, args=[sys.argv[0]])
-    node = rclpy.create_node("bench_stale", context=ctx)
+    port = free_udp_port()
+    drv = NodeProcess(dev.node, {"listen_port": port, "diagnostics_period_s": DIAG_PERIOD_S,
+                                 "stale_timeout_s": dev.stale_timeout_s}, env)
     reports: list[tuple[int, int]] = []  # (stamp ns, level)
 
     def on_diag(arr: DiagnosticArray) -> None:
@@ -116,9 +104,6 @@ def _run_device(dev: Device, gaps: int, burst_s: float, gap_s: float, env: dict[
                 reports.append((t, lv))
 
     qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    sub = node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, qos)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
     sent_ns: list[int] = []
     done = threading.Event()
 
@@ -141,27 +126,18 @@ def _run_device(dev: Device, gaps: int, burst_s: float, gap_s: float, env: dict[
         tx.close()
         done.set()
 
-    try:
+    with drv, private_node("bench_stale") as (node, ex):
+        sub = node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, qos)
         deadline = time.monotonic() + 30
         while sub.get_publisher_count() == 0 and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.02)
-        # the first "live" report says the driver receives; the measurement starts after it
+        # the device starts once the driver's /diagnostics is discovered
         threading.Thread(target=sender, daemon=True, name="device").start()
         while not done.is_set() and time.monotonic() < deadline + (gaps + 1) * (burst_s + gap_s):
             ex.spin_once(timeout_sec=0.02)
         t_drain = time.monotonic() + 1.0
         while time.monotonic() < t_drain:
             ex.spin_once(timeout_sec=0.02)
-    finally:
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
-        drv.send_signal(2)
-        try:
-            drv.wait(10)
-        except subprocess.TimeoutExpired:
-            drv.kill()
-        log.close()
     return {"device": dev.name, "stale_timeout_ms": dev.stale_timeout_s * 1e3,
             **_analyse(np.array(sent_ns, np.int64), reports, round(gap_s * 1e9))}
 
