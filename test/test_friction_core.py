@@ -273,3 +273,5 @@ def test_predictor_gives_no_onset_at_toe_off_unloading() -> None:
 
     assert "onset" not in run(0.3)
     assert run(0.0).count("onset") == 1
+    with pytest.raises(ValueError, match="unloading_fraction"):
+        SlipPredictorConfig(unloading_fraction=-0.1)

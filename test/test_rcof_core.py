@@ -240,6 +240,8 @@ def test_bad_config_rejected() -> None:
         RcofMonitorConfig(gate_n=float("nan"))
     with pytest.raises(ValueError):
         RcofMonitorConfig(weight_acceptance_fraction=0.0)
+    with pytest.raises(ValueError, match="unloading_fraction"):
+        RcofMonitorConfig(unloading_fraction=1.5)
 
 
 def test_random_records_stream_equals_offline() -> None:

@@ -61,6 +61,7 @@ class SlipPredictorConfig:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be > 0, got {v}")
+        UnloadingGate(self.unloading_fraction)  # validates it
 
 
 @dataclass

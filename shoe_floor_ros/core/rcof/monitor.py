@@ -61,6 +61,7 @@ class RcofMonitorConfig:
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         if not 0.0 < self.weight_acceptance_fraction <= 1.0:
             raise ValueError("weight_acceptance_fraction must be in (0, 1]")
+        UnloadingGate(self.unloading_fraction)  # validates it
         self.event_config()  # validates the event thresholds
 
     @property
