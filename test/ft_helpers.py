@@ -4,11 +4,13 @@ driver start-up in a child process, and a raw UDP sender on loopback."""
 from __future__ import annotations
 
 import re
+import signal
 import socket
 import sys
 import threading
 import time
 from collections.abc import Callable
+from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -19,7 +21,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 DEEP_BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000,
                               reliability=ReliabilityPolicy.BEST_EFFORT)
 # Stale-stream tests run with the periodic diagnostics 30 s apart, so an ERROR/OK within this bound
-# can only come from the watchdog's on-change report; the 100 ms target itself is a benchmark figure.
+# can only come from the watchdog's on-change report; the 100 ms target itself is a benchmark figure
+# (`shoe-floor bench stale`).
 STALE_REPORT_BOUND_NS = 1_000_000_000
 DIAG_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -96,6 +99,20 @@ class Collector:
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
         self._thread.join(2.0)
+
+
+def freeze_until_error(proc: Any, collector: Collector, name_part: str) -> int:
+    """Stop the device process (SIGSTOP) until the driver reports ERROR on ``name_part``, then
+    resume it (SIGCONT); returns the ERROR report's stamp. The stale-stream tests run with the
+    periodic diagnostics far away (``STALE_REPORT_BOUND_NS``), so this is the watchdog's report."""
+    proc.send_signal(signal.SIGSTOP)
+    t_stop = time.time_ns()
+    try:
+        collector.wait(lambda: any(lv == 2 and t > t_stop for t, lv in collector.diag_levels(name_part)),
+                       what=f"ERROR on {name_part} after the stream stopped")
+    finally:
+        proc.send_signal(signal.SIGCONT)
+    return min(t for t, lv in collector.diag_levels(name_part) if lv == 2 and t > t_stop)
 
 
 def node_cmd(module: str, namespace: str, *params: str) -> list[str]:

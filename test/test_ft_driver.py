@@ -5,7 +5,6 @@ rollover, status word, stop on exit), the RDT emulator end to end with a silence
 
 from __future__ import annotations
 
-import signal
 import socket
 import threading
 import time
@@ -17,6 +16,7 @@ from ft_helpers import (
     Collector,
     Sender,
     free_udp_port,
+    freeze_until_error,
     listening_ports,
     node_cmd,
     pace,
@@ -186,21 +186,14 @@ def test_rdt_emulator_two_boxes_stream_stop_error_within_100ms_and_recovery(
     assert tot[-1].wrench.force.x == pytest.approx(0.0, abs=1e-3)
     hind = collector.msgs["/left/ft/hindfoot/sample"]
     # the stream stops: the boxes freeze (SIGSTOP) until the driver has reported it, then resume
-    emu.p.send_signal(signal.SIGSTOP)
-    t_stop = time.time_ns()
-    try:
-        collector.wait(lambda: any(lv == 2 and t > t_stop for t, lv in collector.diag_levels("ft hindfoot")),
-                       what="ERROR after the stream stopped")
-    finally:
-        emu.p.send_signal(signal.SIGCONT)
-    t_err = min(t for t, lv in collector.diag_levels("ft hindfoot") if lv == 2 and t > t_stop)
+    t_err = freeze_until_error(emu.p, collector, "ft hindfoot")
     n_before = len(hind)
     collector.wait(lambda: len(hind) > n_before + 20, what="the stream resumed")
     recv = [stamp_to_ns(s.receive_stamp) for s in list(hind)]
     last_before = max(r for r in recv if r < t_err)
     first_after = min(r for r in recv if r > t_err)
     # the periodic report is 30 s away: an ERROR this soon was published by the watchdog itself. The
-    # 100 ms target is a timing figure, measured by `shoe-floor bench drivers --stale` (many stops,
+    # 100 ms target is a timing figure, measured by `shoe-floor bench stale` (many stops,
     # percentiles); here a VM stall must not fail the behaviour.
     assert t_err - last_before < STALE_REPORT_BOUND_NS, (t_err - last_before) / 1e6
     collector.wait(lambda: any(lv == 0 and t > first_after for t, lv in collector.diag_levels("ft hindfoot")),

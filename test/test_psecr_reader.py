@@ -4,12 +4,16 @@ saturated flags, layout in the message, stamps, diagnostics; a stopped stream is
 
 from __future__ import annotations
 
-import signal
-import time
-
 import numpy as np
 import pytest
-from ft_helpers import STALE_REPORT_BOUND_NS, Collector, free_udp_port, listening_ports, node_cmd
+from ft_helpers import (
+    STALE_REPORT_BOUND_NS,
+    Collector,
+    free_udp_port,
+    freeze_until_error,
+    listening_ports,
+    node_cmd,
+)
 from shoe_floor_msgs.msg import PsecrReadings
 
 from shoe_floor_ros.core.psecr.layout import default_layout
@@ -49,14 +53,7 @@ def test_psecr_emulator_to_reader(spawn, shoe_floor, collector: Collector) -> No
     assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))
     assert all(stamp_to_ns(x.header.stamp) <= stamp_to_ns(x.receive_stamp) for x in msgs)
 
-    emu.p.send_signal(signal.SIGSTOP)
-    t_stop = time.time_ns()
-    try:
-        collector.wait(lambda: any(lv == 2 and t > t_stop for t, lv in collector.diag_levels("psecr")),
-                       what="ERROR")
-    finally:
-        emu.p.send_signal(signal.SIGCONT)
-    t_err = min(t for t, lv in collector.diag_levels("psecr") if lv == 2 and t > t_stop)
+    t_err = freeze_until_error(emu.p, collector, "psecr")
     last_before = max(r for r in (stamp_to_ns(x.receive_stamp) for x in list(msgs)) if r < t_err)
     assert t_err - last_before < STALE_REPORT_BOUND_NS, (t_err - last_before) / 1e6  # see test_ft_driver
     collector.wait(lambda: any(lv < 2 and t > t_err + 1 for t, lv in collector.diag_levels("psecr")),

@@ -4,6 +4,8 @@ contour_extractor -> recorder (a real MCAP bag) checked against the renderer's g
 
 from __future__ import annotations
 
+import contextlib
+import time
 from pathlib import Path
 
 import cv2
@@ -79,3 +81,41 @@ def test_camera_to_extractor_to_bag(tmp_path: Path, spawn, shoe_floor) -> None:
         assert found.sum() >= 0.99 * truth.dot_visible.sum()
         assert np.median(err) < 0.1e-3
     assert markers[-1].markers[0].ns == "left" and len(markers[-1].markers[1].points) > 150
+
+
+def test_extractor_counts_and_drops_malformed_images_and_keeps_running(spawn, shoe_floor) -> None:
+    """Wrong encoding, too few bytes for width x height, a 16-bit image: each counted on
+    /diagnostics, logged, dropped; the node stays up (real DDS, separate processes)."""
+    from ft_helpers import Collector
+    from sensor_msgs.msg import Image
+
+    from shoe_floor_ros.ros.qos import for_topic
+
+    ext = spawn(*shoe_floor[:2], "shoe_floor_ros.nodes.contour_extractor", "--ros-args",
+                "-r", "__ns:=/left", "-p", "use_camera_info:=false", "-p", "diagnostics_period_s:=0.2")
+    ext.wait_for("ready")
+    col = Collector({})
+    try:
+        pub = col.node.create_publisher(Image, "/camera/image_raw", for_topic("/camera/image_raw"))
+        col.wait(lambda: pub.get_subscription_count() > 0, what="contour_extractor subscribed")
+        bad = [("rgb8", 8, 8, 24, bytes(8 * 8 * 3)), ("mono8", 8, 8, 8, bytes(10)),
+               ("16UC1", 8, 8, 16, bytes(8 * 8 * 2))]
+
+        def counted() -> int:
+            return int((col.diag_values("contour_extractor") or {}).get("dropped_malformed", "0"))
+
+        # best effort: a sample right after discovery may be lost, so resend until counted
+        deadline = time.monotonic() + 20
+        while counted() < len(bad) and time.monotonic() < deadline:
+            for enc, w, h, step, data in bad:
+                msg = Image(encoding=enc, width=w, height=h, step=step, data=data)
+                msg.header.stamp = col.node.get_clock().now().to_msg()
+                pub.publish(msg)
+            with contextlib.suppress(AssertionError):
+                col.wait(lambda: counted() >= len(bad), timeout_s=1.0)
+        assert counted() >= len(bad)
+        assert col.diag_values("contour_extractor")["frames"] == "0"     # none was processed
+        assert ext.p.poll() is None, ext.output
+        ext.wait_for("malformed /camera/image_raw message dropped")
+    finally:
+        col.close()

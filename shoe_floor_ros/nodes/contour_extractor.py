@@ -38,6 +38,7 @@ from shoe_floor_ros.msgconv.vision import (
 )
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
 from shoe_floor_ros.ros.fastdds_profile import ensure_profile
+from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
@@ -60,11 +61,11 @@ class ContourExtractor(Node):
             self.create_subscription(t.CameraInfo, "/camera/camera_info", self._on_info,
                                      for_topic("/camera/camera_info"))
         self.contact_frame = f"{self.cfg.foot}_contact"
-        self.frames = self.dropped = self.invalid = self.gaps = 0
+        self.frames = self.invalid = self.gaps = 0
+        self.bad = MalformedInput(self.get_logger())
         self.proc_s_sum = 0.0
         self._last_stamp_ns: int | None = None
         self._last_marker = 0.0
-        self._last_error = ""
         self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id="floor camera")
         self.diag.add("contour_extractor", self._diag)
         print(f"[contour_extractor] {self.get_fully_qualified_name()} ready "
@@ -74,8 +75,8 @@ class ContourExtractor(Node):
     def _on_info(self, msg: Any) -> None:
         try:
             cam = camera_from_info(msg, self.cfg.camera.floor_distance_m)
-        except (ValueError, IndexError) as exc:
-            self._last_error = f"bad camera_info: {exc}"
+        except DECODE_ERRORS as exc:
+            self.bad.drop("/camera/camera_info", exc)
             return
         if cam != self.pipe.camera:
             self.pipe = VisionPipeline(cam, self.pipe.layout, self.cfg.vision)
@@ -83,13 +84,12 @@ class ContourExtractor(Node):
                   f"d={cam.distortion}", flush=True)
 
     def _on_image(self, msg: Any) -> None:
-        stamp_ns = stamp_to_ns(msg.header.stamp)
         try:
+            stamp_ns = stamp_to_ns(msg.header.stamp)
             img = image_to_numpy(msg)
             res = self.pipe.process(img, stamp_ns)
-        except ValueError as exc:
-            self.dropped += 1
-            self._last_error = str(exc)
+        except DECODE_ERRORS as exc:
+            self.bad.drop("/camera/image_raw", exc)
             return
         self.frames += 1
         self.proc_s_sum += res.process_s
@@ -109,15 +109,15 @@ class ContourExtractor(Node):
 
     def _diag(self, st: Status) -> None:
         st.set("frames", self.frames)
-        st.set("dropped_malformed", self.dropped)
+        st.set("dropped_malformed", self.bad.count)
         st.set("invalid_frames", self.invalid)
         st.set("missing_frames_by_stamp", self.gaps)
         st.set("mean_process_ms", 1e3 * self.proc_s_sum / max(self.frames, 1))
-        if self.dropped:
-            st.worst(WARN, f"malformed images dropped: {self._last_error}")
+        if self.bad.count:
+            st.worst(WARN, f"{self.bad.count} malformed messages dropped, last: {self.bad.last_error}")
 
     def close(self) -> None:
-        print(f"[contour_extractor] frames={self.frames} dropped={self.dropped} "
+        print(f"[contour_extractor] frames={self.frames} dropped={self.bad.count} "
               f"invalid={self.invalid} missing={self.gaps} "
               f"mean_process_ms={1e3 * self.proc_s_sum / max(self.frames, 1):.2f}", flush=True)
 

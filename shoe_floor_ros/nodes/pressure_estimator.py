@@ -35,6 +35,7 @@ from shoe_floor_ros.msgconv.pressure import (
 )
 from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns, wrench_torque
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
@@ -54,7 +55,7 @@ class PressureEstimatorNode(Node):
         self.core = FootPressure(self.cfg)
         self.core.estimator.warm_up()        # no first-frame compile stall on live data
         self.types = rclpy_pressure_types()
-        self.malformed = 0
+        self.bad = MalformedInput(self.get_logger())
         self.compute_s = 0.0
         self.frames = 0
         self.pub = self.create_publisher(PressureField, "pressure/field", for_topic("pressure/field"))
@@ -77,8 +78,8 @@ class PressureEstimatorNode(Node):
         try:
             stamp = stamp_to_ns(msg.header.stamp)
             frame = psecr_from_msg(msg)
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._malformed("psecr/readings", exc)
+        except DECODE_ERRORS as exc:
+            self.bad.drop("psecr/readings", exc)
             return
         self._feed(lambda: self.core.add_psecr(stamp, frame))
 
@@ -87,8 +88,8 @@ class PressureEstimatorNode(Node):
             stamp = wrench_stamp_ns(msg)
             _, _, fz = wrench_force(msg)
             mx, my, _ = wrench_torque(msg)
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._malformed(WRENCH_TOPICS[stream], exc)
+        except DECODE_ERRORS as exc:
+            self.bad.drop(WRENCH_TOPICS[stream], exc)
             return
         self._feed(lambda: self.core.add_wrench(stream, stamp, Wrench3(fz, mx, my)))
 
@@ -96,15 +97,10 @@ class PressureEstimatorNode(Node):
         try:
             stamp = stamp_to_ns(msg.header.stamp)
             poly = polygon_from_contour(msg)
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._malformed("contact/contour", exc)
+        except DECODE_ERRORS as exc:
+            self.bad.drop("contact/contour", exc)
             return
         self._feed(lambda: self.core.add_contour(stamp, poly))
-
-    def _malformed(self, topic: str, exc: Exception) -> None:
-        self.malformed += 1
-        if self.malformed <= 5:
-            self.get_logger().warning(f"malformed {topic} message dropped: {exc}")
 
     def _feed(self, step: Callable[[], list[tuple[int, PressureEstimate]]]) -> None:
         t0 = time.perf_counter()
@@ -120,10 +116,10 @@ class PressureEstimatorNode(Node):
         c = self.core.counters()
         for k, v in c.items():
             st.set(k, v)
-        st.set("malformed", self.malformed)
+        st.set("malformed", self.bad.count)
         st.set("ms_per_frame", 1e3 * self.compute_s / max(self.frames, 1))
-        if c["bad_frames"] or self.malformed or c["unmatched"] or c["late"] or c["overflow"]:
-            st.worst(WARN, f"{c['bad_frames']} bad frames, {self.malformed} malformed, "
+        if c["bad_frames"] or self.bad.count or c["unmatched"] or c["late"] or c["overflow"]:
+            st.worst(WARN, f"{c['bad_frames']} bad frames, {self.bad.count} malformed, "
                            f"{c['unmatched']} unmatched, {c['late']} late, "
                            f"{c['overflow']} overflowed")
 

@@ -31,6 +31,7 @@ from shoe_floor_ros.msgconv.rcof import (
 )
 from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
@@ -50,7 +51,7 @@ class RcofMonitorNode(Node):
         self.cfg = declare_config(self, RcofMonitorConfig)
         self.monitor = RcofMonitor(self.cfg)
         self.t0_ns: int | None = None
-        self.malformed = 0
+        self.bad = MalformedInput(self.get_logger())
         self.pub_state = self.create_publisher(RcofState, "rcof/state", for_topic("rcof/state"))
         self.pub_events = self.create_publisher(GaitEvent, "gait/events", for_topic("gait/events"))
         self.pub_steps = self.create_publisher(StepSummary, "gait/steps", for_topic("gait/steps"))
@@ -84,8 +85,8 @@ class RcofMonitorNode(Node):
         try:
             stamp_ns = wrench_stamp_ns(msg)
             fx, fy, fz = wrench_force(msg)
-        except (AttributeError, TypeError, ValueError):
-            self.malformed += 1
+        except DECODE_ERRORS as exc:
+            self.bad.drop("ft/total_wrench", exc)
             return
         if self.t0_ns is None:
             self.t0_ns = stamp_ns
@@ -113,12 +114,12 @@ class RcofMonitorNode(Node):
         c = self.monitor.counts
         for k, v in c.items():
             st.set(k, v)
-        st.set("malformed", self.malformed)
+        st.set("malformed", self.bad.count)
         st.set("gate_n", self.monitor.gate_n)
         st.set("expected_stance_s", self.monitor.stance.expected_stance_s)
         for k, ms in self.latency.summary().items():  # rcof/state publish time - sample stamp
             st.set(f"state_{k}", ms)
-        bad = c["dropped_nonfinite"] + c["dropped_time"] + c["saturated"] + self.malformed
+        bad = c["dropped_nonfinite"] + c["dropped_time"] + c["saturated"] + self.bad.count
         if bad:
             st.worst(WARN, f"{bad} bad samples (non-finite, out of order, saturated or malformed)")
 

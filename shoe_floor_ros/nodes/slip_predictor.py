@@ -38,6 +38,7 @@ from shoe_floor_ros.msgconv.friction import (
 from shoe_floor_ros.msgconv.pressure import field_from_msg
 from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
@@ -53,7 +54,7 @@ class SlipPredictorNode(Node):
         self.core = SlipPredictor(self.cfg)
         self.pairer = StampPairer(int(self.cfg.pair_tolerance_s * 1e9))
         self.types = rclpy_friction_types()
-        self.malformed = 0
+        self.bad = MalformedInput(self.get_logger())
         self.frames = 0
         self.alerts = 0
         self.compute_s = 0.0
@@ -77,17 +78,12 @@ class SlipPredictorNode(Node):
               f"mode={self.cfg.mode} mu_static={self.cfg.mu_static:g} "
               f"mu_dynamic={self.cfg.mu_dynamic:g} ready", flush=True)
 
-    def _malformed(self, topic: str, exc: Exception) -> None:
-        self.malformed += 1
-        if self.malformed <= 5:
-            self.get_logger().warning(f"malformed {topic} message dropped: {exc}")
-
     def _on_pressure(self, msg: PressureField) -> None:
         try:
             stamp = stamp_to_ns(msg.header.stamp)
             fld: GridField | None = field_from_msg(msg) if msg.valid else None
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._malformed("pressure/field", exc)
+        except DECODE_ERRORS as exc:
+            self.bad.drop("pressure/field", exc)
             return
         self._run(self.pairer.add_field(stamp, fld))
 
@@ -95,16 +91,16 @@ class SlipPredictorNode(Node):
         try:
             stamp = wrench_stamp_ns(msg)
             fx, fy, fz = wrench_force(msg)
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._malformed("ft/total_wrench", exc)
+        except DECODE_ERRORS as exc:
+            self.bad.drop("ft/total_wrench", exc)
             return
         self._run(self.pairer.add_wrench(stamp, fx, fy, fz))
 
     def _on_dots(self, msg: DotField) -> None:
         try:
             self.vision.add(stamp_to_ns(msg.header.stamp), vision_slip_fraction(msg))
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._malformed("contact/dots", exc)
+        except DECODE_ERRORS as exc:
+            self.bad.drop("contact/dots", exc)
 
     def _run(self, pairs: list) -> None:
         for stamp, fld, w in pairs:
@@ -132,7 +128,7 @@ class SlipPredictorNode(Node):
         for k in ("frames", "solved", "no_contact", "bad_input", "unconverged"):
             st.set(k, getattr(c, k))
         st.set("unpaired_dropped", self.pairer.dropped)
-        st.set("malformed", self.malformed)
+        st.set("malformed", self.bad.count)
         st.set("alerts", self.alerts)
         st.set("ms_per_frame", 1e3 * self.compute_s / max(self.frames, 1))
         st.set("max_ms_per_frame", 1e3 * self.max_compute_s)
@@ -142,8 +138,8 @@ class SlipPredictorNode(Node):
             st.set(f"field_{k}", v)
         for k, v in self.alert_latency.summary().items():
             st.set(f"alert_{k}", v)
-        if c.bad_input or self.malformed or c.unconverged or self.pairer.dropped:
-            st.worst(WARN, f"{c.bad_input} bad input ({c.last_error}), {self.malformed} "
+        if c.bad_input or self.bad.count or c.unconverged or self.pairer.dropped:
+            st.worst(WARN, f"{c.bad_input} bad input ({c.last_error}), {self.bad.count} "
                            f"malformed, {c.unconverged} unconverged, "
                            f"{self.pairer.dropped} unpaired")
 
