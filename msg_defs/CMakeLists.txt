@@ -20,6 +20,7 @@ set(msg_files
   "msg/GaitEvent.msg"
   "msg/StepSummary.msg"
   "msg/SlipTruth.msg"
+  "msg/FloorCondition.msg"
 )
 
 rosidl_generate_interfaces(${PROJECT_NAME}

@@ -83,6 +83,9 @@ TOPICS: tuple[Topic, ...] = (
        "px", "simulator", "floor camera frames PNG-compressed (bags)"),
     _T("/camera/camera_info", "sensor_msgs/msg/CameraInfo", "latched", "camera_optical",
        "px", "camera_source", "intrinsics and distortion"),
+    _T("/floor/condition", "shoe_floor_msgs/msg/FloorCondition", "latched", "-",
+       "-", "slip_predictor, rcof_monitor, simulator",
+       "floor name and available COF (mu_s, mu_k) each node uses; on start-up and on change"),
     _T("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable", "-",
        "-", "every node", "rate, loss, malformed counts, clock offset, solver health"),
 )

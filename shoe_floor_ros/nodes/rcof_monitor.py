@@ -16,6 +16,7 @@ from types import SimpleNamespace
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from shoe_floor_msgs.msg import GaitEvent, RcofState, SlipAlert, StepSummary
@@ -31,8 +32,9 @@ from shoe_floor_ros.msgconv.rcof import (
 )
 from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
-from shoe_floor_ros.ros.params import declare_config
+from shoe_floor_ros.ros.params import READ_ONLY_TEXT, declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
 
@@ -44,12 +46,14 @@ TYPES = SimpleNamespace(RcofState=RcofState, GaitEvent=GaitEvent, StepSummary=St
 class RcofMonitorNode(Node):
     def __init__(self, node_name: str = "rcof_monitor", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
-        foot_param = self.declare_parameter("foot", "").value
+        foot_param = self.declare_parameter("foot", "", ParameterDescriptor(
+            read_only=True, description=READ_ONLY_TEXT)).value
         ns_foot = self.get_namespace().strip("/").split("/")[-1]
         self.foot = str(foot_param or ns_foot or "left")
         self.frame = f"shoe_{self.foot}"
-        self.cfg = declare_config(self, RcofMonitorConfig)
+        self.cfg = declare_config(self, RcofMonitorConfig, on_change=self._reconfigure)
         self.monitor = RcofMonitor(self.cfg)
+        self.floor = FloorPublisher(self, "rcof_monitor", self.cfg)
         self.t0_ns: int | None = None
         self.bad = MalformedInput(self.get_logger())
         self.pub_state = self.create_publisher(RcofState, "rcof/state", for_topic("rcof/state"))
@@ -69,6 +73,10 @@ class RcofMonitorNode(Node):
         self.diag.add("rcof", self._diagnose)
         print(f"[rcof_monitor] {self.get_fully_qualified_name()} foot={self.foot} "
               f"gate_n={self.monitor.gate_n:g} available_cof={self.cfg.available_cof:g} ready", flush=True)
+
+    def _reconfigure(self, changed: dict) -> None:
+        self.monitor.reconfigure()
+        self.floor.changed(changed)
 
     def _pubs(self) -> list:
         return [self.pub_state, self.pub_events, self.pub_steps, self.pub_alerts]

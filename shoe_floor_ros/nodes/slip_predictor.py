@@ -38,6 +38,7 @@ from shoe_floor_ros.msgconv.friction import (
 from shoe_floor_ros.msgconv.pressure import field_from_msg
 from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
@@ -47,11 +48,12 @@ from shoe_floor_ros.ros.runner import run_node
 class SlipPredictorNode(Node):
     def __init__(self, node_name: str = "slip_predictor", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
-        self.cfg = declare_config(self, SlipPredictorConfig)
+        self.cfg = declare_config(self, SlipPredictorConfig, on_change=self._reconfigure)
         ns_foot = self.get_namespace().strip("/").split("/")[-1]
         self.cfg.foot = str(self.cfg.foot or ns_foot or "left")
         self.foot = self.cfg.foot
         self.core = SlipPredictor(self.cfg)
+        self.floor = FloorPublisher(self, "slip_predictor", self.cfg)
         self.pairer = StampPairer(int(self.cfg.pair_tolerance_s * 1e9))
         self.types = rclpy_friction_types()
         self.bad = MalformedInput(self.get_logger())
@@ -77,6 +79,10 @@ class SlipPredictorNode(Node):
         print(f"[slip_predictor] {self.get_fully_qualified_name()} foot={self.foot} "
               f"mode={self.cfg.mode} mu_static={self.cfg.mu_static:g} "
               f"mu_dynamic={self.cfg.mu_dynamic:g} ready", flush=True)
+
+    def _reconfigure(self, changed: dict) -> None:
+        self.core.reconfigure()
+        self.floor.changed(changed)
 
     def _on_pressure(self, msg: PressureField) -> None:
         try:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from shoe_floor_ros.core.friction.alerts import Alert, AlertConfig, Evidence, SlipAlertMachine
 from shoe_floor_ros.core.friction.material import SoleMaterial, shore_a_to_youngs_pa
@@ -40,6 +41,12 @@ class SoleConfig:
 
 @dataclass
 class SlipPredictorConfig:
+    #: safe to change while running (the live node's parameter services; :meth:`SlipPredictor.reconfigure`)
+    LIVE_PARAMETERS: ClassVar[tuple[str, ...]] = (
+        "mu_static", "mu_dynamic", "rcof_gate_n", "unloading_fraction",
+        "alerts.partial_on_fraction", "alerts.partial_off_fraction",
+        "alerts.termination_stick_fraction", "alerts.debounce_samples")
+
     foot: str = ""                     # "" = from the node namespace (core default "left")
     mode: str = "stateful"             # "stateful" (live) or "ramp" (seed 000 Algorithm 1 per frame)
     mu_static: float = 1.05            # available COF while sticking (seed 000 Table 1, dry)
@@ -87,6 +94,12 @@ class SlipPredictor:
         self.counters = Counters()
         self.unloading = UnloadingGate(self.cfg.unloading_fraction)
         warm_up(self.cfg.solver.backend)
+
+    def reconfigure(self) -> None:
+        """Take up changed live fields of :attr:`cfg` (``LIVE_PARAMETERS``) from the next sample."""
+        self.machine.cfg = self.cfg.alerts
+        self.machine.mu_static, self.machine.mu_dynamic = self.cfg.mu_static, self.cfg.mu_dynamic
+        self.unloading.fraction = self.cfg.unloading_fraction
 
     def _bad(self, msg: str) -> None:
         self.counters.bad_input += 1

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -30,6 +31,11 @@ from shoe_floor_ros.core.rcof.steps import (
 @dataclass
 class RcofMonitorConfig:
     """Parameters of the rcof_monitor node (and its offline stage). Defaults: docs/rcof.md."""
+
+    #: safe to change while running (the live node's parameter services; :meth:`RcofMonitor.reconfigure`)
+    LIVE_PARAMETERS: ClassVar[tuple[str, ...]] = (
+        "available_cof", "alert_rearm_fraction", "unloading_fraction", "gate_n",
+        "gate_body_weight_fraction", "body_weight_n", "slip_logistic_slope", "slip_logistic_offset")
 
     gate_n: float = 50.0                    # normal-force gate for RCOF, N
     gate_body_weight_fraction: float = 0.0  # if > 0 and body_weight_n > 0: gate = fraction * BW
@@ -59,6 +65,8 @@ class RcofMonitorConfig:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        if self.available_cof <= 0:
+            raise ValueError(f"available_cof must be > 0 (a COF), got {self.available_cof!r}")
         if not 0.0 < self.weight_acceptance_fraction <= 1.0:
             raise ValueError("weight_acceptance_fraction must be in (0, 1]")
         UnloadingGate(self.unloading_fraction)  # validates it
@@ -132,6 +140,11 @@ class RcofMonitor:
         self.counts = {"samples": 0, "dropped_nonfinite": 0, "dropped_time": 0, "saturated": 0,
                        "gaps": 0, "valid": 0, "steps": 0, "partial_steps": 0, "short_stances": 0,
                        "alerts": 0, "filter_errors": 0}
+
+    def reconfigure(self) -> None:
+        """Take up changed live fields of :attr:`cfg` (``LIVE_PARAMETERS``) from the next sample."""
+        self.gate_n = self.cfg.effective_gate_n
+        self.unloading.fraction = self.cfg.unloading_fraction
 
     # -- filter -------------------------------------------------------------------------------
     def _filtered(self, t_s: float, f: tuple[float, float, float], gap: bool) -> tuple[float, float, float]:
