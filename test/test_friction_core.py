@@ -275,3 +275,27 @@ def test_predictor_gives_no_onset_at_toe_off_unloading() -> None:
     assert run(0.0).count("onset") == 1
     with pytest.raises(ValueError, match="unloading_fraction"):
         SlipPredictorConfig(unloading_fraction=-0.1)
+
+
+@pytest.mark.parametrize(("field", "value", "needle"), [
+    ("max_iterations", 0, "max_iterations"),
+    ("max_iterations", -3, "max_iterations"),
+    ("max_iterations", 2.5, "max_iterations"),
+    ("max_ramp_steps", 0, "max_ramp_steps"),
+    ("substeps", 0, "substeps"),
+    ("ramp_step_n", 0.0, "ramp_step_n"),
+    ("ramp_step_n", float("nan"), "ramp_step_n"),
+    ("ramp_step_n", -1.0, "ramp_step_n"),
+    ("backend", "fortran", "backend"),
+])
+def test_solver_config_rejects_bad_options_at_construction(field, value, needle) -> None:
+    """Issue 12 item 7: these checks once sat after a ``return`` and never ran
+    (``max_iterations=0`` reported "converged" after no sweep, ``ramp_step_n=0`` divided by zero
+    in the ramp)."""
+    with pytest.raises(ValueError, match=needle):
+        FrictionSolverConfig(**{field: value})
+
+
+def test_solver_config_accepts_numpy_integers() -> None:
+    cfg = FrictionSolverConfig(max_iterations=np.int64(5), substeps=np.int32(2))
+    assert cfg.max_iterations == 5 and cfg.substeps == 2

@@ -17,6 +17,7 @@ Sec. 3), whatever the mode:
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,17 +49,19 @@ class FrictionSolverConfig:
             raise ValueError(f"tolerance_n must be > 0, got {self.tolerance_n}")
         if not (self.tolerance_rel > 0 and math.isfinite(self.tolerance_rel)):
             raise ValueError(f"tolerance_rel must be > 0, got {self.tolerance_rel}")
+        for name in ("max_iterations", "max_ramp_steps", "substeps"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        if not (self.ramp_step_n > 0 and math.isfinite(self.ramp_step_n)):
+            raise ValueError(f"ramp_step_n must be > 0, got {self.ramp_step_n}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {self.backend!r}")
 
     def tolerance_for(self, demand_n: float, capacity_n: float, n_beams: int) -> float:
         """Effective E_thresh [N]: the tighter of the absolute and the load-relative one."""
         scale = max(demand_n, 1e-3 * capacity_n) / max(n_beams, 1)
         return max(min(self.tolerance_n, self.tolerance_rel * scale), 1e-14)
-        if self.max_iterations < 1 or self.max_ramp_steps < 1 or self.substeps < 1:
-            raise ValueError("max_iterations, max_ramp_steps and substeps must be >= 1")
-        if not (self.ramp_step_n > 0 and math.isfinite(self.ramp_step_n)):
-            raise ValueError(f"ramp_step_n must be > 0, got {self.ramp_step_n}")
-        if self.backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {self.backend!r}")
 
 
 @dataclass
