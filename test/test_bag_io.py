@@ -60,3 +60,19 @@ def test_garbage_is_a_clear_error(tmp_path: Path) -> None:
     (bag / "metadata.yaml").write_text("this: is: not: a bag")
     with pytest.raises(BagError, match="not a readable rosbag2 bag"):
         BagReader(bag)
+
+
+def test_custom_data_roundtrip(tmp_path: Path) -> None:
+    info = {"trial": "t07", "subject": "S3", "floor_name": "soap"}
+    with BagWriter(tmp_path / "c", custom_data=info) as w:
+        w.add_topic("/x", "std_msgs/msg/String")
+    with BagReader(tmp_path / "c") as r:
+        assert r.custom_data == info
+    _wrench_bag(tmp_path / "plain", n=2)
+    with BagReader(tmp_path / "plain") as r:
+        assert r.custom_data == {}
+
+
+def test_custom_data_must_be_strings(tmp_path: Path) -> None:
+    with pytest.raises(BagError, match="custom_data"):
+        BagWriter(tmp_path / "c", custom_data={"floor_mu_static": 0.4})  # type: ignore[dict-item]

@@ -41,6 +41,16 @@ class BagReader:
         return {c.topic: c.msgtype for c in self._reader.connections}
 
     @property
+    def custom_data(self) -> dict[str, str]:
+        """rosbag2 ``metadata.yaml`` ``custom_data`` (empty if the bag has none)."""
+        out: dict[str, str] = {}
+        for r in self._reader.readers:
+            custom = getattr(getattr(r, "storage", None), "metadata", None)
+            custom = getattr(custom, "custom", None) or {}
+            out.update({str(k): str(v) for k, v in custom.items()})
+        return out
+
+    @property
     def message_counts(self) -> dict[str, int]:
         """Topic -> number of messages."""
         out: dict[str, int] = {}

@@ -17,14 +17,21 @@ class BagError(RuntimeError):
 
 
 class BagWriter:
-    """A rosbag2 MCAP bag open for writing; connections are added on first use of a topic."""
+    """A rosbag2 MCAP bag open for writing; connections are added on first use of a topic.
 
-    def __init__(self, path: str | Path) -> None:
+    ``custom_data`` (string -> string) goes to ``metadata.yaml`` ``custom_data`` (rosbag2 >= v6).
+    """
+
+    def __init__(self, path: str | Path, custom_data: dict[str, str] | None = None) -> None:
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f"{self.path}: already exists (a bag is never overwritten)")
         self._store = typestore()
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        for key, value in (custom_data or {}).items():
+            if not isinstance(key, str) or not isinstance(value, str):
+                raise BagError(f"{self.path}: custom_data must map str to str, got {key!r}: {value!r}")
+            self._writer.set_custom_data(key, value)
         self._conns: dict[str, Any] = {}
         self.count = 0
         self._writer.open()
