@@ -77,7 +77,14 @@ def test_simulate_cli_writes_bag_and_reports_errors(tmp_path: Path, capsys: pyte
     assert cli.main([str(scene), "-o", str(out)]) == 0
     with BagReader(out) as r:
         assert set(r.topics) == {"/left/ft/forefoot/wrench", "/left/ft/hindfoot/wrench",
-                                 "/left/ft/total_wrench", "/left/truth/slip", "/left/truth/pressure"}
+                                 "/left/ft/total_wrench", "/left/truth/slip", "/left/truth/pressure",
+                                 "/floor/condition"}
+        # the floor travels with the bag: the detector's COF of the scene's contaminant (dry)
+        assert r.custom_data == {"floor_name": "dry", "floor_mu_static": "1.05",
+                                 "floor_mu_kinetic": "0.75"}
+        (fc,) = [r.decode(m) for m in r.messages(["/floor/condition"])]
+        assert (fc.name, fc.mu_static, fc.mu_kinetic) == ("dry", 1.05, 0.75)
+        assert fc.source == "simulator (scene s)"
     scene.write_text("name: s\nsteps: 1\nsensors: {ft: {}}\n")
     assert cli.main([str(scene), "-o", str(tmp_path / "bag2")]) == 2
     assert "effect 'ft' needs input 'pressure'" in capsys.readouterr().err

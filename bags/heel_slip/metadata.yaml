@@ -1,17 +1,20 @@
 rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
-  custom_data: null
+  custom_data:
+    floor_mu_kinetic: '0.1'
+    floor_mu_static: '0.1'
+    floor_name: soap
   duration:
     nanoseconds: 740000000
   files:
   - duration:
       nanoseconds: 740000000
-    message_count: 429
+    message_count: 430
     path: heel_slip.mcap
     starting_time:
       nanoseconds_since_epoch: 1700000000000000000
-  message_count: 429
+  message_count: 430
   relative_file_paths:
   - heel_slip.mcap
   ros_distro: rosbags
@@ -19,6 +22,14 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 1700000000000000000
   storage_identifier: mcap
   topics_with_message_count:
+  - message_count: 1
+    topic_metadata:
+      name: /floor/condition
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: shoe_floor_msgs/msg/FloorCondition
+      type_description_hash: 
+        RIHS01_697d080928e78cb7f694d98eceb7bd546840006de6390121d6840f9aa432c330
   - message_count: 75
     topic_metadata:
       name: /left/ft/forefoot/wrench

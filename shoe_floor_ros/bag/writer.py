@@ -36,6 +36,13 @@ class BagWriter:
         self.count = 0
         self._writer.open()
 
+    def set_custom_data(self, entries: dict[str, str]) -> None:
+        """Add or replace ``custom_data`` entries while the bag is open (written with the metadata)."""
+        for key, value in entries.items():
+            if not isinstance(key, str) or not isinstance(value, str):
+                raise BagError(f"{self.path}: custom_data must map str to str, got {key!r}: {value!r}")
+            self._writer.set_custom_data(key, value)
+
     def has_topic(self, topic: str) -> bool:
         return topic in self._conns
 

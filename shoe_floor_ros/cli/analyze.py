@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import sys
 from pathlib import Path
 
 from shoe_floor_ros.config import load_params_file
@@ -18,8 +19,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=None, help="output directory (CSV files, report.html)")
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="params file (thresholds, models)")
     p.add_argument("--feet", nargs="*", default=["left", "right"])
-    p.add_argument("--floor", choices=["dry", "soap"], default=None,
-                   help="floor condition: sets the available COF of the slip and RCOF models")
+    p.add_argument("--floor", default=None, metavar="dry|soap|MU_S,MU_K",
+                   help="floor condition (available COF of the slip and RCOF models); default: "
+                        "the bag's own (metadata or /floor/condition), else the params file's")
     p.add_argument("--stages", nargs="*", default=None, help="only these stages")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -30,21 +32,30 @@ def build_stages(params: dict, feet: list[str], only: list[str] | None = None) -
 
     stages = []
     for mod in STAGE_MODULES:
-        if only and mod not in only:
+        if only and mod not in only and mod != "alerts":   # alerts.csv of whatever runs
             continue
         stages += importlib.import_module(f"shoe_floor_ros.offline.stages.{mod}").build(params, feet)
     return stages
 
 
 def run(args: argparse.Namespace) -> int:
+    from shoe_floor_ros.offline.floor import ANALYSIS_KEY, resolve
     from shoe_floor_ros.offline.pipeline import Pipeline
 
     params = load_params_file(args.config) if args.config else {}
-    if args.floor:
-        from shoe_floor_ros.core.friction.floors import floor_overrides
-
-        for fqn, values in floor_overrides(args.floor, args.feet).items():
+    try:
+        floor = resolve(args.floor, args.bag, params, args.config, args.feet)
+    except ValueError as exc:
+        print(f"shoe-floor analyze: --floor: {exc}", file=sys.stderr)
+        return 2
+    if not floor.origin.startswith("the params file"):
+        for fqn, values in floor.floor.overrides(args.feet).items():
             params[fqn] = {**params.get(fqn, {}), **values}
+    params[ANALYSIS_KEY] = floor.as_params()
+    print(f"floor: {floor.describe()}")
+    for ns, fc in floor.changes:
+        print(f"note: the recording's floor changed at stamp {ns / 1e9:.3f} s to {fc.describe()} "
+              f"({fc.source}); this analysis uses one floor throughout")
     pipe = Pipeline(build_stages(params, args.feet, args.stages))
     n = pipe.run_bag(args.bag, progress=not args.no_progress)
     out = Path(args.out) if args.out else None

@@ -53,7 +53,7 @@ class RcofMonitorNode(Node):
         self.frame = f"shoe_{self.foot}"
         self.cfg = declare_config(self, RcofMonitorConfig, on_change=self._reconfigure)
         self.monitor = RcofMonitor(self.cfg)
-        self.floor = FloorPublisher(self, "rcof_monitor", self.cfg)
+        self.floor = FloorPublisher.attach(self, self.cfg)
         self.t0_ns: int | None = None
         self.bad = MalformedInput(self.get_logger())
         self.pub_state = self.create_publisher(RcofState, "rcof/state", for_topic("rcof/state"))
@@ -76,7 +76,8 @@ class RcofMonitorNode(Node):
 
     def _reconfigure(self, changed: dict) -> None:
         self.monitor.reconfigure()
-        self.floor.changed(changed)
+        if self.floor is not None:
+            self.floor.changed(changed)
 
     def _pubs(self) -> list:
         return [self.pub_state, self.pub_events, self.pub_steps, self.pub_alerts]

@@ -53,7 +53,7 @@ class SlipPredictorNode(Node):
         self.cfg.foot = str(self.cfg.foot or ns_foot or "left")
         self.foot = self.cfg.foot
         self.core = SlipPredictor(self.cfg)
-        self.floor = FloorPublisher(self, "slip_predictor", self.cfg)
+        self.floor = FloorPublisher.attach(self, self.cfg)
         self.pairer = StampPairer(int(self.cfg.pair_tolerance_s * 1e9))
         self.types = rclpy_friction_types()
         self.bad = MalformedInput(self.get_logger())
@@ -82,7 +82,8 @@ class SlipPredictorNode(Node):
 
     def _reconfigure(self, changed: dict) -> None:
         self.core.reconfigure()
-        self.floor.changed(changed)
+        if self.floor is not None:
+            self.floor.changed(changed)
 
     def _on_pressure(self, msg: PressureField) -> None:
         try:

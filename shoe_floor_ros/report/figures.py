@@ -26,7 +26,7 @@ def _save(fig: plt.Figure, path: Path) -> str:
 
 def rcof_vs_stance(path: Path, foot: str, t_s: np.ndarray, rcof: np.ndarray, valid: np.ndarray,
                    stance_pct: np.ndarray, in_stance: np.ndarray, available_cof: float | None,
-                   alerts: Sequence[dict]) -> str:
+                   alerts: Sequence[dict], cof_label: str | None = None) -> str:
     """RCOF over stance %, one line per step, available COF, alerts marked (seed 000 Fig. 9)."""
     fig, ax = plt.subplots(figsize=(8, 4))
     starts = np.flatnonzero(np.diff(np.r_[0, in_stance.astype(int)]) == 1)
@@ -36,7 +36,8 @@ def rcof_vs_stance(path: Path, foot: str, t_s: np.ndarray, rcof: np.ndarray, val
         ok = valid[sl].astype(bool)
         ax.plot(stance_pct[sl][ok], rcof[sl][ok], lw=1, label=f"step {k}" if k < 8 else None)
     if available_cof is not None and np.isfinite(available_cof):
-        ax.axhline(available_cof, color="k", ls="--", lw=1, label=f"available COF {available_cof:.2f}")
+        ax.axhline(available_cof, color="k", ls="--", lw=1,
+                   label=cof_label or f"available COF {available_cof:.2f}")
     for al in alerts:
         i = int(np.searchsorted(t_s, al["stamp_s"]).clip(0, len(t_s) - 1))
         color, marker = ALERT_STYLE.get(al["type"], ("k", "x"))

@@ -15,7 +15,7 @@ STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#2
 h1{font-size:1.6em}h2{font-size:1.25em;border-bottom:1px solid #ccc;margin-top:2em}
 table{border-collapse:collapse;font-size:.85em;margin:.5em 0}td,th{border:1px solid #ccc;
 padding:2px 6px;text-align:right}th{background:#f4f4f4}img{max-width:100%;margin:.5em 0}
-.note{color:#666;font-size:.9em}"""
+.note{color:#666;font-size:.9em}.warn{color:#b00;font-weight:bold;font-size:1.1em}"""
 
 
 @dataclass
@@ -24,12 +24,13 @@ class Section:
     text: str = ""
     figures: list[str] = field(default_factory=list)          # file names relative to the report
     tables: list[tuple[str, Sequence[dict]]] = field(default_factory=list)
+    warning: bool = False                                     # text shown as a warning
 
 
 def _table(caption: str, rows: Sequence[dict], max_rows: int = 200) -> str:
     if not rows:
         return f"<p class='note'>{html.escape(caption)}: none</p>"
-    cols = list(rows[0].keys())
+    cols = list(dict.fromkeys(k for r in rows for k in r))    # every row's columns, first-seen order
     head = "".join(f"<th>{html.escape(str(c))}</th>" for c in cols)
     body = []
     for r in rows[:max_rows]:
@@ -49,7 +50,8 @@ def write_report(path: Path, title: str, intro: str, sections: Sequence[Section]
     for s in sections:
         parts.append(f"<h2>{html.escape(s.title)}</h2>")
         if s.text:
-            parts.append(f"<p>{html.escape(s.text)}</p>")
+            cls = " class='warn'" if s.warning else ""
+            parts.append(f"<p{cls}>{html.escape(s.text)}</p>")
         for fig in s.figures:
             parts.append(f"<img src='{html.escape(fig)}' alt='{html.escape(fig)}'>")
         for caption, rows in s.tables:

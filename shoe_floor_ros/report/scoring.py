@@ -72,7 +72,7 @@ def episode_rows(foot: str, eps: Sequence[Episode], alerts: Sequence[dict[str, A
 EPISODE_COLUMNS = ("foot", "truth_slip_start_s", "truth_slip_end_s", "onset_alert_s", "onset_delay_ms",
                    "termination_alert_s", "termination_delay_ms", "rcof_monitor_alert_s",
                    "rcof_monitor_delay_ms")
-SCORE_COLUMNS = ("foot", "emitter", "true_episodes", "detected", "missed", "false_onsets",
+SCORE_COLUMNS = ("verdict", "foot", "emitter", "true_episodes", "detected", "missed", "false_onsets",
                  "onset_delay_ms_median", "onset_delay_ms_max", "termination_delay_ms_median")
 
 
@@ -90,7 +90,9 @@ def scores(foot: str, eps: Sequence[Episode], alerts: Sequence[dict[str, Any]]) 
             t_end = [t for t in terms if e.start_s <= t <= e.end_s + TERMINATION_LAG_S]
             if t_end:
                 term_delays.append(1e3 * (t_end[0] - e.end_s))
-        out.append({"foot": foot, "emitter": emitter, "true_episodes": len(eps),
+        missed = len(eps) - len(delays)
+        out.append({"verdict": verdict(missed, len(eps)), "foot": foot, "emitter": emitter,
+                    "true_episodes": len(eps),
                     "detected": len(delays), "missed": len(eps) - len(delays),
                     "false_onsets": sum(1 for t in onsets if t not in used),
                     "onset_delay_ms_median": round(float(np.median(delays)), 1) if delays else "",
@@ -98,3 +100,17 @@ def scores(foot: str, eps: Sequence[Episode], alerts: Sequence[dict[str, Any]]) 
                     "termination_delay_ms_median": (round(float(np.median(term_delays)), 1)
                                                     if term_delays else "")})
     return out
+
+
+def verdict(missed: int, true_episodes: int) -> str:
+    if true_episodes == 0:
+        return "no true slip"
+    if missed:
+        return f"MISSED {missed} of {true_episodes} true slip(s)"
+    return f"detected all {true_episodes} true slip(s)"
+
+
+def missed_text(score_rows: Sequence[dict[str, Any]]) -> str:
+    """One sentence per emitter and foot that missed a true slip ('' when none did)."""
+    return " ".join(f"{r['emitter']} ({r['foot']} foot) MISSED {r['missed']} of "
+                    f"{r['true_episodes']} true slip(s)." for r in score_rows if int(r["missed"]))

@@ -12,7 +12,13 @@ from typing import Any
 
 from rclpy.node import Node
 
-from shoe_floor_ros.core.friction.floors import FLOOR_PARAMETERS, FloorCondition, condition_of
+from shoe_floor_ros.core.friction.floors import (
+    FLOOR_PARAMETERS,
+    FloorCondition,
+    condition_of,
+    floor_kind,
+    source_text,
+)
 from shoe_floor_ros.msgconv.floor import build_floor_condition, rclpy_floor_types
 from shoe_floor_ros.ros.qos import for_topic
 
@@ -29,8 +35,15 @@ class FloorPublisher:
         self.pub = node.create_publisher(self.types.FloorCondition, TOPIC, for_topic(TOPIC))
         self.publish("start-up parameters")
 
+    @classmethod
+    def attach(cls, node: Node, cfg: Any) -> FloorPublisher | None:
+        """A publisher for a node whose ``cfg`` holds a floor parameter set (its kind from the
+        fields), else None: generic node adapters call this and :meth:`changed`."""
+        kind = floor_kind(cfg)
+        return None if kind is None else cls(node, kind, cfg)
+
     def current(self, how: str = "") -> FloorCondition:
-        src = self.node.get_fully_qualified_name() + (f": {how}" if how else "")
+        src = source_text(self.node.get_fully_qualified_name(), self.kind, how)
         return condition_of(self.kind, {p: getattr(self.cfg, p) for p in self.params}, src)
 
     def publish(self, how: str) -> FloorCondition:

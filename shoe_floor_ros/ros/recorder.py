@@ -4,6 +4,9 @@ Subscriptions are raw (CDR bytes are written as received, no decode). Topics are
 every 0.1 s; each subscription takes the publishers' reliability and durability (a reliable
 subscriber would not match a best-effort publisher) with a deep keep-last queue so bursts are
 not dropped. Log time = host receive time; header stamps inside the messages are untouched.
+The floor condition the recording starts with (``/floor/condition``, latched: the best-ranked of
+the first ones received, ``core.friction.floors.FloorLog``) goes to ``custom_data`` (``floor_name``,
+``floor_mu_static``, ``floor_mu_kinetic``); later changes are in the topic.
 """
 
 from __future__ import annotations
@@ -16,9 +19,13 @@ from pathlib import Path
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from shoe_floor_ros.bag.typestore import typestore
 from shoe_floor_ros.bag.writer import BagWriter
+from shoe_floor_ros.core.friction.floors import FloorLog
+from shoe_floor_ros.msgconv.floor import floor_from_msg
 from shoe_floor_ros.ros.msgtypes import message_class
 
+FLOOR_TOPIC, FLOOR_TYPE = "/floor/condition", "shoe_floor_msgs/msg/FloorCondition"
 SKIPPED_BY_DEFAULT = ("/rosout", "/parameter_events")
 RECORD_DEPTH = 10000
 
@@ -33,6 +40,7 @@ class Recorder(Node):
         self.max_messages = max_messages
         self._subs: dict[str, object] = {}
         self.done = False
+        self.floors = FloorLog()
         self._discover()
         self._timer = self.create_timer(0.1, self._discover)
 
@@ -74,8 +82,21 @@ class Recorder(Node):
         if self.done:
             return
         self.writer.write_raw(topic, time.time_ns(), data)
+        if topic == FLOOR_TOPIC:
+            self._floor_condition(data)
         if self.max_messages is not None and self.writer.count >= self.max_messages:
             self.done = True
+
+    def _floor_condition(self, data: bytes) -> None:
+        """The floor the recording started with goes to the bag's ``custom_data`` (floor_*)."""
+        try:
+            stamp, fc = floor_from_msg(typestore().deserialize_cdr(bytes(data), FLOOR_TYPE))
+        except (ValueError, TypeError, AttributeError) as exc:
+            self.get_logger().warning(f"bad {FLOOR_TOPIC} message not used for the metadata: {exc}")
+            return
+        if self.floors.add(stamp, fc):
+            self.writer.set_custom_data(fc.custom_data())
+            print(f"[record] floor {fc.describe()} from {fc.source}", flush=True)
 
     def close(self) -> None:
         self.writer.close()

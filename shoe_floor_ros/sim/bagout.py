@@ -4,7 +4,9 @@ order, log time = header stamp).
 Topics (docs/topics.md): per foot ``ft/forefoot/wrench``, ``ft/hindfoot/wrench``,
 ``ft/total_wrench`` (effect ``ft``), ``psecr/readings`` (``psecr``), ``truth/slip`` (always),
 ``truth/pressure`` (``pressure``), ``truth/friction`` (``friction``); ``/camera/image_compressed``
-(``camera``). Messages are written sample by sample in time order, topics in a fixed order.
+(``camera``); ``/floor/condition`` once, at the first stamp, and the same floor in the bag's
+``custom_data`` (:func:`scene_floor`). Messages are written sample by sample in time order,
+topics in a fixed order.
 """
 
 from __future__ import annotations
@@ -17,7 +19,9 @@ import numpy as np
 from shoe_floor_ros.bag.typestore import typestore
 from shoe_floor_ros.bag.writer import BagWriter
 from shoe_floor_ros.core.contour import ContourSource
+from shoe_floor_ros.core.friction.floors import FloorCondition, named_floor
 from shoe_floor_ros.core.timebase import ns_to_sec_nsec
+from shoe_floor_ros.msgconv.floor import build_floor_condition, rosbags_floor_types
 from shoe_floor_ros.sim.pipeline import GLOBAL, SimResult
 from shoe_floor_ros.topics import topic
 
@@ -51,6 +55,12 @@ class _Msgs:
 
 def _f64(a: Any) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(a, dtype=np.float64).ravel())
+
+
+def scene_floor(scene: Any) -> FloorCondition:
+    """The floor condition a lab would record for ``scene``: the detector's COF of its contaminant
+    (``FLOORS``), not the simulator's true COF (``truth/slip`` carries that per sample)."""
+    return named_floor(scene.floor.contaminant, f"simulator (scene {scene.name})")
 
 
 def write_bag(res: SimResult, path: str | Path) -> int:
@@ -154,8 +164,12 @@ def write_bag(res: SimResult, path: str | Path) -> int:
             add(ns, 1000, "/camera/image_compressed", None, T["sensor_msgs/msg/CompressedImage"](
                 header=M.header(ns, "camera_optical"), format="png",
                 data=np.frombuffer(png, dtype=np.uint8).copy()))
+    floor = scene_floor(sc)
+    first_ns = min((e[0] for e in entries), default=0)
+    add(first_ns, -1, "/floor/condition", None,
+        build_floor_condition(rosbags_floor_types(), floor, first_ns))
     entries.sort(key=lambda e: (e[0], e[1]))
-    with BagWriter(path) as w:
+    with BagWriter(path, custom_data=floor.custom_data()) as w:
         for ns, _o, name, msgtype, msg in entries:
             w.write(name, msgtype, ns, msg)
         return w.count

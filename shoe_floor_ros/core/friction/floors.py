@@ -64,6 +64,14 @@ class FloorCondition:
         return out
 
 
+def floor_kind(cfg: Any) -> str | None:
+    """The ``FLOOR_PARAMETERS`` kind whose parameters are all fields of the config ``cfg``."""
+    for kind, params in FLOOR_PARAMETERS.items():
+        if all(hasattr(cfg, p) for p in params):
+            return kind
+    return None
+
+
 def check_mu(v: Any, what: str = "COF") -> float:
     """A COF must be a finite number > 0 (ValueError naming ``what`` otherwise)."""
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
@@ -141,6 +149,47 @@ def condition_of(kind: str, values: Mapping[str, float], source: str = "") -> Fl
             return fc
     ms = got["mu_static"]
     return FloorCondition(CUSTOM, ms, ms, source)
+
+
+def source_text(node_fqn: str, kind: str, how: str) -> str:
+    """``source`` of a node's condition: ``"<fqn> (<kind>): <how>"`` (:func:`rank` reads the kind)."""
+    return f"{node_fqn} ({kind}): {how}"
+
+
+def rank(fc: FloorCondition) -> int:
+    """0 for a condition that holds both COF (the slip predictor's, a scene's, ``floor set``'s);
+    1 for one that holds a single COF (the RCOF monitor's ``available_cof``)."""
+    single = [k for k, ps in FLOOR_PARAMETERS.items() if "mu_kinetic" not in ps.values()]
+    return int(any(f"({k})" in fc.source for k in single))
+
+
+class FloorLog:
+    """The floor conditions seen in a recording, in order: :attr:`initial` is the first one of
+    the best :func:`rank` (what the recording started with), :attr:`changes` every later one."""
+
+    def __init__(self) -> None:
+        self.initial: FloorCondition | None = None
+        self.seen: list[tuple[int, FloorCondition]] = []
+
+    def add(self, stamp_ns: int, fc: FloorCondition) -> bool:
+        """Record one; True when :attr:`initial` changed."""
+        self.seen.append((int(stamp_ns), fc))
+        if self.initial is None or rank(fc) < rank(self.initial):
+            self.initial = fc
+            return True
+        return False
+
+    def changes(self) -> list[tuple[int, FloorCondition]]:
+        """Conditions after the first of each source that differ from that source's previous one."""
+        last: dict[str, tuple[float, float]] = {}
+        out = []
+        for ns, fc in self.seen:
+            node = fc.source.split(":", 1)[0]
+            mu = (fc.mu_static, fc.mu_kinetic)
+            if node in last and last[node] != mu:
+                out.append((ns, fc))
+            last[node] = mu
+        return out
 
 
 def floor_overrides(floor: str, feet: list[str] | tuple[str, ...]) -> dict[str, dict[str, Any]]:

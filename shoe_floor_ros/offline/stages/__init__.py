@@ -6,4 +6,4 @@
 """
 
 # Order matters: a stage sees the outputs of the stages before it.
-STAGE_MODULES: list[str] = ["rcof", "vision", "pressure", "slip", "report"]
+STAGE_MODULES: list[str] = ["rcof", "vision", "pressure", "slip", "alerts", "report"]

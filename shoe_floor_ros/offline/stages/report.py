@@ -1,12 +1,16 @@
 """Last offline stage: ``DIR/report.html`` with PNG figures, after every other stage has written
 its CSVs (``rcof_<foot>.csv``, ``steps.csv``, ``alerts.csv``).
 
-Consumes ``/<foot>/pressure/field``, ``/<foot>/friction/field`` and ``/<foot>/rcof/alerts``
-(messages emitted by the earlier stages, or recorded in the bag) and ``/<foot>/truth/slip``
-(simulated bags).
+Consumes ``/<foot>/pressure/field``, ``/<foot>/friction/field`` (messages emitted by the earlier
+stages, or recorded in the bag) and ``/<foot>/truth/slip`` (simulated bags).
+Reads ``alerts.csv`` (every emitter's alerts, :mod:`shoe_floor_ros.offline.stages.alerts`).
 Writes, when the bag has ground truth (:mod:`shoe_floor_ros.report.scoring`),
 ``alerts_vs_truth.csv``: per true slip episode, the first onset and termination alerts and their
-delays; ``alert_scores.csv``: per alert emitter, detected / missed episodes and false onsets.
+delays; ``alert_scores.csv``: per alert emitter, a verdict first (a missed true slip leads),
+detected / missed episodes and false onsets.
+The report opens with what was missed, then the floor the detector used and where it came from
+(:mod:`shoe_floor_ros.offline.floor`); the RCOF plots draw that COF; its tables give times in
+seconds since the recording's first sample.
 """
 
 from __future__ import annotations
@@ -17,11 +21,32 @@ from typing import Any
 
 import numpy as np
 
+from shoe_floor_ros.config import node_params
+from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.offline.floor import from_params
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
 
 STANCE_POINTS_PCT = (12.0, 46.0, 92.0)     # seed 000 Fig. 8
 MAX_FIELDS_PER_FOOT = 30000
+
+
+#: absolute stamps [s] in CSV rows; the report's tables show them relative to the first sample
+TIME_COLUMNS = ("stamp_s", "heel_strike_s", "toe_off_s", "truth_slip_start_s", "truth_slip_end_s",
+                "onset_alert_s", "termination_alert_s", "rcof_monitor_alert_s")
+
+
+def relative_times(rows: list[dict[str, Any]], t0_s: float) -> list[dict[str, Any]]:
+    """Rows with their absolute time columns as seconds since ``t0_s`` (for the report's tables)."""
+    out = []
+    for r in rows:
+        r = dict(r)
+        for k in TIME_COLUMNS:
+            if isinstance(r.get(k), float):
+                r[k] = round(r[k] - t0_s, 4)
+        out.append(r)
+    return out
 
 
 def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict[str, Any]]) -> None:
@@ -54,24 +79,30 @@ def _grid_extent(g: Any) -> tuple[float, float, float, float]:
 class ReportStage(Stage):
     name = "report"
 
-    def __init__(self, feet: list[str] | tuple[str, ...]) -> None:
+    def __init__(self, feet: list[str] | tuple[str, ...],
+                 params: dict[str, dict[str, Any]] | None = None) -> None:
         super().__init__()
         self.feet = tuple(feet)
         self.inputs = tuple(f"/{f}/{t}" for f in self.feet
-                            for t in ("pressure/field", "friction/field", "truth/slip", "rcof/alerts"))
+                            for t in ("pressure/field", "friction/field", "truth/slip"))
+        params = params or {}
+        self.floor = from_params(params)
+        d_rm, d_sp = RcofMonitorConfig(), SlipPredictorConfig()
+        # the COF the detector compares with, per foot: (RCOF monitor ACOF, slip mu_s, mu_k)
+        self.cof = {f: (float(node_params(params, f"/{f}/rcof_monitor").get("available_cof",
+                                                                           d_rm.available_cof)),
+                        float(node_params(params, f"/{f}/slip_predictor").get("mu_static",
+                                                                            d_sp.mu_static)),
+                        float(node_params(params, f"/{f}/slip_predictor").get("mu_dynamic",
+                                                                            d_sp.mu_dynamic)))
+                    for f in self.feet}
         self.pressure: dict[str, list[tuple[int, np.ndarray, tuple]]] = {f: [] for f in self.feet}
         self.friction: dict[str, list[tuple[int, dict]]] = {f: [] for f in self.feet}
         self.truth: dict[str, list[tuple[int, bool, bool, float]]] = {f: [] for f in self.feet}
-        self.rcof_alerts: list[dict[str, Any]] = []
 
     def on_message(self, env: Envelope) -> None:
         foot, rel = env.topic.split("/", 2)[1:]
         m = env.payload
-        if rel == "rcof/alerts":
-            self.rcof_alerts.append({"stamp_s": stamp_to_ns(m.trigger_stamp) / 1e9, "type": "onset",
-                                     "source": "rcof", "emitter": "rcof_monitor", "foot": foot,
-                                     "rcof": float(m.rcof), "available_cof": float(m.available_cof)})
-            return
         if rel == "truth/slip":
             self.truth[foot].append((stamp_to_ns(m.header.stamp), bool(m.in_contact),
                                      bool(m.global_slip), float(m.available_cof)))
@@ -98,8 +129,7 @@ class ReportStage(Stage):
         from shoe_floor_ros.report import figures, scoring
         from shoe_floor_ros.report.html import Section, write_report
 
-        alerts = _read_csv(out_dir / "alerts.csv") + self.rcof_alerts
-        alerts.sort(key=lambda a: a["stamp_s"])
+        alerts = _read_csv(out_dir / "alerts.csv")
         steps = _read_csv(out_dir / "steps.csv")
         sections: list[Section] = []
         t0_candidates: list[float] = []
@@ -112,13 +142,14 @@ class ReportStage(Stage):
                 continue
             sec = Section(f"{foot} foot")
             foot_alerts = [a for a in alerts if a["foot"] == foot]
-            acof = self._available_cof(foot, steps)
+            acof, mu_s, mu_k = self.cof[foot]
             if samples:
                 col = {k: np.array([r[k] for r in samples], dtype=float) for k in samples[0]}
                 t0_candidates.append(float(col["t_s"][0]))
                 sec.figures.append(figures.rcof_vs_stance(
                     out_dir / f"rcof_stance_{foot}.png", foot, col["t_s"], col["rcof"], col["valid"],
-                    col["stance_percent"], col["in_stance"], acof, foot_alerts))
+                    col["stance_percent"], col["in_stance"], acof, foot_alerts,
+                    cof_label=self._cof_label(acof, mu_s, mu_k)))
                 sec.figures.append(figures.grf(out_dir / f"grf_{foot}.png", foot, col["t_s"],
                                                col["fx_n"], col["fy_n"], col["fz_n"]))
                 maps = self._pressure_at_stance(foot, col)
@@ -134,23 +165,38 @@ class ReportStage(Stage):
                 truth_rows += scoring.episode_rows(foot, eps, foot_alerts)
                 score_rows += scoring.scores(foot, eps, foot_alerts)
             sec.tables.append((f"steps ({foot})", [s for s in steps if s.get("foot") == foot]))
+            if self.truth[foot]:
+                t0_candidates.append(float(self.truth[foot][0][0]) / 1e9)
             figs_made += len(sec.figures)
             sections.append(sec)
+        t0 = min(t0_candidates + [a["stamp_s"] for a in alerts[:1]], default=0.0)
+        rel = f"times in s since the recording's first sample (stamp {t0:.6f} s)"
+        for sec in sections:
+            sec.tables = [(f"{cap}; {rel}", relative_times(list(rows), t0)) for cap, rows in sec.tables]
         if alerts or any(self.truth.values()):
             truth = {f: self._truth_arrays(f) for f in self.feet if self.truth[f]}
-            t0 = min(t0_candidates) if t0_candidates else (alerts[0]["stamp_s"] if alerts else 0.0)
             tl = Section("Alert timeline", "Markers: alerts by type and deciding source. "
                          "Shaded (simulated bags): true contact (grey) and true global slip (red).")
             tl.figures.append(figures.alert_timeline(out_dir / "alert_timeline.png", self.feet,
                                                      alerts, truth, t0))
-            tl.tables.append(("alerts", alerts))
+            tl.tables.append((f"alerts (alerts.csv, every emitter); {rel}",
+                              relative_times(alerts, t0)))
             if score_rows:
+                score_rows.sort(key=lambda r: not str(r["verdict"]).startswith("MISSED"))
                 tl.tables.append(("alert scores against ground truth", score_rows))
-                tl.tables.append(("alerts against ground truth, per true slip episode", truth_rows))
+                tl.tables.append((f"alerts against ground truth, per true slip episode; {rel}",
+                                  relative_times(truth_rows, t0)))
                 _write_csv(out_dir / "alert_scores.csv", scoring.SCORE_COLUMNS, score_rows)
                 _write_csv(out_dir / "alerts_vs_truth.csv", scoring.EPISODE_COLUMNS, truth_rows)
             figs_made += 1
             sections.append(tl)
+        sections.insert(0, self._floor_section())
+        if score_rows:
+            missed = scoring.missed_text(score_rows)
+            n_true = len(truth_rows)
+            sections.insert(0, Section(
+                "Against ground truth", missed or f"Every alert emitter detected all {n_true} true "
+                f"slip(s) of the bag (false onsets: alert scores below).", warning=bool(missed)))
         write_report(out_dir / "report.html", "shoe_floor_ros offline analysis",
                      "RCOF, ground reaction forces, pressure and friction fields and slip alerts "
                      "computed offline from the bag by the same core code the live graph runs. "
@@ -160,12 +206,28 @@ class ReportStage(Stage):
                 "truth_episodes": len(truth_rows),
                 "false_onsets": {f"{r['foot']}_{r['emitter']}": r["false_onsets"] for r in score_rows}}
 
-    def _available_cof(self, foot: str, steps: list[dict]) -> float | None:
-        if self.truth[foot]:
-            return float(np.median([t[3] for t in self.truth[foot]]))
-        vals = [s["available_cof"] for s in steps if s.get("foot") == foot
-                and isinstance(s.get("available_cof"), float)]
-        return float(np.median(vals)) if vals else None
+    @staticmethod
+    def _cof_label(acof: float, mu_s: float, mu_k: float) -> str:
+        """The one COF line of an RCOF plot: the RCOF monitor's threshold; the slip model's COF
+        beside it when it differs."""
+        txt = f"detector's available COF {acof:.3g}"
+        if not (np.isclose(mu_s, acof) and np.isclose(mu_k, acof)):
+            txt += f" (slip model mu_s {mu_s:.3g}, mu_k {mu_k:.3g})"
+        return txt
+
+    def _floor_section(self) -> Any:
+        from shoe_floor_ros.report.html import Section
+
+        f = self.floor
+        if not f:
+            return Section("Floor condition", "The detector used the COF of the params file "
+                           "(this pipeline was built without a floor choice).")
+        text = (f"The detector used floor {f['floor_name']} (mu_s {f['floor_mu_static']:g}, mu_k "
+                f"{f['floor_mu_kinetic']:g}) from {f['floor_origin']}. The RCOF plots draw this COF.")
+        for ch in f.get("floor_changes", []):
+            text += (f" The recording's /floor/condition changed at stamp {ch}; this analysis "
+                     "used one floor throughout.")
+        return Section("Floor condition", text)
 
     def _pressure_at_stance(self, foot: str, col: dict[str, np.ndarray]) -> list[tuple]:
         fields = self.pressure[foot]
@@ -208,4 +270,4 @@ class ReportStage(Stage):
 
 
 def build(params: dict[str, dict[str, Any]], feet: list[str] | tuple[str, ...]) -> list[Stage]:
-    return [ReportStage(feet)]
+    return [ReportStage(feet, params)]

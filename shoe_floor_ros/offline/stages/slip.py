@@ -4,11 +4,9 @@ Consumes ``/<foot>/pressure/field`` (a PressureField message, decoded from the b
 the pressure stage, or a core :class:`~shoe_floor_ros.core.grid.GridField`),
 ``/<foot>/ft/total_wrench`` and, when present, ``/<foot>/contact/dots``. Emits
 ``/<foot>/friction/field`` and ``/<foot>/slip/alerts`` as rosbags messages (what the live node
-publishes; alert header.stamp = trigger stamp offline). Writes:
-
-- ``alerts.csv``: every slip alert of every foot, in order (``ALERT_COLUMNS``; ``stamp_s`` = the
-  triggering sample's stamp, ``type`` in partial_slip / onset / termination);
-- ``friction_<foot>.csv``: one row per solved frame (``FRAME_COLUMNS``).
+publishes; alert header.stamp = trigger stamp offline). Writes ``friction_<foot>.csv``: one
+row per solved frame (``FRAME_COLUMNS``). (``alerts.csv``, every emitter's alerts, is written by
+the report module's ``AlertsCsv`` from the ``slip/alerts`` this stage emits.)
 
 Parameters: the ``/<foot>/slip_predictor`` entry of the params file.
 """
@@ -41,8 +39,6 @@ from shoe_floor_ros.msgconv.pressure import field_from_msg
 from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
 
-ALERT_COLUMNS = ("stamp_s", "type", "source", "foot", "evidence", "rcof", "rcof_valid",
-                 "available_cof", "slip_fraction", "confidence", "sequence")
 FRAME_COLUMNS = ("stamp_s", "beam_count", "slip_fraction", "global_slip", "mu", "demand_n",
                  "capacity_n", "iterations", "residual_n", "converged", "max_deflection_m",
                  "solve_ms")
@@ -52,10 +48,6 @@ def predictor_config(params: dict[str, dict[str, Any]], foot: str) -> SlipPredic
     cfg = config_from_dict(SlipPredictorConfig, node_params(params, f"/{foot}/slip_predictor"))
     cfg.foot = cfg.foot or foot
     return cfg
-
-
-def _evidence_names(mask: int) -> str:
-    return "+".join(n for b, n in ((1, "model"), (2, "rcof"), (4, "vision")) if mask & b)
 
 
 class SlipStage(Stage):
@@ -136,36 +128,5 @@ class SlipStage(Stage):
                 "ms_per_frame": round(1e3 * self.compute_s / max(len(self.frames), 1), 3)}
 
 
-class AlertsCsv(Stage):
-    """Collects the slip stages' alerts of all feet into one ``alerts.csv``."""
-
-    name = "slip_alerts"
-
-    def __init__(self, stages: list[SlipStage]) -> None:
-        super().__init__()
-        self.stages = stages
-
-    def on_message(self, env: Envelope) -> None:  # pragma: no cover - consumes nothing
-        pass
-
-    def finish(self, out_dir: Path | None) -> dict[str, Any]:
-        alerts = sorted((a for st in self.stages for a in st.alerts),
-                        key=lambda a: (a.stamp_ns, a.foot, a.sequence))
-        if out_dir is not None:
-            with (out_dir / "alerts.csv").open("w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(ALERT_COLUMNS)
-                for a in alerts:
-                    w.writerow([f"{a.stamp_ns / 1e9:.6f}", a.type, a.source_name, a.foot,
-                                _evidence_names(a.evidence_mask), f"{a.rcof:.4f}",
-                                int(a.rcof_valid), f"{a.available_cof:.4g}",
-                                f"{a.slip_fraction:.4f}", f"{a.confidence:.3f}", a.sequence])
-        counts: dict[str, int] = {}
-        for a in alerts:
-            counts[f"{a.foot}_{a.type}"] = counts.get(f"{a.foot}_{a.type}", 0) + 1
-        return counts
-
-
 def build(params: dict[str, dict[str, Any]], feet: list[str]) -> list[Stage]:
-    stages = [SlipStage(foot, predictor_config(params, foot)) for foot in feet]
-    return [*stages, AlertsCsv(stages)]
+    return [SlipStage(foot, predictor_config(params, foot)) for foot in feet]
