@@ -54,7 +54,8 @@ def test_two_processes_exchange_and_record(tmp_path: Path, spawn, shoe_floor) ->
     rec = spawn(*shoe_floor, "record", str(out), "--topics", "/left/slip/alerts",
                 "/left/rcof/state", "--max-messages", str(N_ALERTS + N_STATES))
     # recorder and listener must both be matched before the replay publishes anything
-    player = spawn(*shoe_floor, "replay", str(src), "--rate", "2", "--wait-subscribers", "1")
+    player = spawn(*shoe_floor, "replay", str(src), "--rate", "2", "--wait-subscribers", "1",
+                   "--expect", "/left/slip/alerts=2")        # the listener too, not only the recorder
     # the replayer creates the topics; the recorder subscribes once it discovers them
     rec.wait_for("subscribed /left/slip/alerts")
     rec.wait_for("subscribed /left/rcof/state")
