@@ -42,7 +42,9 @@ def test_never_overwrites(tmp_path: Path) -> None:
         BagWriter(tmp_path / "b")
 
 
-def test_truncated_bag_is_a_clear_error(tmp_path: Path) -> None:
+def test_truncated_to_nothing_is_a_clear_error(tmp_path: Path) -> None:
+    """Cut inside its only chunk, the bag holds no intact data: one error naming the bag (a
+    bag with intact chunks left is read with a warning: test_bag_faults.py)."""
     _wrench_bag(tmp_path / "b", n=200)
     mcap = next((tmp_path / "b").glob("*.mcap"))
     data = mcap.read_bytes()
@@ -51,7 +53,7 @@ def test_truncated_bag_is_a_clear_error(tmp_path: Path) -> None:
         with BagReader(tmp_path / "b") as r:
             for _ in r.messages():
                 pass
-    assert str(tmp_path / "b") in str(exc.value)
+    assert str(tmp_path / "b") in str(exc.value) and "no MCAP data" in str(exc.value)
 
 
 def test_garbage_is_a_clear_error(tmp_path: Path) -> None:

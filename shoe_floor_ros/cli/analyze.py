@@ -49,6 +49,12 @@ def run(args: argparse.Namespace) -> int:
     n = pipe.run_bag(args.bag, progress=not args.no_progress)
     out = Path(args.out) if args.out else None
     summary = pipe.finish(out)
-    print(f"analyzed {n} messages from {args.bag}" + (f"; wrote {out}" if out else ""))
-    print(json.dumps({"messages": n, **{k: v for k, v in summary.items() if v}}, default=str))
+    from shoe_floor_ros.bag.reader import BagReader
+
+    with BagReader(args.bag) as bag:  # trial / subject from `record --trial/--subject`
+        who = {k: bag.custom_data[k] for k in ("trial", "subject") if k in bag.custom_data}
+    print(f"analyzed {n} messages from {args.bag}" + (f"; wrote {out}" if out else "")
+          + "".join(f"; {k} {v}" for k, v in who.items()))
+    print(json.dumps({"messages": n, **who, **{k: v for k, v in summary.items() if v}},
+                     default=str))
     return 0

@@ -12,6 +12,7 @@ from shoe_floor_ros.config import ConfigError
 SUBCOMMANDS = {
     "graph": "graph",
     "record": "record",
+    "bag": "bag",
     "replay": "replay",
     "analyze": "analyze",
     "simulate": "simulate",

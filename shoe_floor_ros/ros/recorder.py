@@ -4,6 +4,11 @@ Subscriptions are raw (CDR bytes are written as received, no decode). Topics are
 every 0.1 s; each subscription takes the publishers' reliability and durability (a reliable
 subscriber would not match a best-effort publisher) with a deep keep-last queue so bursts are
 not dropped. Log time = host receive time; header stamps inside the messages are untouched.
+
+Crash safety, splitting and a full disk: see ``shoe_floor_ros.bag.writer`` and docs/recording.md.
+The writer flushes on the message path and on the 0.1 s discovery timer (a quiet stream still
+reaches the disk within ``flush_interval_s``); a write error (disk full) stops the recording
+with one message and a bag readable up to its last flushed chunk.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from pathlib import Path
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from shoe_floor_ros.bag.writer import BagWriter
+from shoe_floor_ros.bag.writer import BagError, BagWriter
 from shoe_floor_ros.ros.msgtypes import message_class
 
 SKIPPED_BY_DEFAULT = ("/rosout", "/parameter_events")
@@ -26,15 +31,22 @@ RECORD_DEPTH = 10000
 class Recorder(Node):
     def __init__(self, out: str | Path, topics: list[str] | None = None,
                  max_messages: int | None = None, node_name: str = "shoe_floor_recorder",
-                 namespace: str = "") -> None:
+                 namespace: str = "", custom_data: dict[str, str] | None = None,
+                 flush_interval_s: float = 1.0, max_bag_size: int = 0,
+                 max_bag_duration_s: float = 0.0) -> None:
         super().__init__(node_name, namespace=namespace)
-        self.writer = BagWriter(out)
+        self.writer = BagWriter(out, custom_data, flush_interval_s=flush_interval_s,
+                                max_bag_size=max_bag_size, max_bag_duration_s=max_bag_duration_s)
         self.wanted = None if not topics else set(topics)
         self.max_messages = max_messages
         self._subs: dict[str, object] = {}
         self.done = False
         self._discover()
-        self._timer = self.create_timer(0.1, self._discover)
+        self._timer = self.create_timer(0.1, self._tick)
+
+    def _tick(self) -> None:
+        self.writer.flush_if_due()
+        self._discover()
 
     def _qos_for(self, topic: str) -> QoSProfile | None:
         infos = self.get_publishers_info_by_topic(topic)
@@ -79,19 +91,33 @@ class Recorder(Node):
 
     def close(self) -> None:
         self.writer.close()
-        print(f"[record] wrote {self.writer.count} messages to {self.writer.path}", flush=True)
+        w = self.writer
+        if w.failed is not None and w.flushed < w.count:
+            print(f"[record] kept {w.flushed} of {w.count} messages in {w.path}", flush=True)
+        else:
+            print(f"[record] wrote {w.count} messages to {w.path} ({len(w.files)} file(s))",
+                  flush=True)
 
 
 def record(out: str, topics: list[str] | None, max_messages: int | None,
-           duration_s: float | None) -> int:
+           duration_s: float | None, custom_data: dict[str, str] | None = None,
+           flush_interval_s: float = 1.0, max_bag_size: int = 0,
+           max_bag_duration_s: float = 0.0) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     rclpy.init(args=sys.argv[:1])
-    node = Recorder(out, topics, max_messages)
+    try:
+        node = Recorder(out, topics, max_messages, custom_data=custom_data,
+                        flush_interval_s=flush_interval_s, max_bag_size=max_bag_size,
+                        max_bag_duration_s=max_bag_duration_s)
+    except BagError:
+        rclpy.try_shutdown()
+        raise
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     t_end = None if duration_s is None else time.monotonic() + duration_s
+    status = 0
     try:
         while rclpy.ok() and not node.done:
             executor.spin_once(timeout_sec=0.05)
@@ -99,8 +125,11 @@ def record(out: str, topics: list[str] | None, max_messages: int | None,
                 break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except BagError as exc:
+        print(f"shoe-floor record: {exc}", file=sys.stderr, flush=True)
+        status = 1
     finally:
         node.close()
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return status
