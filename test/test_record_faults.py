@@ -17,9 +17,11 @@ from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.bag.recover import recover
 
 HERE = Path(__file__).resolve().parent
-RATE_HZ = 500.0
+RATE_HZ = 200.0
 #: the recorder's idle flush tick (ros/recorder.py) plus scheduling slack on a loaded 2-core VM
 TICK_S = 0.15
+#: published but still in flight to the recorder at the kill (DDS delivery on a loaded machine)
+IN_FLIGHT_S = 0.5
 
 
 def _kept(bag: Path) -> list[tuple[int, int]]:
@@ -41,35 +43,32 @@ def _wait_first_flush(bag: Path, rec, timeout_s: float = 30.0) -> None:
 
 
 def test_kill_9_loses_at_most_the_flush_interval(tmp_path: Path, spawn, shoe_floor) -> None:
+    """Each run its own publisher: a SIGKILLed reliable reader stays matched until its DDS lease
+    ends (Fast DDS: 20 s), which holds back a new recorder on the same writer meanwhile."""
     rng = random.Random()
     seed = rng.randrange(10**6)
     rng.seed(seed)
-    runs = [(1.0, rng.uniform(0.0, 2.5)), (1.0, rng.uniform(0.0, 2.5)), (0.25, rng.uniform(0.0, 1.5))]
-    log = tmp_path / "sent.txt"
-    first = spawn(*shoe_floor, "record", str(tmp_path / "bag0"), "--topics", "/seq",
-                  "--flush-interval-s", str(runs[0][0]))
-    pub = spawn(sys.executable, str(HERE / "seq_publisher.py"), "--rate", str(RATE_HZ),
-                "--duration", "40", "--log", str(log))
-    first.wait_for("[record] subscribed /seq")
-    pub.wait_for("[pub] streaming")
+    runs = [(1.0, rng.uniform(0.0, 2.0)), (1.0, rng.uniform(0.0, 2.0)), (0.25, rng.uniform(0.0, 1.0))]
     kills = []
     for k, (interval, after_s) in enumerate(runs):
-        rec = first if k == 0 else spawn(*shoe_floor, "record", str(tmp_path / f"bag{k}"),
-                                         "--topics", "/seq", "--flush-interval-s", str(interval))
+        log = tmp_path / f"sent{k}.txt"
+        rec = spawn(*shoe_floor, "record", str(tmp_path / f"bag{k}"), "--topics", "/seq",
+                    "--flush-interval-s", str(interval))
+        pub = spawn(sys.executable, str(HERE / "seq_publisher.py"), "--rate", str(RATE_HZ),
+                    "--duration", "30", "--log", str(log))
         _wait_first_flush(tmp_path / f"bag{k}", rec)
         time.sleep(after_s)  # the random moment of the crash (not a wait for a condition)
         t_kill = time.time_ns()
         rec.p.kill()
         rec.p.wait(10)
-        kills.append((interval, t_kill))
-    pub.p.send_signal(2)  # stop the stream early; the log of what was sent is written on exit
-    pub.wait_for("[pub] published", timeout_s=20)
-    sent = _sent(log)
-    for k, (interval, t_kill) in enumerate(kills):
+        pub.p.send_signal(2)  # stop the stream; the log of what was sent is written on exit
+        pub.wait_for("[pub] published", timeout_s=20)
+        kills.append((interval, t_kill, _sent(log)))
+    for k, (interval, t_kill, sent) in enumerate(kills):
         bag = tmp_path / f"bag{k}"
         rep = recover(bag)
         kept = _kept(bag)
-        assert rep.kept == len(kept) > 0, f"seed {seed}: run {k} kept nothing ({rep}, {kills})"
+        assert rep.kept == len(kept) > 0, f"seed {seed}: run {k} kept nothing ({rep})"
         seqs = [s for s, _ in kept]
         assert seqs == list(range(seqs[0], seqs[-1] + 1)), f"seed {seed}: a gap in run {k}"
         lost_s = (t_kill - kept[-1][1]) * 1e-9  # last kept receive time to the kill
@@ -80,7 +79,7 @@ def test_kill_9_loses_at_most_the_flush_interval(tmp_path: Path, spawn, shoe_flo
               f"published; lost {lost}: received in the last {lost_s:.3f} s before the kill, "
               f"published in the last {lost_pub_s:.3f} s")
         assert lost_s <= interval + TICK_S, f"seed {seed}: run {k} lost {lost_s:.3f} s"
-        assert lost <= RATE_HZ * (interval + TICK_S) + 25, f"seed {seed}: run {k} lost {lost}"
+        assert lost <= RATE_HZ * (interval + TICK_S + IN_FLIGHT_S), f"seed {seed}: run {k} lost {lost}"
 
 
 def _stop_pub_on_exit(pub) -> None:
