@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from shoe_floor_ros.bag.reader import BagReader
-from shoe_floor_ros.cli.analyze import build_stages
+from shoe_floor_ros.offline.stages import build_stages
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.core.friction.floors import FLOORS
 from shoe_floor_ros.core.timebase import stamp_to_ns

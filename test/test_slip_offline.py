@@ -83,7 +83,7 @@ def test_slip_stage_counts_bad_frames_and_emits_messages(tmp_path: Path) -> None
 
 
 def _analyze(bag: Path, params: dict) -> tuple[list, list]:
-    from shoe_floor_ros.cli.analyze import build_stages
+    from shoe_floor_ros.offline.stages import build_stages
 
     stages = build_stages(params, ["left"], ["pressure", "slip"])
     pipe = Pipeline(stages)

@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     ap.add_argument("--repeat", type=int, default=3, help="timed passes per configuration")
     args = ap.parse_args(argv)
 
-    from shoe_floor_ros.cli.analyze import build_stages
+    from shoe_floor_ros.offline.stages import build_stages
 
     params = load_params_file(args.config)
     with BagReader(args.bag) as r:

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 from pathlib import Path
 
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.offline.stages import build_stages
 
 DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "graph.yaml"
 
@@ -23,17 +23,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--stages", nargs="*", default=None, help="only these stages")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
-
-
-def build_stages(params: dict, feet: list[str], only: list[str] | None = None) -> list:
-    from shoe_floor_ros.offline.stages import STAGE_MODULES
-
-    stages = []
-    for mod in STAGE_MODULES:
-        if only and mod not in only:
-            continue
-        stages += importlib.import_module(f"shoe_floor_ros.offline.stages.{mod}").build(params, feet)
-    return stages
 
 
 def run(args: argparse.Namespace) -> int:

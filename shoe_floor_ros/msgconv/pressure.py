@@ -55,17 +55,37 @@ def psecr_from_msg(msg: Any) -> PsecrFrame:
 
 
 
+def _scalars(est: PressureEstimate) -> list[float]:
+    p = est.params
+    return [est.total_force_n, est.cop_x_m, est.cop_y_m, est.contact_length_m, p.heel_scale_n,
+            p.toe_scale_n, p.heel_mu, p.heel_sigma, p.toe_mu, p.toe_sigma]
+
+
+def publishable(est: PressureEstimate) -> bool:
+    """The ``valid`` flag of the estimate's PressureField: valid and every number finite."""
+    return bool(est.valid and np.all(np.isfinite(est.field.values))
+                and all(np.isfinite(v) for v in _scalars(est)))
+
+
+def published_field(est: PressureEstimate) -> GridField | None:
+    """What :func:`field_from_msg` reads back from the estimate's PressureField (``None`` when
+    it is flagged not valid): the offline hand-over between stages, without the message."""
+    if not publishable(est):
+        return None
+    f = est.field
+    return GridField(f.grid, np.asarray(f.values, dtype=float), np.asarray(f.mask, dtype=bool))
+
+
 def build_pressure_field(types: Any, est: PressureEstimate, stamp_ns: int,
                          frame_id: str) -> Any:
     """A PressureField message from an estimate. Invalid estimates carry zeros, never NaN."""
     rb = is_rosbags(types.PressureField)
     g = est.field.grid
     p = est.params
-    finite = np.all(np.isfinite(est.field.values))
-    values = est.field.values if (est.valid and finite) else np.zeros(g.shape)
-    scal = [est.total_force_n, est.cop_x_m, est.cop_y_m, est.contact_length_m, p.heel_scale_n,
-            p.toe_scale_n, p.heel_mu, p.heel_sigma, p.toe_mu, p.toe_sigma]
-    ok = est.valid and finite and all(np.isfinite(v) for v in scal)
+    ok = publishable(est)
+    finite = est.valid and bool(np.all(np.isfinite(est.field.values)))
+    values = est.field.values if finite else np.zeros(g.shape)
+    scal = _scalars(est)
     if not ok:
         scal = [0.0] * len(scal)
     coeffs = np.asarray(p.legendre_coefficients, float) if ok else np.zeros(0)

@@ -70,6 +70,17 @@ def build_rcof_alert(types: Any, publish_ns: int, trigger_ns: int, frame_id: str
         sequence=int(a.sequence))
 
 
+def rclpy_rcof_types() -> Any:
+    """The message classes the builders need, rclpy (live)."""
+    from builtin_interfaces.msg import Time
+    from shoe_floor_msgs.msg import GaitEvent as GaitEventMsg
+    from shoe_floor_msgs.msg import RcofState, SlipAlert, StepSummary
+    from std_msgs.msg import Header
+
+    return SimpleNamespace(RcofState=RcofState, GaitEvent=GaitEventMsg, StepSummary=StepSummary,
+                           SlipAlert=SlipAlert, Header=Header, Time=Time)
+
+
 def rosbags_rcof_types() -> Any:
     """The message classes the builders need, from the rosbags typestore (offline)."""
     from shoe_floor_ros.bag.typestore import typestore

@@ -16,7 +16,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon
+from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
 from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.pipeline import DOT_LOST, DOT_OUTSIDE, DOT_SLIP, FrameResult
 from shoe_floor_ros.msgconv.common import f64_array, header_msg, is_rosbags, typed_array
@@ -123,12 +123,45 @@ def build_camera_info(types: Any, cam: CameraModel, stamp_ns: int,
 
 
 # ----------------------------------------------------------------------------- contour / dots
+def _contour_ok(c: ContactPolygon) -> bool:
+    return bool(c.valid) and all(np.isfinite(v) for v in (c.origin_in_shoe_x_m,
+                                                          c.origin_in_shoe_y_m,
+                                                          c.heading_in_shoe_rad))
+
+
+def published_contour(res: FrameResult) -> ContactPolygon:
+    """What ``polygon_from_contour`` reads back from the result's ContactContour: the offline
+    hand-over to the pressure stage, without the message."""
+    c = res.contour
+    if not _contour_ok(c):
+        return ContactPolygon(np.zeros(0), np.zeros(0), ContourSource.NONE)
+    try:
+        src = ContourSource(int(c.source))
+    except ValueError:
+        src = ContourSource.NONE
+    return ContactPolygon(np.asarray(c.x_m, dtype=float), np.asarray(c.y_m, dtype=float), src,
+                          float(c.origin_in_shoe_x_m), float(c.origin_in_shoe_y_m),
+                          float(c.heading_in_shoe_rad))
+
+
+def _dots_ok(res: FrameResult) -> bool:
+    return bool(res.dots_valid) and all(np.all(np.isfinite(a))
+                                        for a in (res.ref_m, res.cur_m, res.disp_m))
+
+
+def published_slip_fraction(res: FrameResult) -> float | None:
+    """What ``vision_slip_fraction`` reads back from the result's DotField (offline hand-over)."""
+    if not _dots_ok(res):
+        return None
+    v = float(res.slip_area_fraction) if np.isfinite(res.slip_area_fraction) else 0.0
+    return v if 0.0 <= v <= 1.0 else None
+
+
 def build_contact_contour(types: Any, res: FrameResult, frame_id: str) -> Any:
     """ContactContour from a frame result; invalid (and zeros, never NaN) without a contour."""
     rb = is_rosbags(types.ContactContour)
     c: ContactPolygon = res.contour
-    ok = bool(c.valid) and all(np.isfinite(v) for v in (c.origin_in_shoe_x_m, c.origin_in_shoe_y_m,
-                                                        c.heading_in_shoe_rad))
+    ok = _contour_ok(c)
     x = c.x_m if ok else np.zeros(0)
     y = c.y_m if ok else np.zeros(0)
     return types.ContactContour(
@@ -144,7 +177,7 @@ def build_dot_field(types: Any, res: FrameResult, frame_id: str = "floor") -> An
     """DotField from a frame result (floor frame). Non-finite entries are never published."""
     rb = is_rosbags(types.DotField)
     arrays = [res.ref_m, res.cur_m, res.disp_m]
-    ok = res.dots_valid and all(np.all(np.isfinite(a)) for a in arrays)
+    ok = _dots_ok(res)
     n = len(res.dot_ids) if ok else 0
     ref, cur, disp = (a if ok else np.zeros((0, 2)) for a in arrays)
     frac = float(res.slip_area_fraction) if ok and np.isfinite(res.slip_area_fraction) else 0.0

@@ -12,7 +12,7 @@ recorded from the live graph can be recomputed and compared.
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,13 +20,30 @@ from typing import Any
 from shoe_floor_ros.bag.reader import BagReader
 
 
-@dataclass
 class Envelope:
-    """One item on the bus: an absolute topic, its log time and the payload."""
+    """One item on the bus: an absolute topic, its log time and the payload (a message).
 
-    topic: str
-    log_time_ns: int
-    payload: Any
+    A processor stage hands on its core output instead (``value``, what the consumer's decoder
+    would make of the message, :mod:`shoe_floor_ros.processors.values`); the message is then
+    built only if a stage reads ``payload`` (once, on first access: read it in ``on_message``).
+    """
+
+    __slots__ = ("_encode", "_payload", "log_time_ns", "topic", "value")
+
+    def __init__(self, topic: str, log_time_ns: int, payload: Any = None, *,
+                 value: Any = None, encode: Callable[[], Any] | None = None) -> None:
+        self.topic = topic
+        self.log_time_ns = log_time_ns
+        self._payload = payload
+        self.value = value
+        self._encode = encode
+
+    @property
+    def payload(self) -> Any:
+        if self._payload is None and self._encode is not None:
+            self._payload = self._encode()
+            self._encode = None
+        return self._payload
 
 
 class Stage:

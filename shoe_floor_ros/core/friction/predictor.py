@@ -10,7 +10,6 @@ the PressureField message).
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 
 from shoe_floor_ros.core.friction.alerts import Alert, AlertConfig, Evidence, SlipAlertMachine
@@ -138,81 +137,3 @@ class SlipPredictor:
                       rcof, rcof_ok, vision_slip_fraction,
                       fz_n >= self.cfg.rcof_gate_n and not unloading)
         return res, self.machine.update(ev)
-
-
-class VisionLatch:
-    """The newest vision slip fraction, used for a sample only if stamped within ``max_age_ns``
-    of it (the camera runs at 112 fps, not on the shoe's trigger)."""
-
-    def __init__(self, max_age_ns: int = 20_000_000) -> None:
-        self.max_age_ns = max_age_ns
-        self._last: tuple[int, float] | None = None
-
-    def add(self, stamp_ns: int, slip_fraction: float | None) -> None:
-        if slip_fraction is not None:
-            self._last = (stamp_ns, slip_fraction)
-
-    def at(self, stamp_ns: int) -> float | None:
-        if self._last is not None and abs(self._last[0] - stamp_ns) <= self.max_age_ns:
-            return self._last[1]
-        return None
-
-
-@dataclass
-class _Wrench:
-    stamp_ns: int
-    fx_n: float
-    fy_n: float
-    fz_n: float
-
-
-class StampPairer:
-    """Pairs pressure fields with the total wrench of the same sample stamp.
-
-    The pressure field carries the stamp of the wrench sample it was computed from
-    (docs/topics.md, Clocks); fields wait (bounded) for their wrench, wrenches are kept in a
-    short history. Returns ready pairs in arrival order.
-    """
-
-    def __init__(self, tolerance_ns: int = 6_000_000, history: int = 64,
-                 max_wait_ns: int = 100_000_000) -> None:
-        self.tol = int(tolerance_ns)
-        self.max_wait = int(max_wait_ns)
-        self._wrenches: deque[_Wrench] = deque(maxlen=history)
-        self._fields: deque[tuple[int, GridField | None]] = deque(maxlen=history)
-        self.dropped = 0
-
-    def _match(self, stamp_ns: int) -> _Wrench | None:
-        best, best_d = None, self.tol + 1
-        for w in self._wrenches:
-            d = abs(w.stamp_ns - stamp_ns)
-            if d < best_d:
-                best, best_d = w, d
-        return best
-
-    def add_wrench(self, stamp_ns: int, fx_n: float, fy_n: float, fz_n: float
-                   ) -> list[tuple[int, GridField | None, _Wrench]]:
-        w = _Wrench(stamp_ns, fx_n, fy_n, fz_n)
-        self._wrenches.append(w)
-        ready: list[tuple[int, GridField | None, _Wrench]] = []
-        keep: deque[tuple[int, GridField | None]] = deque(maxlen=self._fields.maxlen)
-        for s, f in self._fields:
-            m = self._match(s)
-            if m is not None:
-                ready.append((s, f, m))
-            elif stamp_ns - s > self.max_wait:
-                self.dropped += 1
-            else:
-                keep.append((s, f))
-        self._fields = keep
-        return ready
-
-    def add_field(self, stamp_ns: int, fld: GridField | None
-                  ) -> list[tuple[int, GridField | None, _Wrench]]:
-        m = self._match(stamp_ns)
-        if m is not None:
-            return [(stamp_ns, fld, m)]
-        if len(self._fields) == self._fields.maxlen:
-            self.dropped += 1
-        self._fields.append((stamp_ns, fld))
-        return []

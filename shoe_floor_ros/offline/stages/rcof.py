@@ -1,6 +1,8 @@
-"""Offline twin of ``rcof_monitor``: the streaming core per total-wrench message (emitting
-``/<foot>/rcof/state``, ``gait/events``, ``gait/steps``, ``rcof/alerts`` for later stages), then
-at the end the vectorised analysis of the whole record (exact stance %, optional zero-lag filter).
+"""Offline twin of ``rcof_monitor``: :class:`~shoe_floor_ros.processors.rcof.RcofProcessor` per
+foot through the generic :class:`~shoe_floor_ros.offline.processor_stage.ProcessorStage`
+(emitting ``/<foot>/rcof/state``, ``gait/events``, ``gait/steps``, ``rcof/alerts`` for later
+stages), then at the end the vectorised analysis of the whole record (exact stance %, optional
+zero-lag filter).
 
 Files written into the output directory:
 
@@ -21,19 +23,14 @@ from typing import Any
 import numpy as np
 
 from shoe_floor_ros.config import config_from_dict, node_params
-from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
-from shoe_floor_ros.core.rcof.offline import analyze_record
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig, RcofSample
+from shoe_floor_ros.core.rcof.offline import RecordAnalysis, analyze_record
 from shoe_floor_ros.core.rcof.steps import StepSummaryData
-from shoe_floor_ros.msgconv.rcof import (
-    build_gait_event,
-    build_rcof_alert,
-    build_rcof_state,
-    build_step_summary,
-    rosbags_rcof_types,
-    to_ns,
-)
-from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns
+from shoe_floor_ros.msgconv.rcof import to_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
+from shoe_floor_ros.offline.processor_stage import ProcessorStage
+from shoe_floor_ros.processors.rcof import STATE, STEPS, RcofProcessor
 
 STEP_COLUMNS = ("foot", "step_index", "heel_strike_s", "toe_off_s", "stance_duration_s",
                 "peak_rcof_weight_acceptance", "peak_rcof_weight_acceptance_time_s",
@@ -59,81 +56,75 @@ def step_row(foot: str, t0_ns: int, s: StepSummaryData) -> list[Any]:
             f"{s.slip_probability:.6g}", int(s.partial)]
 
 
-class _Foot:
+class RcofFootStage(ProcessorStage):
+    """One foot: the streaming processor, plus every decoded sample kept for the record analysis."""
+
+    proc: RcofProcessor
+
     def __init__(self, foot: str, cfg: RcofMonitorConfig) -> None:
-        self.foot = foot
+        super().__init__(RcofProcessor(cfg, foot, live=False))
         self.cfg = cfg
-        self.monitor = RcofMonitor(cfg)
-        self.frame = f"shoe_{foot}"
-        self.t0_ns: int | None = None
         self.stamps: list[int] = []
         self.forces: list[tuple[float, float, float]] = []
         self.online: list[tuple[float, bool, float]] = []
         self.online_steps: list[StepSummaryData] = []
+        self.record_analysis: RecordAnalysis | None = None
 
+    def consume(self, topic: str, value: Any, log_ns: int) -> None:
+        w: StampedWrench = value
+        self.stamps.append(w.stamp_ns)
+        self.forces.append((w.fx_n, w.fy_n, w.fz_n))
+        super().consume(topic, value, log_ns)
 
-class RcofStage(Stage):
-    name = "rcof"
+    def record(self, topic: str, out: Any) -> None:
+        if topic == STATE:
+            s: RcofSample = out.value
+            self.online.append((s.rcof, s.valid, s.stance_percent))
+        elif topic == STEPS:
+            self.online_steps.append(out)
 
-    def __init__(self, cfgs: dict[str, RcofMonitorConfig]) -> None:
-        super().__init__()
-        self.feet = {f"/{foot}/ft/total_wrench": _Foot(foot, cfg) for foot, cfg in cfgs.items()}
-        self.inputs = tuple(self.feet)
-        self.outputs = tuple(f"/{foot}/{t}" for foot in cfgs
-                             for t in ("rcof/state", "gait/events", "gait/steps", "rcof/alerts"))
-        self.types = rosbags_rcof_types()
-        self.malformed = 0
-
-    def on_message(self, env: Envelope) -> None:
-        ft = self.feet[env.topic]
-        try:
-            stamp_ns = wrench_stamp_ns(env.payload)
-            fx, fy, fz = wrench_force(env.payload)
-        except (AttributeError, TypeError, ValueError):
-            self.malformed += 1
-            return
-        if ft.t0_ns is None:
-            ft.t0_ns = stamp_ns
-        ft.stamps.append(stamp_ns)
-        ft.forces.append((fx, fy, fz))
-        out = ft.monitor.update((stamp_ns - ft.t0_ns) * 1e-9, fx, fy, fz)
-        self._emit(ft, env.log_time_ns, stamp_ns, out)
-
-    def _emit(self, ft: _Foot, log_ns: int, stamp_ns: int | None, out: Any) -> None:
-        p, t, fr, t0 = f"/{ft.foot}/", self.types, ft.frame, ft.t0_ns or 0
-        if out.sample is not None and stamp_ns is not None:
-            s = out.sample
-            ft.online.append((s.rcof, s.valid, s.stance_percent))
-            self.emit(p + "rcof/state", log_ns, build_rcof_state(t, stamp_ns, fr, s))
-        for ev in out.events:
-            self.emit(p + "gait/events", log_ns, build_gait_event(t, t0, fr, ft.foot, ev))
-        if out.step is not None:
-            ft.online_steps.append(out.step)
-            self.emit(p + "gait/steps", log_ns, build_step_summary(t, t0, fr, ft.foot, out.step))
-        if out.alert is not None:
-            trig = stamp_ns if stamp_ns is not None else to_ns(t0, out.alert.t_s)
-            self.emit(p + "rcof/alerts", log_ns, build_rcof_alert(t, trig, trig, fr, ft.foot, out.alert))
+    @property
+    def t0_ns(self) -> int:
+        return self.proc.t0_ns or 0
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
-        summary: dict[str, Any] = {"malformed": self.malformed}
+        self.flush(self.stamps[-1] if self.stamps else 0)
+        if self.stamps:
+            st = np.array(self.stamps, dtype=np.int64)
+            f = np.array(self.forces, dtype=np.float64)
+            self.record_analysis = analyze_record((st - self.t0_ns) * 1e-9, f[:, 0], f[:, 1],
+                                                  f[:, 2], self.cfg, "offline")
+        return {}          # reported by RcofSummary, in one entry for all feet
+
+
+class RcofSummary(Stage):
+    """After the per-foot stages: ``steps.csv``, ``steps_online.csv``, ``rcof_<foot>.csv`` and
+    the ``rcof`` summary (per foot: samples, steps, monitor counts, sample rate)."""
+
+    name = "rcof"
+
+    def __init__(self, feet: list[RcofFootStage]) -> None:
+        super().__init__()
+        self.feet = feet
+
+    def on_message(self, env: Envelope) -> None:  # pragma: no cover - consumes nothing
+        pass
+
+    def finish(self, out_dir: Path | None) -> dict[str, Any]:
+        summary: dict[str, Any] = {"malformed": sum(ft.proc.malformed.count for ft in self.feet)}
         rows: list[list[Any]] = []
         online_rows: list[list[Any]] = []
-        for ft in self.feet.values():
-            last_log = ft.stamps[-1] if ft.stamps else 0
-            self._emit(ft, last_log, None, ft.monitor.finish())
-            if not ft.stamps:
+        for ft in self.feet:
+            rec = ft.record_analysis
+            if rec is None:
                 continue
-            t0 = ft.t0_ns or 0
-            st = np.array(ft.stamps, dtype=np.int64)
-            f = np.array(ft.forces, dtype=np.float64)
-            rec = analyze_record((st - t0) * 1e-9, f[:, 0], f[:, 1], f[:, 2], ft.cfg, "offline")
-            rows += [step_row(ft.foot, t0, s) for s in rec.steps]
-            online_rows += [step_row(ft.foot, t0, s) for s in ft.online_steps]
+            rows += [step_row(ft.foot, ft.t0_ns, s) for s in rec.steps]
+            online_rows += [step_row(ft.foot, ft.t0_ns, s) for s in ft.online_steps]
             summary[ft.foot] = {"samples": len(ft.stamps), "steps": len(rec.steps),
-                                "steps_online": len(ft.online_steps), **ft.monitor.counts,
+                                "steps_online": len(ft.online_steps), **ft.proc.monitor.counts,
                                 "sample_rate_hz": round(rec.sample_rate_hz, 3)}
             if out_dir is not None:
-                self._write_samples(out_dir / f"rcof_{ft.foot}.csv", t0, rec, ft.online)
+                _write_samples(out_dir / f"rcof_{ft.foot}.csv", ft.t0_ns, rec, ft.online)
         if out_dir is not None:
             for name, rr in (("steps.csv", rows), ("steps_online.csv", online_rows)):
                 with (out_dir / name).open("w", newline="") as fh:
@@ -142,18 +133,23 @@ class RcofStage(Stage):
                     w.writerows(rr)
         return summary
 
-    @staticmethod
-    def _write_samples(path: Path, t0_ns: int, rec: Any, online: list[tuple[float, bool, float]]) -> None:
-        n = len(rec.t_s)
-        # the stream drops exactly the samples the offline analysis drops, so the rows align
-        on = np.array(online, dtype=np.float64) if len(online) == n else np.zeros((n, 3))
-        t_abs = (t0_ns + np.round(rec.t_s * 1e9)) / 1e9
-        cols = [t_abs, rec.fx_n, rec.fy_n, rec.fz_n, rec.rcof, rec.valid.astype(int),
-                rec.in_stance.astype(int), rec.stance_percent, on[:, 0], on[:, 1], on[:, 2]]
-        fmt = ["%.6f", "%.4f", "%.4f", "%.4f", "%.6f", "%d", "%d", "%.3f", "%.6f", "%.0f", "%.3f"]
-        np.savetxt(path, np.column_stack(cols), delimiter=",", fmt=fmt, header=",".join(SAMPLE_COLUMNS),
-                   comments="")
+
+def _write_samples(path: Path, t0_ns: int, rec: RecordAnalysis,
+                   online: list[tuple[float, bool, float]]) -> None:
+    n = len(rec.t_s)
+    # the stream drops exactly the samples the offline analysis drops, so the rows align
+    on = np.array(online, dtype=np.float64) if len(online) == n else np.zeros((n, 3))
+    t_abs = (t0_ns + np.round(rec.t_s * 1e9)) / 1e9
+    cols = [t_abs, rec.fx_n, rec.fy_n, rec.fz_n, rec.rcof, rec.valid.astype(int),
+            rec.in_stance.astype(int), rec.stance_percent, on[:, 0], on[:, 1], on[:, 2]]
+    fmt = ["%.6f", "%.4f", "%.4f", "%.4f", "%.6f", "%d", "%d", "%.3f", "%.6f", "%.0f", "%.3f"]
+    np.savetxt(path, np.column_stack(cols), delimiter=",", fmt=fmt, header=",".join(SAMPLE_COLUMNS),
+               comments="")
 
 
 def build(params: dict[str, dict[str, Any]], feet: list[str]) -> list[Stage]:
-    return [RcofStage({foot: monitor_config(params, foot) for foot in feet})]
+    stages = [RcofFootStage(foot, monitor_config(params, foot)) for foot in feet]
+    return [*stages, RcofSummary(stages)]
+
+
+__all__ = ["RcofFootStage", "RcofSummary", "Stamped", "build", "monitor_config", "step_row"]

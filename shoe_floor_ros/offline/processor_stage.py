@@ -1,0 +1,62 @@
+"""The one offline adapter of every model processor (:mod:`shoe_floor_ros.processors`).
+
+:class:`ProcessorStage` subscribes to the processor's inputs resolved for its foot. A bag
+message is decoded by the processor (malformed: counted and dropped, the live policy); a value
+an earlier processor stage handed on is used as it is. Each core output is emitted as an
+:class:`~shoe_floor_ros.offline.pipeline.Envelope` carrying the hand-over value (for topics a
+processor consumes) and the message, built only if a later stage reads it. Model stages
+subclass it to keep per-sample rows (``record``) and write their CSV files (``finish``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from shoe_floor_ros.offline.pipeline import Envelope, Stage
+from shoe_floor_ros.processors.base import Processor
+from shoe_floor_ros.topics import strip_foot
+
+
+class ProcessorStage(Stage):
+    def __init__(self, proc: Processor, name: str | None = None) -> None:
+        super().__init__()
+        self.proc = proc
+        self.foot = proc.foot
+        self.name = name or f"{proc.diag_name}_{proc.foot}"
+        self._rel = {proc.resolve(t): t for t in proc.inputs}
+        self._out = {t: proc.resolve(t) for t in proc.outputs}
+        self.inputs = tuple(self._rel)
+        self.outputs = tuple(self._out.values())
+
+    def on_message(self, env: Envelope) -> None:
+        topic = self._rel.get(env.topic) or strip_foot(env.topic)[1]
+        value = env.value if env.value is not None else self.proc.decode(topic, env.payload)
+        if value is not None:
+            self.consume(topic, value, env.log_time_ns)
+
+    def consume(self, topic: str, value: Any, log_ns: int) -> None:
+        """One decoded input: step the processor, record and emit its outputs."""
+        self._emit_all(log_ns, self.proc.step(topic, value, None))
+
+    def _emit_all(self, log_ns: int, outs: list[tuple[str, Any]]) -> None:
+        for t, out in outs:
+            self.record(t, out)
+            self._emit_one(t, out, log_ns)
+
+    def _emit_one(self, topic: str, out: Any, log_ns: int) -> None:
+        assert self._bus is not None, "stage not bound to a pipeline"
+        handoff = self.proc.handoff(topic, out)
+        value = None if handoff is NotImplemented else handoff
+        self._bus.dispatch(Envelope(self._out[topic], log_ns, value=value,
+                                    encode=lambda: self.proc.encode(topic, out, None)), after=self)
+
+    def flush(self, log_ns: int) -> None:
+        """Emit what the processor still holds at the end of the record."""
+        self._emit_all(log_ns, self.proc.flush())
+
+    def record(self, topic: str, out: Any) -> None:
+        """Hook: keep what the files and the report need from one output."""
+
+    def finish(self, out_dir: Path | None) -> dict[str, Any]:
+        return self.proc.summary()

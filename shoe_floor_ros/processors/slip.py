@@ -1,0 +1,145 @@
+"""Slip processor: pressure field + total wrench (+ dot slip fraction) -> friction field, alerts.
+
+Seed 000 Sec. 3.2 (beam-spring network) and Sec. 4 (alerts) through
+:class:`~shoe_floor_ros.core.friction.predictor.SlipPredictor`. A pressure field is paired with
+the total wrench of the same stamp (it was computed from it, :class:`StampPairer`); the newest
+dot field's slip fraction is latched for samples near its stamp (:class:`VisionLatch`).
+Outputs: ``friction/field`` (stamp = the input sample's) and ``slip/alerts`` (``trigger_stamp``
+= triggering sample, ``header.stamp`` = publish time live, trigger time offline).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from shoe_floor_ros.core.friction.alerts import Alert
+from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
+from shoe_floor_ros.core.friction.solver import FrictionResult
+from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.latency import LatencyStats
+from shoe_floor_ros.core.pairing import StampPairer, VisionLatch
+from shoe_floor_ros.msgconv.friction import (
+    build_friction_field,
+    build_slip_alert,
+    rclpy_friction_types,
+    rosbags_friction_types,
+)
+from shoe_floor_ros.processors.base import Health, Output, Processor
+from shoe_floor_ros.processors.values import (
+    Stamped,
+    StampedWrench,
+    decode_dots,
+    decode_pressure_field,
+    decode_wrench,
+)
+
+FIELD, ALERTS = "friction/field", "slip/alerts"
+
+
+@dataclass(frozen=True)
+class FrictionFrame:
+    """One solved (or unsolvable: ``result`` None) sample of the friction model."""
+
+    stamp_ns: int
+    result: FrictionResult | None
+    grid: GridSpec | None
+    solve_s: float
+
+
+class SlipProcessor(Processor):
+    node_name = "slip_predictor"
+    diag_name = "slip"
+    config_class = SlipPredictorConfig
+
+    def __init__(self, cfg: SlipPredictorConfig, foot: str, live: bool = True) -> None:
+        super().__init__(cfg, foot, live)
+        cfg.foot = foot
+        self.cfg = cfg
+        self.core = SlipPredictor(cfg)
+        self.pairer: StampPairer[GridField | None] = StampPairer(int(cfg.pair_tolerance_s * 1e9))
+        self.vision = VisionLatch()
+        self.types = rclpy_friction_types() if live else rosbags_friction_types()
+        self.frame = f"{foot}_contact"
+        self.decoders = {"pressure/field": decode_pressure_field, "ft/total_wrench": decode_wrench,
+                         "contact/dots": decode_dots}
+        self.outputs = (FIELD, ALERTS)
+        self.frames = 0
+        self.alerts = 0
+        self.compute_s = 0.0
+        self.max_compute_s = 0.0
+        #: publish time - sample stamp (live): friction field per sample, alert per decision
+        self.latency, self.alert_latency = LatencyStats(), LatencyStats()
+
+    def step(self, topic: str, value: Any, now_ns: int | None) -> list[Output]:
+        if topic == "pressure/field":
+            pairs = self.pairer.add_item(value.stamp_ns, value.value)
+        elif topic == "ft/total_wrench":
+            pairs = self.pairer.add_wrench(value)
+        else:
+            self.vision.add(value.stamp_ns, value.value)
+            return []
+        out: list[Output] = []
+        for stamp, fld, w in pairs:
+            out += self._solve(stamp, fld, w)
+        return out
+
+    def _solve(self, stamp: int, fld: GridField | None, w: StampedWrench) -> list[Output]:
+        vis = self.vision.at(stamp)
+        t0 = time.perf_counter()
+        res, alerts = self.core.update(stamp, fld, w.fx_n, w.fy_n, w.fz_n, vis)
+        dt = time.perf_counter() - t0
+        self.compute_s += dt
+        self.max_compute_s = max(self.max_compute_s, dt)
+        self.frames += 1
+        self.alerts += len(alerts)
+        out: list[Output] = [(FIELD, FrictionFrame(stamp, res, None if fld is None else fld.grid,
+                                                   dt))]
+        return out + [(ALERTS, a) for a in alerts]
+
+    def encode(self, topic: str, out: Any, now_ns: int | None) -> Any:
+        if topic == FIELD:
+            f: FrictionFrame = out
+            msg = build_friction_field(self.types, f.result, f.stamp_ns, self.frame, f.grid)
+            if now_ns is not None:
+                self.latency.add(f.stamp_ns, time.time_ns())
+            return msg
+        a: Alert = out
+        if now_ns is not None:
+            self.alert_latency.add(a.decided_ns or a.stamp_ns, now_ns)
+        return build_slip_alert(self.types, a, a.stamp_ns if now_ns is None else now_ns,
+                                f"shoe_{self.foot}")
+
+    def describe(self, topic: str, out: Any) -> str | None:
+        if topic != ALERTS:
+            return None
+        a: Alert = out
+        return (f"{self.foot} {a.type} source={a.source_name} seq={a.sequence} "
+                f"trigger={a.stamp_ns / 1e9:.6f}")
+
+    def health(self) -> Health:
+        c = self.core.counters
+        h = Health({k: getattr(c, k) for k in
+                    ("frames", "solved", "no_contact", "bad_input", "unconverged")})
+        h.values.update(unpaired_dropped=self.pairer.dropped, malformed=self.malformed.count,
+                        alerts=self.alerts,
+                        ms_per_frame=1e3 * self.compute_s / max(self.frames, 1),
+                        max_ms_per_frame=1e3 * self.max_compute_s,
+                        sliding=self.core.machine.sliding)
+        for k, v in self.latency.summary().items():
+            h.values[f"field_{k}"] = v
+        for k, v in self.alert_latency.summary().items():
+            h.values[f"alert_{k}"] = v
+        if c.bad_input or self.malformed.count or c.unconverged or self.pairer.dropped:
+            h.warning = (f"{c.bad_input} bad input ({c.last_error}), {self.malformed.count} "
+                         f"malformed, {c.unconverged} unconverged, "
+                         f"{self.pairer.dropped} unpaired")
+        return h
+
+    def banner(self) -> str:
+        return (f"foot={self.foot} mode={self.cfg.mode} mu_static={self.cfg.mu_static:g} "
+                f"mu_dynamic={self.cfg.mu_dynamic:g} ready")
+
+
+__all__ = ["FrictionFrame", "SlipProcessor", "Stamped"]

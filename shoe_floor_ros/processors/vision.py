@@ -1,0 +1,156 @@
+"""Vision processor: floor camera frames -> contact contour and dot field of one foot.
+
+Seed 000 Sec. 2, Figs. 2(d), 6, 10 through :class:`~shoe_floor_ros.core.vision.pipeline.VisionPipeline`
+(laser contour, landmark registration, dot identification, deformation, stick/slip). Inputs:
+``/camera/image_raw`` (and, offline, ``/camera/image_compressed``: PNG frames the simulator may
+store downscaled; offline, a frame of the camera's aspect but another size is scaled to the
+configured camera, which costs accuracy; live, a frame not of the camera's size is malformed) and ``/camera/camera_info`` (when ``use_camera_info``; used when its
+size is the configured camera's, the floor scale following from the configured floor distance).
+Outputs, stamped with the image's stamp: ``contact/contour`` (frame ``<foot>_contact``),
+``contact/dots`` (frame ``floor``) and, live, ``contact/markers`` at ``markers_rate_hz``. An
+unmeasurable frame (blank, no laser, landmarks not found) is published ``valid = false``.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import cv2
+import numpy as np
+
+from shoe_floor_ros.core.contour import ContactPolygon
+from shoe_floor_ros.core.interfaces import Stamped
+from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.core.vision.camera_model import CameraModel
+from shoe_floor_ros.core.vision.pipeline import ContourExtractorConfig, FrameResult, VisionPipeline
+from shoe_floor_ros.core.vision.sole_layout import make_sole_layout
+from shoe_floor_ros.msgconv.vision import (
+    build_contact_contour,
+    build_dot_field,
+    build_markers,
+    camera_from_info,
+    compressed_to_numpy,
+    image_to_numpy,
+    published_contour,
+    published_slip_fraction,
+    rclpy_vision_types,
+    rosbags_vision_types,
+)
+from shoe_floor_ros.processors.base import DECODE_ERRORS, Health, Output, Processor
+
+RAW, COMPRESSED, INFO = "/camera/image_raw", "/camera/image_compressed", "/camera/camera_info"
+CONTOUR, DOTS, MARKERS = "contact/contour", "contact/dots", "contact/markers"
+
+
+class VisionProcessor(Processor):
+    node_name = "contour_extractor"
+    diag_name = "contour_extractor"
+    config_class = ContourExtractorConfig
+
+    def __init__(self, cfg: ContourExtractorConfig, foot: str, live: bool = True) -> None:
+        super().__init__(cfg, foot, live)
+        self.cfg = cfg
+        self.types = rclpy_vision_types() if live else rosbags_vision_types()
+        self.pipe = VisionPipeline(cfg.camera, make_sole_layout(cfg.layout), cfg.vision)
+        self.decoders = {RAW: self._decode_raw}
+        if not live:
+            self.decoders[COMPRESSED] = self._decode_compressed
+        if cfg.use_camera_info:
+            self.decoders[INFO] = self._decode_info
+        self.outputs = (CONTOUR, DOTS, MARKERS) if live else (CONTOUR, DOTS)
+        self.contact_frame = f"{foot}_contact"
+        self.frames = self.invalid = self.gaps = self.rescaled = self.info_ignored = 0
+        self.process_s = 0.0
+        self._last_stamp_ns: int | None = None
+        self._last_marker = 0.0
+
+    # ------------------------------------------------------------------ decode
+    def _fit(self, stamp_ns: int, img: np.ndarray) -> Stamped[np.ndarray]:
+        cam = self.pipe.camera
+        if img.shape != (cam.height_px, cam.width_px) and not self.live:
+            h, w = img.shape
+            if abs(w * cam.height_px - h * cam.width_px) > max(w, h):
+                raise ValueError(f"frame {w}x{h} does not match the camera aspect")
+            img = cv2.resize(img, (cam.width_px, cam.height_px), interpolation=cv2.INTER_LINEAR)
+            self.rescaled += 1
+        return Stamped(stamp_ns, img)
+
+    def _decode_raw(self, msg: Any) -> Stamped[np.ndarray]:
+        return self._fit(stamp_to_ns(msg.header.stamp), image_to_numpy(msg))
+
+    def _decode_compressed(self, msg: Any) -> Stamped[np.ndarray]:
+        return self._fit(stamp_to_ns(msg.header.stamp), compressed_to_numpy(msg))
+
+    def _decode_info(self, msg: Any) -> CameraModel:
+        return camera_from_info(msg, self.cfg.camera.floor_distance_m)
+
+    # ------------------------------------------------------------------ step
+    def step(self, topic: str, value: Any, now_ns: int | None) -> list[Output]:
+        if topic == INFO:
+            self._use_camera(value)
+            return []
+        frame: Stamped[np.ndarray] = value
+        try:
+            res = self.pipe.process(frame.value, frame.stamp_ns)
+        except DECODE_ERRORS as exc:       # an image the pipeline cannot take: malformed
+            self.drop(topic, exc)
+            return []
+        self.frames += 1
+        self.process_s += res.process_s
+        if self._last_stamp_ns is not None and self.cfg.frame_rate_hz > 0:
+            gap = (frame.stamp_ns - self._last_stamp_ns) * 1e-9 * self.cfg.frame_rate_hz
+            if gap > 1.5:
+                self.gaps += round(gap) - 1
+        self._last_stamp_ns = frame.stamp_ns
+        if not res.valid:
+            self.invalid += 1
+        out: list[Output] = [(CONTOUR, res), (DOTS, res)]
+        if self.live and self.cfg.markers_rate_hz > 0:
+            now = time.monotonic()
+            if now - self._last_marker >= 1.0 / self.cfg.markers_rate_hz:
+                self._last_marker = now
+                out.append((MARKERS, res))
+        return out
+
+    def _use_camera(self, cam: CameraModel) -> None:
+        base = self.cfg.camera
+        if (cam.width_px, cam.height_px) != (base.width_px, base.height_px):
+            self.info_ignored += 1   # frames are rescaled to the configured camera instead
+        elif cam != self.pipe.camera:
+            self.pipe = VisionPipeline(cam, self.pipe.layout, self.cfg.vision)
+            self.log(f"camera model from camera_info: fx={cam.fx_px:.1f} d={cam.distortion}")
+
+    # ------------------------------------------------------------------ encode
+    def encode(self, topic: str, out: FrameResult, now_ns: int | None) -> Any:
+        if topic == CONTOUR:
+            return build_contact_contour(self.types, out, self.contact_frame)
+        if topic == DOTS:
+            return build_dot_field(self.types, out, "floor")
+        return build_markers(self.types, out, "floor", ns=self.foot)
+
+    def handoff(self, topic: str, out: FrameResult) -> Stamped[ContactPolygon | float | None]:
+        if topic == CONTOUR:
+            return Stamped(out.stamp_ns, published_contour(out))
+        return Stamped(out.stamp_ns, published_slip_fraction(out))
+
+    # ------------------------------------------------------------------ reporting
+    def mean_process_ms(self) -> float:
+        return 1e3 * self.process_s / max(self.frames, 1)
+
+    def health(self) -> Health:
+        h = Health({"frames": self.frames, "dropped_malformed": self.malformed.count,
+                    "invalid_frames": self.invalid, "missing_frames_by_stamp": self.gaps,
+                    "mean_process_ms": self.mean_process_ms()})
+        if self.malformed.count:
+            h.warning = (f"{self.malformed.count} malformed messages dropped, last: "
+                         f"{self.malformed.last_error}")
+        return h
+
+    def banner(self) -> str:
+        return (f"ready ({self.pipe.layout.n_dots} dots, "
+                f"{len(self.pipe.layout.landmarks_m)} landmarks)")
+
+    def close(self) -> str | None:
+        return (f"frames={self.frames} dropped={self.malformed.count} invalid={self.invalid} "
+                f"missing={self.gaps} mean_process_ms={self.mean_process_ms():.2f}")

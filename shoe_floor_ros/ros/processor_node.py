@@ -1,0 +1,118 @@
+"""The one rclpy adapter of every model processor (:mod:`shoe_floor_ros.processors`).
+
+A model node is ``class XNode(ProcessorNode): processor_class = XProcessor``. This class declares
+the processor's config dataclass as ROS parameters (:func:`~shoe_floor_ros.ros.params.declare_config`),
+works out the foot (``foot`` parameter, else the namespace's last token, else ``left``), creates a
+publisher per declared output and a subscription per declared input (names, types and QoS from
+:mod:`shoe_floor_ros.topics`), and per message: decode (malformed: counted, the first few logged,
+dropped) -> step -> encode with the publish time -> publish. Counters go to ``/diagnostics``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from typing import Any, ClassVar
+
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+
+from shoe_floor_ros.processors.base import Processor, resolve_foot
+from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.msgtypes import message_class
+from shoe_floor_ros.ros.params import declare_config
+from shoe_floor_ros.ros.qos import for_topic
+from shoe_floor_ros.topics import topic as contract_topic
+
+LOG_FIRST_MALFORMED = 5
+
+
+class ProcessorNode(Node):
+    """Generic node over one processor. Subclasses set ``processor_class`` (and may set
+    ``config_class``: default the processor's)."""
+
+    processor_class: ClassVar[type[Processor]]
+    config_class: ClassVar[type | None] = None
+    hardware_id: ClassVar[str] = "shoe_{foot}"
+    diagnostics_period_s: ClassVar[float] = 0.5
+    report_matches: ClassVar[bool] = False
+
+    def __init__(self, node_name: str, namespace: str = "") -> None:
+        super().__init__(node_name, namespace=namespace)
+        cls = self.config_class or self.processor_class.config_class
+        names = {f.name for f in dataclasses.fields(cls)}
+        foot_param = "" if "foot" in names else self.declare_parameter("foot", "").value
+        self.cfg: Any = declare_config(self, cls)
+        foot = resolve_foot(str(getattr(self.cfg, "foot", "") or foot_param or ""),
+                            self.get_namespace())
+        self.proc = self.processor_class(self.cfg, foot, live=True)
+        self.foot = self.proc.foot
+        self.proc.on_malformed = self._log_malformed  # type: ignore[method-assign]
+        self.proc.log = self._print
+        self.pubs: dict[str, Publisher] = {
+            t: self.create_publisher(message_class(contract_topic(t).msgtype), t, for_topic(t))
+            for t in self.proc.outputs}
+        self.subs = [self.create_subscription(
+            message_class(contract_topic(t).msgtype), t, functools.partial(self._on_message, t),
+            self._qos(t)) for t in self.proc.inputs]
+        period = float(getattr(self.cfg, "diagnostics_period_s", self.diagnostics_period_s))
+        self.diag = Diagnostics(self, period, hardware_id=self.hardware_id.format(foot=self.foot))
+        self.diag.add(self.proc.diag_name, self._diagnose)
+        if self.report_matches:
+            self._matched = {t: 0 for t in self.pubs}
+            self._match_timer = self.create_timer(0.1, self._report_matches)
+        self._print(f"{self.get_fully_qualified_name()} {self.proc.banner()}")
+
+    def _qos(self, name: str) -> QoSProfile:
+        qos = for_topic(name)
+        depth = self.proc.queue_depth.get(name)
+        if depth is None:
+            return qos
+        # contract QoS with a deeper local queue: a short stall then delays samples instead of
+        # dropping them (depth does not affect matching)
+        return QoSProfile(history=qos.history, depth=depth, reliability=qos.reliability,
+                          durability=qos.durability)
+
+    def _print(self, text: str) -> None:
+        print(f"[{self.proc.node_name}] {text}", flush=True)
+
+    def _log_malformed(self, topic: str, exc: Exception) -> None:
+        if self.proc.malformed.count <= LOG_FIRST_MALFORMED:
+            self.get_logger().warning(f"malformed {topic} message dropped: {exc}")
+
+    def _on_message(self, topic: str, msg: Any) -> None:
+        value = self.proc.decode(topic, msg)
+        if value is None:
+            return
+        for t, out in self.proc.step(topic, value, self._now_ns()):
+            self.pubs[t].publish(self.proc.encode(t, out, self._now_ns()))
+            line = self.proc.describe(t, out)
+            if line:
+                self._print(line)
+
+    def _now_ns(self) -> int:
+        return int(self.get_clock().now().nanoseconds)
+
+    def _report_matches(self) -> None:
+        """Log when the number of matched subscribers of an output changes (tools wait on it)."""
+        for t, p in self.pubs.items():
+            n = p.get_subscription_count()
+            if n != self._matched[t]:
+                self._matched[t] = n
+                self._print(f"{p.topic_name} matched {n} subscriber(s)")
+
+    def _diagnose(self, st: Status) -> None:
+        h = self.proc.health()
+        for k, v in h.values.items():
+            st.set(k, v)
+        if h.warning:
+            st.worst(WARN, h.warning)
+
+    def close(self) -> None:
+        line = self.proc.close()
+        if line:
+            self._print(line)
+
+
+__all__ = ["ProcessorNode"]
