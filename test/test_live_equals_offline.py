@@ -11,11 +11,11 @@ import pytest
 import yaml
 
 from shoe_floor_ros.bag.reader import BagReader
-from shoe_floor_ros.offline.stages import build_stages
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.core.friction.floors import FLOORS
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
+from shoe_floor_ros.offline.stages import build_stages
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "delayed_slip_soap"

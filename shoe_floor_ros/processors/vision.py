@@ -4,8 +4,9 @@ Seed 000 Sec. 2, Figs. 2(d), 6, 10 through :class:`~shoe_floor_ros.core.vision.p
 (laser contour, landmark registration, dot identification, deformation, stick/slip). Inputs:
 ``/camera/image_raw`` (and, offline, ``/camera/image_compressed``: PNG frames the simulator may
 store downscaled; offline, a frame of the camera's aspect but another size is scaled to the
-configured camera, which costs accuracy; live, a frame not of the camera's size is malformed) and ``/camera/camera_info`` (when ``use_camera_info``; used when its
-size is the configured camera's, the floor scale following from the configured floor distance).
+configured camera, which costs accuracy; live, a frame not of the camera's size is malformed)
+and ``/camera/camera_info`` (when ``use_camera_info``; used when its size is the configured
+camera's, the floor scale following from the configured floor distance).
 Outputs, stamped with the image's stamp: ``contact/contour`` (frame ``<foot>_contact``),
 ``contact/dots`` (frame ``floor``) and, live, ``contact/markers`` at ``markers_rate_hz``. An
 unmeasurable frame (blank, no laser, landmarks not found) is published ``valid = false``.
