@@ -145,6 +145,10 @@ class Processor:
         """A line the live node prints for this output, if any (alerts, steps)."""
         return None
 
+    def reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
+        """Live fields of ``cfg`` changed in place (``{name: (old, new)}``): take them up from
+        the next sample (the core's ``reconfigure``)."""
+
     def flush(self) -> list[Output]:
         """End of a record (offline): outputs still pending."""
         return []

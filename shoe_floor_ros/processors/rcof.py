@@ -78,6 +78,9 @@ class RcofProcessor(Processor):
             res.append((ALERTS, Stamped(trig, out.alert)))
         return res
 
+    def reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
+        self.monitor.reconfigure()
+
     def encode(self, topic: str, out: Any, now_ns: int | None) -> Any:
         t, fr, t0 = self.types, self.frame, self.t0_ns or 0
         if topic == STATE:

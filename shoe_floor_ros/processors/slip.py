@@ -98,6 +98,9 @@ class SlipProcessor(Processor):
                                                    dt))]
         return out + [(ALERTS, a) for a in alerts]
 
+    def reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
+        self.core.reconfigure()
+
     def encode(self, topic: str, out: Any, now_ns: int | None) -> Any:
         if topic == FIELD:
             f: FrictionFrame = out

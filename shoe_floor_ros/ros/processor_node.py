@@ -6,6 +6,9 @@ works out the foot (``foot`` parameter, else the namespace's last token, else ``
 publisher per declared output and a subscription per declared input (names, types and QoS from
 :mod:`shoe_floor_ros.topics`), and per message: decode (malformed: counted, the first few logged,
 dropped) -> step -> encode with the publish time -> publish. Counters go to ``/diagnostics``.
+Live parameter changes (the config class's ``LIVE_PARAMETERS``, :mod:`shoe_floor_ros.ros.params`)
+reach :meth:`Processor.reconfigure`; a node whose config holds the floor's COF publishes it on
+``/floor/condition`` at start-up and after a change (:mod:`shoe_floor_ros.ros.floor`).
 """
 
 from __future__ import annotations
@@ -14,14 +17,17 @@ import dataclasses
 import functools
 from typing import Any, ClassVar
 
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
 
+from shoe_floor_ros.core.friction.floors import FLOOR_PARAMETERS
 from shoe_floor_ros.processors.base import Processor, resolve_foot
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.msgtypes import message_class
-from shoe_floor_ros.ros.params import declare_config
+from shoe_floor_ros.ros.params import READ_ONLY_TEXT, declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.topics import topic as contract_topic
 
@@ -42,11 +48,14 @@ class ProcessorNode(Node):
         super().__init__(node_name, namespace=namespace)
         cls = self.config_class or self.processor_class.config_class
         names = {f.name for f in dataclasses.fields(cls)}
-        foot_param = "" if "foot" in names else self.declare_parameter("foot", "").value
-        self.cfg: Any = declare_config(self, cls)
+        foot_param = "" if "foot" in names else self.declare_parameter("foot", "", ParameterDescriptor(
+            read_only=True, description=READ_ONLY_TEXT)).value
+        self.cfg: Any = declare_config(self, cls, on_change=self._reconfigure)
         foot = resolve_foot(str(getattr(self.cfg, "foot", "") or foot_param or ""),
                             self.get_namespace())
         self.proc = self.processor_class(self.cfg, foot, live=True)
+        kind = self.proc.node_name
+        self.floor = FloorPublisher(self, kind, self.cfg) if kind in FLOOR_PARAMETERS else None
         self.foot = self.proc.foot
         self.proc.on_malformed = self._log_malformed  # type: ignore[method-assign]
         self.proc.log = self._print
@@ -63,6 +72,13 @@ class ProcessorNode(Node):
             self._matched = {t: 0 for t in self.pubs}
             self._match_timer = self.create_timer(0.1, self._report_matches)
         self._print(f"{self.get_fully_qualified_name()} {self.proc.banner()}")
+
+    def _reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
+        """After a live parameter change (``ros.params``): the processor takes it up, and the
+        floor is republished if it changed."""
+        self.proc.reconfigure(changed)
+        if self.floor is not None:
+            self.floor.changed(changed)
 
     def _qos(self, name: str) -> QoSProfile:
         qos = for_topic(name)
