@@ -72,7 +72,7 @@ def test_registry_matches_modules() -> None:
 
 
 def test_missing_input_names_effect_and_input() -> None:
-    with pytest.raises(SceneError, match=r"effect 'ft' needs input 'pressure'.*declare 'pressure'"):
+    with pytest.raises(SceneError, match=r"effect 'ft' needs input 'pressure'.*declare .*'pressure'"):
         build_stages(scene(effects=[]))
     with pytest.raises(SceneError, match=r"gait 'heel_slip' needs input 'heel_dynamics'.*'heel_contact'"):
         build_stages(scene(gait={"kind": "heel_slip"}))

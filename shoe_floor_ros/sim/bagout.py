@@ -24,6 +24,16 @@ from shoe_floor_ros.topics import topic
 PF_OK, PF_NO_CONTACT, PF_EDGE = 0, 1, 4
 
 
+class _NoModel:
+    heel_scale_n = toe_scale_n = heel_mu = heel_sigma = toe_mu = toe_sigma = 0.0
+    legendre_order = 0
+    section_x_m: tuple[float, ...] = ()
+    legendre_coefficients: tuple[float, ...] = ()
+
+
+_NO_MODEL = _NoModel()
+
+
 class _Msgs:
     def __init__(self) -> None:
         self.T = typestore().types
@@ -107,7 +117,7 @@ def write_bag(res: SimResult, path: str | Path) -> int:
                 available_cof=float(kin.available_cof[i])))
             fld = pres.fields[i] if pres is not None else None
             if fld is not None and pres is not None:
-                pp = pres.params[i]
+                pp = pres.params[i] or _NO_MODEL   # truth model: no log-normal parameters
                 poly = pres.polygons[i]
                 vals = np.where(fld.mask, fld.values, 0.0)
                 tot = float(vals.sum()) * fld.grid.cell_area_m2

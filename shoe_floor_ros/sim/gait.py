@@ -122,7 +122,11 @@ def sample_times(scene: Scene) -> tuple[np.ndarray, np.ndarray, float, float]:
 
 
 def build_kinematics(scene: Scene, foot: str, heel: object | None = None) -> Kinematics:
-    """Stance state for ``foot``; ``heel`` is the heel_contact product (gait ``heel_slip``)."""
+    """Stance state for ``foot``; ``heel`` is the heel_contact product (gait ``heel_slip``).
+    Gait ``contact_truth`` comes from the independent truth model (:mod:`.truth`)."""
+    if scene.gait.kind == "contact_truth":
+        from shoe_floor_ros.sim.truth.scene_kinematics import truth_kinematics
+        return truth_kinematics(scene, foot)
     t, stamp, stance, cycle = sample_times(scene)
     n = t.size
     bw = scene.subject.mass_kg * G_M_S2

@@ -15,7 +15,8 @@ Schema (all keys optional except ``name``; units in the key names)::
     rate_hz: 100                     # sensor sample rate (seed 000: all sensors at 100 Hz)
     start_stamp_ns: 1700000000000000000   # fixed epoch of the first sample (bit-identical bags)
     subject: {mass_kg: 80, speed_m_s: 1.3}
-    gait: {kind: normal | delayed_slip | slip_and_stop | heel_slip, stance_s: auto, swing_s: auto}
+    gait: {kind: normal | delayed_slip | slip_and_stop | heel_slip (consistency checks)
+           | contact_truth (independent truth, docs/validation.md), stance_s: auto, swing_s: auto}
     floor: {contaminant: dry | soap, mu_static: (Table 1), mu_dynamic: (Table 1)}
     sole: {thickness_m: 0.005, shore_a: 70}
     sensors: {ft: {}, psecr: {}, camera: {}}   # a sensor present = its effect runs
@@ -37,7 +38,7 @@ import yaml
 from shoe_floor_ros.core.friction.floors import TABLE_1_COF
 from shoe_floor_ros.topics import FEET
 
-GAIT_KINDS = ("normal", "delayed_slip", "slip_and_stop", "heel_slip")
+GAIT_KINDS = ("normal", "delayed_slip", "slip_and_stop", "heel_slip", "contact_truth")
 SENSOR_EFFECTS = ("ft", "psecr", "camera")
 DEFAULT_EPOCH_NS = 1_700_000_000_000_000_000
 SCENES_DIR = Path(__file__).resolve().parents[2] / "config" / "scenes"

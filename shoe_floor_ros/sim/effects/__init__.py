@@ -28,6 +28,8 @@ REGISTRY: dict[str, EffectSpec] = {
                        "seed 002 Archard wear of the outsole after a sliding distance"),
     "pressure": EffectSpec(_P + "pressure", ("pressure",),
                            "true normal-load field (seed 000 Eq. 1-2 forward model)"),
+    "contact_pressure": EffectSpec(_P + "contact_pressure", ("pressure",),
+                                   "truth model's load / shear fields (gait contact_truth)"),
     "friction": EffectSpec(_P + "friction", ("friction",),
                            "true friction / slip field (seed 000 beam-spring solver)"),
     "ft": EffectSpec(_P + "ft", ("ft",), "forefoot / hindfoot 6-DOF F/T sensors and total wrench"),

@@ -79,6 +79,8 @@ def run(ctx: Any, params: Params, products: dict[str, dict[str, Any]]) -> None:
             if res is not None:
                 # beams follow np.nonzero(mask) order (build_network), same as here
                 fx, fy = res.friction_x_n, res.friction_y_n
+            elif hasattr(pres, "shear_n"):          # truth model: its own per-cell shear
+                fx, fy = pres.shear_n(i)
             else:
                 tot = fz.sum()
                 share = fz / tot if tot > 0 else fz

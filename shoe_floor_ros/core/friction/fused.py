@@ -1,0 +1,239 @@
+"""Fused slip detector from the total wrench: evidence that does not need the exact COF, an online
+COF estimate from confirmed slides, margin and debounce (issue 12 item 2; docs/validation.md).
+
+Per foot, one sample at a time (``update(stamp_ns, fx, fy, fz)``, shoe frame, ground reaction):
+
+- ``rcof``: RCOF = |F_t| / F_z (F_z >= ``gate_n``) at or above ``(1 - margin)`` x the current
+  kinetic-COF estimate mu_hat (initially the configured mu_kinetic; ``margin_learned`` once
+  mu_hat comes from a confirmed slide). The margin is what lets a floor whose true COF is below
+  the configured one still be caught: a sliding foot sits at RCOF = mu_k, not above it;
+- ``coulomb``: the Coulomb signature of a sliding contact, shear tracking mu F_z while F_z changes:
+  over the last ``window`` samples the RCOF stays within ``flat_tol`` (relative) of its mean while
+  F_z changes by >= ``fz_change_min`` (relative). A held foot's shear follows the walking demand,
+  not the normal force;
+  (in the first ``early_s`` of contact the slope may be up to ``+rise_tol``: a held foot's RCOF
+  falls there, a sliding one on a lubricated floor rises with the slide speed) and bends from
+  the chord by <= ``curv_tol`` (a peak of the demand is not a cone);
+- ``drop``: the static -> kinetic break: the RCOF falls by >= ``drop_min`` (relative) in one
+  sample from at least the margin below mu_hat (in early stance only while F_z still rises: a
+  held foot's RCOF falls there anyway; later it rises towards push-off, so a fall is a break);
+- onset: ``rcof`` and (``coulomb`` or ``drop``) on ``debounce`` consecutive samples, loaded (not
+  unloading at toe-off, :class:`~shoe_floor_ros.core.rcof.rcof.UnloadingGate`);
+- termination: the foot re-sticks when the shear leaves the sliding cone: RCOF below
+  ``(1 - term_drop)`` x the slide's own median RCOF (no configured COF needed) on
+  ``term_debounce`` samples, or contact ends;
+- partial slip warning: RCOF >= ``partial_ratio`` x mu_hat while held (re-armed below
+  ``0.8 partial_ratio`` mu_hat);
+- online COF: a slide confirmed by >= ``learn_min_samples`` samples with a flat RCOF updates
+  mu_hat <- (1 - learn_rate) mu_hat + learn_rate median(RCOF of the slide).
+
+Every knob is chosen on the tuning split of the truth population (``shoe-floor bench detection``).
+Bad input (non-finite, out-of-order stamps) is counted and dropped; no alert carries a NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+from shoe_floor_ros.core.friction.alerts import (
+    ONSET,
+    PARTIAL_SLIP,
+    SOURCE_RCOF,
+    TERMINATION,
+    Alert,
+)
+from shoe_floor_ros.core.rcof.rcof import UnloadingGate
+
+
+@dataclass
+class FusedConfig:
+    mu_static: float = 1.05            # configured (e.g. a tribometer reading)
+    mu_kinetic: float = 0.75
+    gate_n: float = 50.0
+    margin: float = 0.25               # before any confirmed slide (mu_hat = configured)
+    margin_learned: float = 0.1        # once mu_hat was learned from a confirmed slide
+    use_coulomb: bool = True
+    window: int = 3
+    flat_tol: float = 0.06
+    rise_tol: float = 0.3
+    curv_tol: float = 0.04
+    early_s: float = 0.25
+    use_drop: bool = True
+    drop_min: float = 0.1
+    fz_change_min: float = 0.03
+    debounce: int = 1
+    term_drop: float = 0.15
+    term_debounce: int = 2
+    partial_ratio: float = 0.8
+    learn: bool = True
+    learn_rate: float = 0.7
+    learn_min_samples: int = 4
+    unloading_fraction: float = 0.3
+
+    def __post_init__(self) -> None:
+        for name in ("mu_static", "mu_kinetic"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+        for name in ("margin", "margin_learned", "flat_tol", "rise_tol", "curv_tol",
+                     "fz_change_min", "term_drop", "drop_min", "early_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and 0.0 <= v < 1.0):
+                raise ValueError(f"{name} must be in [0, 1), got {v!r}")
+        if not (math.isfinite(self.learn_rate) and 0.0 < self.learn_rate <= 1.0):
+            raise ValueError(f"learn_rate must be in (0, 1], got {self.learn_rate!r}")
+        for name in ("window", "debounce", "term_debounce", "learn_min_samples"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
+        if not (math.isfinite(self.gate_n) and self.gate_n > 0):
+            raise ValueError(f"gate_n must be > 0, got {self.gate_n!r}")
+        if not (math.isfinite(self.partial_ratio) and self.partial_ratio > 0):
+            raise ValueError(f"partial_ratio must be > 0, got {self.partial_ratio!r}")
+        UnloadingGate(self.unloading_fraction)
+
+
+@dataclass
+class FusedCounters:
+    samples: int = 0
+    bad_input: int = 0
+    learned: int = 0
+
+
+@dataclass
+class FusedSlipDetector:
+    """Streaming fused detector of one foot (see the module docstring)."""
+
+    foot: str = "left"
+    cfg: FusedConfig = field(default_factory=FusedConfig)
+
+    def __post_init__(self) -> None:
+        self.mu_hat = self.cfg.mu_kinetic
+        self.counters = FusedCounters()
+        self.sequence = 0
+        self._last_ns: int | None = None
+        self._win: deque[tuple[float, float]] = deque(maxlen=max(2, self.cfg.window))
+        self._unloading = UnloadingGate(self.cfg.unloading_fraction)
+        self._reset_stance()
+
+    def _reset_stance(self) -> None:
+        self.sliding = False
+        self._partial = False
+        self._run = 0
+        self._run_first: tuple[int, float] | None = None
+        self._term_run = 0
+        self._term_first: tuple[int, float] | None = None
+        self._slide_r: list[float] = []
+        self._win.clear()
+        self._unloading.reset()
+        self._contact_ns: int | None = None
+
+    def evidence(self, r: float, fz: float, early: bool) -> tuple[bool, bool, bool]:
+        """(rcof, coulomb, drop) evidence of the current window (``r``, ``fz`` appended)."""
+        c = self.cfg
+        margin = c.margin_learned if self.counters.learned else c.margin
+        e_r = r >= (1.0 - margin) * self.mu_hat
+        if len(self._win) < max(2, c.window if c.use_coulomb else 2):
+            return e_r, not c.use_coulomb, False
+        rs = [w[0] for w in self._win]
+        fs = [w[1] for w in self._win]
+        # early stance: a held foot's RCOF falls anyway, so only a fall while loading counts
+        e_d = (c.use_drop and rs[-2] >= (1.0 - margin) * self.mu_hat
+               and rs[-2] - rs[-1] >= c.drop_min * rs[-2] and (not early or fs[-1] >= fs[-2]))
+        if not c.use_coulomb:
+            return e_r, True, e_d
+        rs, fs = rs[-c.window:], fs[-c.window:]
+        m = sum(rs) / len(rs)
+        fm = sum(fs) / len(fs)
+        if not (m > 0 and fm > 0 and (max(fs) - min(fs)) >= c.fz_change_min * fm):
+            return e_r, False, e_d
+        slope = (rs[-1] - rs[0]) / m
+        n = len(rs)
+        bend = max((abs(rs[i] - (rs[0] + (rs[-1] - rs[0]) * i / (n - 1))) for i in range(1, n - 1)),
+                   default=0.0) / m
+        if bend > c.curv_tol:          # a peak or a dip: the demand turning, not a cone
+            return e_r, False, e_d
+        # a held foot's RCOF falls after heel strike (the body passes over the foot) and rises
+        # towards push-off; a sliding one stays at mu_k (rising with speed on a lubricated floor)
+        e_c = (-c.flat_tol <= slope <= c.rise_tol) if early else abs(slope) <= c.flat_tol
+        return e_r, e_c, e_d
+
+    def _alert(self, kind: str, first: tuple[int, float], decided_ns: int, mask: int,
+               slip_fraction: float) -> Alert:
+        self.sequence += 1
+        return Alert(kind, first[0], self.foot, SOURCE_RCOF, mask, first[1], True,
+                     float(self.mu_hat), slip_fraction, 1.0, self.sequence, decided_ns)
+
+    def _finish_slide(self) -> None:
+        c = self.cfg
+        rs = sorted(self._slide_r)
+        if c.learn and len(rs) >= c.learn_min_samples:
+            med = rs[len(rs) // 2]
+            if med > 0 and math.isfinite(med):
+                self.mu_hat = (1.0 - c.learn_rate) * self.mu_hat + c.learn_rate * med
+                self.counters.learned += 1
+        self._slide_r = []
+
+    def update(self, stamp_ns: int, fx_n: float, fy_n: float, fz_n: float) -> list[Alert]:
+        """One wrench sample; returns the alerts it completes (0 or 1)."""
+        c = self.cfg
+        if not (math.isfinite(fx_n) and math.isfinite(fy_n) and math.isfinite(fz_n)) or (
+                self._last_ns is not None and stamp_ns <= self._last_ns):
+            self.counters.bad_input += 1
+            return []
+        self._last_ns = stamp_ns
+        self.counters.samples += 1
+        out: list[Alert] = []
+        if fz_n < c.gate_n:
+            if self.sliding:
+                out.append(self._alert(TERMINATION, (stamp_ns, 0.0), stamp_ns, SOURCE_RCOF, 0.0))
+                self._finish_slide()
+            self._reset_stance()
+            return out
+        r = math.hypot(fx_n, fy_n) / fz_n
+        if self._contact_ns is None:
+            self._contact_ns = stamp_ns
+        early = stamp_ns - self._contact_ns < int(c.early_s * 1e9)
+        self._win.append((r, fz_n))
+        unloading = self._unloading.update(fz_n)
+        if self.sliding:
+            self._slide_r.append(r)
+            rs = sorted(self._slide_r)
+            ref = rs[len(rs) // 2]
+            if r < (1.0 - c.term_drop) * ref:
+                if self._term_run == 0:
+                    self._term_first = (stamp_ns, r)
+                self._term_run += 1
+                if self._term_run >= c.term_debounce and self._term_first is not None:
+                    self._slide_r = self._slide_r[:-self._term_run]
+                    out.append(self._alert(TERMINATION, self._term_first, stamp_ns,
+                                           SOURCE_RCOF, 0.0))
+                    self._finish_slide()
+                    self.sliding = False
+                    self._term_run = 0
+                    self._win.clear()
+            else:
+                self._term_run = 0
+            return out
+        e_r, e_c, e_d = self.evidence(r, fz_n, early)
+        if e_r and (e_c or e_d) and not unloading:
+            if self._run == 0:
+                self._run_first = (stamp_ns, r)
+            self._run += 1
+            if self._run >= c.debounce and self._run_first is not None:
+                out.append(self._alert(ONSET, self._run_first, stamp_ns, SOURCE_RCOF, 1.0))
+                self.sliding = True
+                self._slide_r = [w[0] for w in self._win]
+                self._run = 0
+                self._partial = False
+                return out
+        else:
+            self._run = 0
+        if not self._partial and not unloading and r >= c.partial_ratio * self.mu_hat:
+            self._partial = True
+            out.append(self._alert(PARTIAL_SLIP, (stamp_ns, r), stamp_ns, SOURCE_RCOF, 0.0))
+        elif self._partial and r < 0.8 * c.partial_ratio * self.mu_hat:
+            self._partial = False
+        return out

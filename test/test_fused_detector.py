@@ -1,0 +1,115 @@
+"""Fused slip detector (core.friction.fused) on hand-made wrench series, and the scoring rules
+(sim.truth.scoring). The population figures are in ``shoe-floor bench detection``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from shoe_floor_ros.core.friction.alerts import ONSET, PARTIAL_SLIP, TERMINATION
+from shoe_floor_ros.core.friction.fused import FusedConfig, FusedSlipDetector
+from shoe_floor_ros.sim.truth.scoring import Emitted, TrueEvent, score
+
+DT = 10_000_000
+
+
+def _feed(det: FusedSlipDetector, rcof: np.ndarray, fz: np.ndarray, t0: int = 0) -> list:
+    out = []
+    for k, (r, f) in enumerate(zip(rcof, fz)):
+        out += det.update(t0 + k * DT, -r * f, 0.0, f)
+    return out
+
+
+def _stance(n: int = 60) -> np.ndarray:
+    return np.concatenate([[0.0], np.linspace(100.0, 800.0, n // 2),
+                           np.linspace(800.0, 300.0, n // 2), [0.0]])
+
+
+def test_a_coulomb_slide_gives_onset_and_termination() -> None:
+    fz = _stance()
+    r = np.concatenate([[0.0], np.full(20, 0.09), np.linspace(0.06, 0.02, fz.size - 21)])
+    det = FusedSlipDetector(cfg=FusedConfig(mu_static=0.15, mu_kinetic=0.1, margin=0.2))
+    al = _feed(det, r, fz)
+    kinds = [a.type for a in al]
+    assert ONSET in kinds and TERMINATION in kinds
+    on = next(a for a in al if a.type == ONSET)
+    assert on.decided_ns <= 4 * DT
+    assert all(math.isfinite(a.rcof) and math.isfinite(a.available_cof) for a in al)
+
+
+def test_a_held_foot_with_falling_rcof_gives_no_onset_but_without_coulomb_it_does() -> None:
+    """Heel strike on a marginal floor: the RCOF peaks near the (configured) COF then falls as
+    the body passes over the foot. The Coulomb evidence rejects it; without it (RCOF + margin
+    only) the same samples give an onset: the test can fail."""
+    fz = _stance()
+    r = np.concatenate([[0.0], 0.1 * (1.0 - 0.04 * np.arange(fz.size - 1))]).clip(0.0)
+    cfg = FusedConfig(mu_static=0.12, mu_kinetic=0.1, margin=0.2, use_drop=False)
+    assert not [a for a in _feed(FusedSlipDetector(cfg=cfg), r, fz) if a.type == ONSET]
+    cfg_nc = FusedConfig(mu_static=0.12, mu_kinetic=0.1, margin=0.2, use_coulomb=False,
+                         use_drop=False)
+    assert [a for a in _feed(FusedSlipDetector(cfg=cfg_nc), r, fz) if a.type == ONSET]
+
+
+def test_margin_catches_a_floor_below_its_configured_cof() -> None:
+    fz = _stance()
+    r = np.concatenate([[0.0], np.full(fz.size - 1, 0.08)])     # slides at 0.08, told 0.1
+    with_m = FusedSlipDetector(cfg=FusedConfig(mu_static=0.12, mu_kinetic=0.1, margin=0.25))
+    no_m = FusedSlipDetector(cfg=FusedConfig(mu_static=0.12, mu_kinetic=0.1, margin=0.0))
+    assert any(a.type == ONSET for a in _feed(with_m, r, fz))
+    assert not any(a.type == ONSET for a in _feed(no_m, r, fz))
+
+
+def test_online_cof_learns_from_a_confirmed_slide() -> None:
+    fz = _stance()
+    r = np.concatenate([[0.0], np.full(20, 0.08), np.linspace(0.05, 0.02, fz.size - 21)])
+    det = FusedSlipDetector(cfg=FusedConfig(mu_static=0.15, mu_kinetic=0.1, margin=0.25,
+                                            learn_rate=1.0))
+    _feed(det, r, fz)
+    assert det.counters.learned == 1 and det.mu_hat == pytest.approx(0.08, abs=2e-3)
+    off = FusedSlipDetector(cfg=FusedConfig(mu_static=0.15, mu_kinetic=0.1, margin=0.25,
+                                            learn=False))
+    _feed(off, r, fz)
+    assert off.mu_hat == 0.1
+
+
+def test_partial_warning_before_the_rcof_reaches_the_cof() -> None:
+    fz = _stance()
+    r = np.concatenate([[0.0], np.linspace(0.0, 0.095, fz.size - 1)])
+    al = _feed(FusedSlipDetector(cfg=FusedConfig(mu_static=0.12, mu_kinetic=0.1,
+                                                 partial_ratio=0.6)), r, fz)
+    assert [a.type for a in al][:1] == [PARTIAL_SLIP]
+
+
+def test_bad_input_is_counted_and_dropped() -> None:
+    det = FusedSlipDetector()
+    assert det.update(1, float("nan"), 0.0, 500.0) == []
+    assert det.update(2, 0.0, 0.0, 500.0) == []
+    assert det.update(2, 0.0, 0.0, 500.0) == []       # stamp not increasing
+    assert det.counters.bad_input == 2 and det.counters.samples == 1
+
+
+@pytest.mark.parametrize("kw", [dict(margin=1.0), dict(window=0), dict(mu_kinetic=0.0),
+                                dict(debounce=1.5), dict(unloading_fraction=2.0)])
+def test_bad_config_is_a_clear_error(kw) -> None:
+    with pytest.raises(ValueError):
+        FusedConfig(**kw)
+
+
+def test_scoring_rules() -> None:
+    ms = 1_000_000
+    ev = [TrueEvent(100 * ms, 200 * ms, 600 * ms), TrueEvent(1100 * ms, 1150 * ms, 1600 * ms)]
+    alerts = [Emitted("partial_slip", 80 * ms), Emitted("onset", 120 * ms),
+              Emitted("onset", 150 * ms),                 # second onset of one event: false
+              Emitted("termination", 230 * ms),
+              Emitted("onset", 1250 * ms),                # 150 ms late: a miss and a false onset
+              Emitted("onset", 700 * ms)]                 # no slip at all: false
+    s = score(ev, alerts, [0, 1000 * ms])
+    assert (s.events, s.hits, s.false_onsets, s.stances) == (2, 1, 3, 2)
+    assert s.onset_delay_ms == [20.0] and s.term_delay_ms == [30.0]
+    assert s.partial_lead_ms == [20.0]
+    assert s.recall == 0.5 and s.false_per_100 == 150.0
+    early = score(ev[:1], [Emitted("onset", 75 * ms)], [0])
+    assert early.hits == 1 and early.onset_delay_ms == [-25.0]
+    assert score(ev[:1], [Emitted("onset", 65 * ms)], [0]).hits == 0
