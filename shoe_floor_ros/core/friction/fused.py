@@ -49,22 +49,24 @@ from shoe_floor_ros.core.rcof.rcof import UnloadingGate
 
 @dataclass
 class FusedConfig:
+    """Defaults: chosen on the tuning split by ``shoe-floor bench detection`` (docs/validation.md)."""
+
     mu_static: float = 1.05            # configured (e.g. a tribometer reading)
     mu_kinetic: float = 0.75
     gate_n: float = 50.0
-    margin: float = 0.25               # before any confirmed slide (mu_hat = configured)
-    margin_learned: float = 0.1        # once mu_hat was learned from a confirmed slide
+    margin: float = 0.15               # before any confirmed slide (mu_hat = configured)
+    margin_learned: float = 0.06       # once mu_hat was learned from a confirmed slide
     use_coulomb: bool = True
-    window: int = 3
-    flat_tol: float = 0.06
+    window: int = 4
+    flat_tol: float = 0.02
     rise_tol: float = 0.3
-    curv_tol: float = 0.04
+    curv_tol: float = 0.1
     early_s: float = 0.25
     use_drop: bool = True
     drop_min: float = 0.1
-    fz_change_min: float = 0.03
+    fz_change_min: float = 0.0
     debounce: int = 1
-    term_drop: float = 0.15
+    term_drop: float = 0.1
     term_debounce: int = 2
     partial_ratio: float = 0.8
     learn: bool = True
