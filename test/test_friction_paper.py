@@ -1,4 +1,6 @@
 """Seed 000 Sec. 4 qualitative results reproduced on synthetic gaits (models.md Sec. 3).
+Every test here is a consistency check: the synthetic gaits are built to have the paper's
+features (validation against independent truth: test/test_truth_*.py, docs/validation.md).
 
 Inputs: :mod:`shoe_floor_ros.core.friction.synthetic` (GRF profiles with the paper's features and a
 log-normal x Legendre-like footprint). The tests check what the *model* predicts from them.
@@ -32,7 +34,7 @@ DRY = (1.05, 0.75)
 SOAP = (0.1, 0.1)
 
 
-def test_dry_normal_walking_no_slip():
+def test_consistency_dry_normal_walking_no_slip():
     run = run_stance("normal", _cfg(*DRY))
     _t_s, rcof, _fz = gait_profiles("normal")
     assert rcof.max() < DRY[0]
@@ -45,7 +47,7 @@ def test_dry_normal_walking_no_slip():
     assert max(r.slip_load_fraction for r in solved) < 0.15
 
 
-def test_soap_delayed_slip():
+def test_consistency_soap_delayed_slip():
     run = run_stance("delayed_slip", _cfg(*SOAP))
     partial, onset, term = (run.first(k) for k in ("partial_slip", "onset", "termination"))
     assert partial is not None and onset is not None and term is not None
@@ -66,7 +68,7 @@ def test_soap_delayed_slip():
     assert last.network.fz_n[last.stick].mean() > 1.5 * last.network.fz_n.mean()
 
 
-def test_slip_and_stop_termination_earlier_with_normal_force_profile():
+def test_consistency_slip_and_stop_termination_earlier_with_normal_force_profile():
     slip = run_stance("slip_and_stop", _cfg(*SOAP))
     normal = run_stance("slip_and_stop_normal_fz", _cfg(*SOAP))
     for run in (slip, normal):
@@ -80,7 +82,7 @@ def test_slip_and_stop_termination_earlier_with_normal_force_profile():
     assert t_slip >= t_rcof
 
 
-def test_soft_sole_deforms_ten_times_more_than_hard_sole():
+def test_consistency_soft_sole_deforms_ten_times_more_than_hard_sole():
     f = footprint_field(0.20, 0.09, 0.005, 600.0, heel_fraction=0.5)
     fx = -0.2 * 600.0
     hard = solve_ramp_frame(build_network(f, HARD_SOLE), fx, 0.0, 1.05)

@@ -31,7 +31,7 @@ def test_scores_count_hits_misses_and_false_onsets_per_emitter() -> None:
     assert rows[1]["onset_alert_s"] == "" and rows[1]["rcof_monitor_delay_ms"] == 20.0
 
 
-def test_bench_alerts_quick_default_finds_every_slip_without_false_onsets() -> None:
+def test_consistency_bench_alerts_quick_default_finds_every_slip_without_false_onsets() -> None:
     import json
     import subprocess
     import sys

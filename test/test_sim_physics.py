@@ -41,7 +41,7 @@ def test_normal_walking_rcof_below_dry_static_cof() -> None:
     assert 1.05 * bw < fz.max() < 1.25 * bw                            # double hump
 
 
-def test_delayed_slip_reference_behaviour() -> None:
+def test_consistency_delayed_slip_reference_behaviour() -> None:
     k = _run(gait={"kind": "delayed_slip"}, floor={"contaminant": "soap"}).products["left"][
         "kinematics"]
     n = _run().products["left"]["kinematics"]
@@ -65,7 +65,7 @@ def test_delayed_slip_reference_behaviour() -> None:
     assert k.heel_displacement_m.max() > 0.02
 
 
-def test_slip_and_stop_reference_behaviour() -> None:
+def test_consistency_slip_and_stop_reference_behaviour() -> None:
     k = _run(gait={"kind": "slip_and_stop"}, floor={"contaminant": "soap"}).products["left"][
         "kinematics"]
     hs = k.heel_strike_s[0]
@@ -99,7 +99,7 @@ def test_contact_patch_evolution_and_sensor_split() -> None:
     assert np.isfinite(p["psecr"].force_n).all() and (p["psecr"].force_n >= 0).all()
 
 
-def test_soft_sole_deforms_more_than_hard() -> None:
+def test_consistency_soft_sole_deforms_more_than_hard() -> None:
     d = {}
     for name, sole in (("hard", {"thickness_m": 0.005, "shore_a": 70}),
                        ("soft", {"thickness_m": 0.010, "shore_a": 30})):

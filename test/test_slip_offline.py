@@ -96,7 +96,7 @@ def _analyze(bag: Path, params: dict) -> tuple[list, list]:
     return alerts, truth
 
 
-def test_simulated_bags_against_truth() -> None:
+def test_consistency_simulated_bags_against_their_scripted_truth() -> None:
     """The simulator's committed bags through pressure + slip stages (issue 8's scenes)."""
     root = DEFAULT_CONFIG.parents[1] / "bags"
     dry = load_params_file(DEFAULT_CONFIG)

@@ -55,7 +55,7 @@ class FusedConfig:
     mu_kinetic: float = 0.75
     gate_n: float = 50.0
     margin: float = 0.15               # before any confirmed slide (mu_hat = configured)
-    margin_learned: float = 0.06       # once mu_hat was learned from a confirmed slide
+    margin_learned: float = 0.1        # once mu_hat was learned from a confirmed slide
     use_coulomb: bool = True
     window: int = 4
     flat_tol: float = 0.02
