@@ -58,7 +58,7 @@ def test_fused_detector_at_the_dry_cof_gives_no_onset(name: str) -> None:
         step = max(1, round(0.01 / float(np.median(np.diff(d[:, 0])))))   # to 100 Hz
         alerts = []
         for t, fx, fy, fz in d[::step]:
-            alerts += det.update(int(round(t * 1e9)), fx, fy, fz)
+            alerts += det.update(round(t * 1e9), fx, fy, fz)
         assert not [a for a in alerts if a.type == "onset"], (name, foot)
 
 
