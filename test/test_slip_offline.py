@@ -83,7 +83,7 @@ def test_slip_stage_counts_bad_frames_and_emits_messages(tmp_path: Path) -> None
 
 
 def _analyze(bag: Path, params: dict) -> tuple[list, list]:
-    from shoe_floor_ros.cli.analyze import build_stages
+    from shoe_floor_ros.offline.stages import build_stages
 
     stages = build_stages(params, ["left"], ["pressure", "slip"])
     pipe = Pipeline(stages)
@@ -96,7 +96,7 @@ def _analyze(bag: Path, params: dict) -> tuple[list, list]:
     return alerts, truth
 
 
-def test_simulated_bags_against_truth() -> None:
+def test_consistency_simulated_bags_against_their_scripted_truth() -> None:
     """The simulator's committed bags through pressure + slip stages (issue 8's scenes)."""
     root = DEFAULT_CONFIG.parents[1] / "bags"
     dry = load_params_file(DEFAULT_CONFIG)

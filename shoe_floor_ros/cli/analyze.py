@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import sys
 from pathlib import Path
 
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.offline.stages import build_stages
 
 DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "graph.yaml"
 
@@ -25,17 +25,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--stages", nargs="*", default=None, help="only these stages")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
-
-
-def build_stages(params: dict, feet: list[str], only: list[str] | None = None) -> list:
-    from shoe_floor_ros.offline.stages import STAGE_MODULES
-
-    stages = []
-    for mod in STAGE_MODULES:
-        if only and mod not in only and mod != "alerts":   # alerts.csv of whatever runs
-            continue
-        stages += importlib.import_module(f"shoe_floor_ros.offline.stages.{mod}").build(params, feet)
-    return stages
 
 
 def run(args: argparse.Namespace) -> int:
@@ -60,6 +49,12 @@ def run(args: argparse.Namespace) -> int:
     n = pipe.run_bag(args.bag, progress=not args.no_progress)
     out = Path(args.out) if args.out else None
     summary = pipe.finish(out)
-    print(f"analyzed {n} messages from {args.bag}" + (f"; wrote {out}" if out else ""))
-    print(json.dumps({"messages": n, **{k: v for k, v in summary.items() if v}}, default=str))
+    from shoe_floor_ros.bag.reader import BagReader
+
+    with BagReader(args.bag) as bag:  # trial / subject from `record --trial/--subject`
+        who = {k: bag.custom_data[k] for k in ("trial", "subject") if k in bag.custom_data}
+    print(f"analyzed {n} messages from {args.bag}" + (f"; wrote {out}" if out else "")
+          + "".join(f"; {k} {v}" for k, v in who.items()))
+    print(json.dumps({"messages": n, **who, **{k: v for k, v in summary.items() if v}},
+                     default=str))
     return 0
