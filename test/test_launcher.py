@@ -84,6 +84,8 @@ def test_dying_node_stops_graph_with_clear_message(tmp_path, spawn, shoe_floor) 
      "    background_nodes: ['/b']\n", "background_nodes names nodes not in 'nodes': ['/b']"),
     ("/shoe_floor_graph:\n  ros__parameters:\n    nodes: ['alert_listener:/a']\n"
      "    background_nodes: ['/a']\n    background_nice: 40\n", "background_nice must be an integer 1..19"),
+    ("/shoe_floor_graph:\n  ros__parameters:\n    nodes: ['alert_listener:/a']\n"
+     "    background_cpus: [-1]\n", "background_cpus must be a list of CPU numbers >= 0"),
 ])
 def test_bad_graph_config_gives_one_clear_error(tmp_path, text, needle) -> None:
     cfg = tmp_path / "bad.yaml"
@@ -138,7 +140,7 @@ def test_group_runs_its_nodes_in_one_process(tmp_path, spawn, shoe_floor) -> Non
 def test_background_nodes_run_niced_and_the_others_not(tmp_path, spawn, shoe_floor) -> None:
     cfg = tmp_path / "graph.yaml"
     cfg.write_text(GRAPH.replace("    nodes:", '    background_nodes: ["/listener_b"]\n'
-                                 "    background_nice: 7\n    nodes:"))
+                                 "    background_nice: 7\n    background_cpus: [0]\n    nodes:"))
     g = spawn(*shoe_floor, "graph", "--config", str(cfg))
     g.wait_for("(pid", count=2)
     started = {m.group(1): int(m.group(2)) for ln in g.lines
@@ -147,5 +149,8 @@ def test_background_nodes_run_niced_and_the_others_not(tmp_path, spawn, shoe_flo
     assert os.getpriority(os.PRIO_PROCESS, started["/listener_b"]) == min(base + 7, 19)
     assert os.getpriority(os.PRIO_PROCESS, started["/left/listener_a"]) == base
     assert "nice +7" in g.output
+    # background_cpus: the niced node pinned to CPU 0, the other one free
+    assert os.sched_getaffinity(started["/listener_b"]) == {0}
+    assert os.sched_getaffinity(started["/left/listener_a"]) == os.sched_getaffinity(0)
     g.p.send_signal(signal.SIGINT)
     assert g.wait() == 0, g.output

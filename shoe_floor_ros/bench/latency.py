@@ -83,7 +83,7 @@ def _latency_values(m: Any) -> dict[str, dict[str, float]]:
     out = {}
     for st in m.status:
         vals = {kv.key: float(kv.value) for kv in st.values
-                if "latency" in kv.key or kv.key in CAMERA_COUNTERS}
+                if "latency" in kv.key or kv.key.startswith("stage_") or kv.key in CAMERA_COUNTERS}
         if vals:
             out[st.name] = vals
     return out
@@ -93,9 +93,20 @@ def _stamp(m: Any) -> int:
     return stamp_to_ns(m.header.stamp)
 
 
+def idle_probe(seconds: float, fifo: int = 0) -> dict[str, Any]:
+    """The platform with no graph running: the pacing probe alone (``fifo`` > 0: under
+    SCHED_FIFO, the floor of the fused chain's reader thread)."""
+    out = subprocess.run([sys.executable, "-m", "shoe_floor_ros.bench._pacing_probe", str(seconds),
+                          "1000", str(fifo)], capture_output=True, text=True, timeout=seconds + 60)
+    return dict(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
 def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
              foot: str = "left", single_process: bool = False,
-             group_models: bool = False, camera_nice: int = 0) -> dict[str, Any]:
+             group_models: bool = False, camera_nice: int = 0, fused: bool = False,
+             camera_cpus: tuple[int, ...] = (), idle_s: float = 3.0) -> dict[str, Any]:
+    idle_before = idle_probe(idle_s)
+    idle_fifo = idle_probe(idle_s, fifo=20)
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -123,7 +134,8 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
         with tempfile.TemporaryDirectory() as tmp, LiveGraph(Path(tmp), foot, "soap", camera,
                                                            single_process=single_process,
                                                            group_models=group_models,
-                                                           camera_nice=camera_nice) as g:
+                                                           camera_nice=camera_nice, fused=fused,
+                                                           camera_cpus=camera_cpus) as g:
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
@@ -145,8 +157,11 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
         ex.shutdown()
         probe.destroy_node()
         rclpy.try_shutdown()
-    return _figures(probe.records, p, rate_hz, camera, triggers, base,
-                    {k: round(100 * (cpu1[k] - cpu0[k]) / wall, 1) for k in cpu0})
+    out = _figures(probe.records, p, rate_hz, camera, triggers, base,
+                   {k: round(100 * (cpu1[k] - cpu0[k]) / wall, 1) for k in cpu0})
+    out["platform_idle"] = [idle_before, idle_probe(idle_s)]
+    out["platform_idle_fifo"] = idle_fifo
+    return out
 
 
 def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, base: dict,
@@ -180,7 +195,9 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
         "reported": reported,
         "platform": base, "cpu_percent": cpu, "camera_missed": _camera_missed(rec["/diagnostics"]),
     }
-    n_rcof = reported.get(f"{p.strip('/')}/rcof_monitor: rcof", {}).get("state_latency_n", 0.0)
+    n_rcof = max((v.get("state_latency_n", 0.0) for k, v in reported.items()
+                  if k.startswith(p.strip("/") + "/") and ("rcof" in k or "alert chain" in k)),
+                 default=0.0)
     out["loss"] = (1.0 - n_rcof / triggers) if triggers else float("nan")
     return out
 
@@ -195,86 +212,169 @@ def _json_safe(v: Any) -> Any:
 
 
 def _node(run: dict, node: str, key: str) -> float:
+    """A value the first node whose status name contains ``node`` reported (nan if none)."""
     for name, vals in run["reported"].items():
         if node in name and key in vals:
             return vals[key]
     return float("nan")
 
 
+# the alert path's nodes in path order (status-name fragments), per graph
+PATH_NODES = {"nodes": ("psecr_reader", "ft_driver", "pressure_estimator", "slip_predictor",
+                        "rcof_monitor"),
+              "fast": ("alert_chain",)}
+CONFIGS = (("100hz", 100.0, False), ("100hz_camera", 100.0, True), ("1khz", 1000.0, False))
+
+
+def _stages(run: dict, graph: str) -> list[tuple[str, str, float, float, float]]:
+    """(node, stage, n, p50, p99) in path order from the run's last /diagnostics reports."""
+    rows = []
+    for node in PATH_NODES[graph]:
+        for name, vals in run["reported"].items():
+            if node not in name:
+                continue
+            for k in vals:
+                if k.startswith("stage_") and k.endswith("_p50_ms"):
+                    st = k[len("stage_"):-len("_p50_ms")]
+                    rows.append((node, st, vals.get(f"stage_{st}_n", 0.0), vals[k],
+                                 vals.get(f"stage_{st}_p99_ms", float("nan"))))
+    return rows
+
+
+def _med(values: list[float]) -> float:
+    v = [x for x in values if np.isfinite(x)]
+    return float(np.median(v)) if v else float("nan")
+
+
+def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
+    """Median over the runs of each run's figures (the issue's protocol: median of 5 runs)."""
+    idle = [b["p99_ms"] for r in runs for b in r["platform_idle"]]
+    idle50 = [b["p50_ms"] for r in runs for b in r["platform_idle"]]
+    before = [r["platform_idle"][0]["p99_ms"] for r in runs]
+    after = [r["platform_idle"][1]["p99_ms"] for r in runs]
+    s: dict[str, Any] = {"runs": len(runs), "platform_idle_p99_ms": _med(idle),
+                         "platform_idle_p50_ms": _med(idle50),
+                         "platform_idle_before_p99_ms": _med(before),
+                         "platform_idle_after_p99_ms": _med(after),
+                         "platform_idle_fifo_p99_ms": _med([r["platform_idle_fifo"]["p99_ms"] for r in runs
+                                                            if r["platform_idle_fifo"].get("fifo")]),
+                         "platform_loaded_p99_ms": _med([r["platform"]["p99_ms"] for r in runs]),
+                         "loss": _med([r["loss"] for r in runs]),
+                         "alerts": _med([float(len(r["alert"])) for r in runs]),
+                         "camera_frames_processed": _med([1.0 - r["camera_missed"] for r in runs]),
+                         "cpu_percent": runs[-1]["cpu_percent"]}
+    for key, _ in ROWS:
+        s[key] = {q: _med([pct(r[key], q) for r in runs]) for q in (50, 99)}
+        s[key]["max"] = _med([max(r[key], default=float("nan")) for r in runs])
+        s[key]["n"] = sum(len(r[key]) for r in runs)
+    # node-reported publish time - sample stamp (every sample; no subscriber that could fall behind)
+    for what, node in (("rcof_state", "rcof_monitor" if graph == "nodes" else "alert_chain"),
+                       ("friction_field", "slip_predictor" if graph == "nodes" else "alert_chain")):
+        key = what.split("_")[1]
+        for q in ("p50", "p99"):
+            s[f"{what}_node_{q}_ms"] = _med([_node(r, node, f"{key}_latency_{q}_ms") for r in runs])
+    stages: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    for r in runs:
+        for node, st, n, p50, p99 in _stages(r, graph):
+            stages.setdefault((node, st), []).append((n, p50, p99))
+    s["stages"] = [(node, st, sum(v[0] for v in vals), _med([v[1] for v in vals]),
+                    _med([v[2] for v in vals])) for (node, st), vals in stages.items()]
+    return s
+
+
+def _print(label: str, s: dict[str, Any]) -> None:
+    idle = s["platform_idle_p99_ms"]
+    print(f"\n== {label}: median of {s['runs']} run(s); x idle = figure / idle platform p99 "
+          f"({idle:.2f} ms) of the same runs")
+    print(f"{'what':<30} {'n':>7} {'p50':>8} {'p99':>8} {'max':>8} {'p99 x idle':>11}")
+    for key, name in ROWS:
+        v = s[key]
+        if v["n"]:
+            print(f"{name:<30} {v['n']:>7} {v[50]:>8.2f} {v[99]:>8.2f} {v['max']:>8.2f} "
+                  f"{v[99] / idle:>11.1f}")
+    print("per-stage breakdown of the alert path (node-reported, ms; DDS hop = take - source stamp):")
+    for node, st, n, p50, p99 in s["stages"]:
+        print(f"  {node + ' ' + st:<40} {n:>7.0f} {p50:>8.3f} {p99:>8.3f} {p99 / idle:>11.2f}")
+    print(f"platform: idle p50 {s['platform_idle_p50_ms']:.2f} / p99 {idle:.2f} ms (before "
+          f"{s['platform_idle_before_p99_ms']:.2f}, after {s['platform_idle_after_p99_ms']:.2f}); "
+          f"idle under SCHED_FIFO p99 {s['platform_idle_fifo_p99_ms']:.2f}; during the graph p99 "
+          f"{s['platform_loaded_p99_ms']:.2f} ms")
+    print(f"loss {s['loss']:.4f}; alerts per run {s['alerts']:.0f}; camera frames processed "
+          f"{100 * s['camera_frames_processed']:.1f} %; CPU % (last run): "
+          + ", ".join(f"{k} {v}" for k, v in s["cpu_percent"].items()))
+
+
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bag", type=Path, default=DEFAULT_BAG)
-    ap.add_argument("--duration-100hz", type=float, default=12.0, help="seconds streamed at 100 Hz")
-    ap.add_argument("--duration-1khz", type=float, default=6.0, help="seconds streamed at 1 kHz")
-    ap.add_argument("--no-camera", action="store_true", help="without the 112 fps camera stream")
+    ap.add_argument("--graph", choices=("fast", "nodes"), default="fast",
+                    help="fast = the fused alert_chain (config/graph_fast.yaml); nodes = one process "
+                         "per node (config/graph.yaml)")
+    ap.add_argument("--runs", type=int, default=5, help="runs per configuration (median reported)")
+    ap.add_argument("--duration-s", type=float, default=20.0, help="seconds streamed per run")
+    ap.add_argument("--idle-s", type=float, default=5.0,
+                    help="seconds of the idle platform probe before and after each run")
+    ap.add_argument("--configs", default="100hz,100hz_camera,1khz",
+                    help="comma-separated subset of " + ",".join(c[0] for c in CONFIGS))
     ap.add_argument("--single-process", action="store_true",
-                    help="all nodes in one process (shoe-floor graph --single-process)")
+                    help="--graph nodes: all nodes in one process (shoe-floor graph --single-process)")
     ap.add_argument("--group-models", action="store_true",
-                    help="pressure_estimator and slip_predictor of a foot in one process (@group)")
+                    help="--graph nodes: pressure_estimator and slip_predictor in one process (@group)")
     ap.add_argument("--camera-nice", type=int, default=10, choices=range(20), metavar="0..19",
                     help="camera_source and contour_extractor niced, as config/graph_camera.yaml "
                          "runs them (launcher background_nodes; 0 = same priority as the rest)")
+    ap.add_argument("--camera-cpus", default="0",
+                    help="CPUs the camera pipeline is pinned to (launcher background_cpus; '' = any)")
     args = ap.parse_args(argv)
-    camera = not args.no_camera
+    wanted = [c for c in CONFIGS if c[0] in args.configs.split(",")]
+    fused = args.graph == "fast"
+    cpus = tuple(int(c) for c in args.camera_cpus.split(",") if c.strip())
     mode = {"single_process": args.single_process, "group_models": args.group_models,
-            "camera_nice": args.camera_nice}
-    runs = [run_once(100.0, args.duration_100hz, camera, args.bag, **mode),
-            run_once(1000.0, args.duration_1khz, camera, args.bag, **mode)]
-    print(f"machine: {os.cpu_count()} cores; camera {'on (112 fps, 1024x1024)' if camera else 'off'}; "
-          f"{'all nodes in one process' if args.single_process else 'one process per node'}"
-          f"{'; pressure + slip grouped in one process' if args.group_models else ''}"
-          f"{f'; camera pipeline at nice +{args.camera_nice}' if camera and args.camera_nice else ''}")
-    print("latency [ms] p50 / p99 / max; 'sample' = from the sample's stamp (scheduled trigger time),")
-    print("'arrival' = from the datagram's arrival at the driver (kernel receive time)")
-    print(f"{'rate':>5} {'what':<28} {'n':>6} {'p50':>8} {'p99':>8} {'max':>8}")
-    for r in runs:
-        for key, label in ROWS:
-            v = r[key]
-            print(f"{r['rate_hz']:>5.0f} {label:<28} {len(v):>6} {pct(v, 50):>8.2f} {pct(v, 99):>8.2f} "
-                  f"{max(v, default=float('nan')):>8.2f}")
-        for name, vals in sorted(r["reported"].items()):
-            for pre in ("field_", "alert_", "state_"):
-                if f"{pre}latency_n" in vals:
-                    label = f"{name.split(':')[0].rsplit('/', 1)[-1]} {pre[:-1]} (node)"
-                    print(f"{r['rate_hz']:>5.0f} {label:<28} {vals[pre + 'latency_n']:>6.0f} "
-                          f"{vals[pre + 'latency_p50_ms']:>8.2f} {vals[pre + 'latency_p99_ms']:>8.2f} "
-                          f"{vals[pre + 'latency_max_ms']:>8.2f}")
-        b = r["platform"]
-        print(f"{r['rate_hz']:>5.0f} {'platform: sleep lateness':<28} {b['n']:>6} {b['p50_ms']:>8.2f} "
-              f"{b['p99_ms']:>8.2f} {b['max_ms']:>8.2f}")
-        print(f"{r['rate_hz']:>5.0f} loss {r['loss']:.4f} of {r['triggers']} triggers; CPU %: "
-              + ", ".join(f"{k} {v}" for k, v in r["cpu_percent"].items()))
-        if camera:
-            print(f"{r['rate_hz']:>5.0f} camera frames missed by contour_extractor: "
-                  f"{100 * r['camera_missed']:.1f} %")
-    a, b = runs
+            "camera_nice": args.camera_nice, "fused": fused, "camera_cpus": cpus}
+    results = {}
+    for label, rate, camera in wanted:
+        runs = [run_once(rate, args.duration_s, camera, args.bag, idle_s=args.idle_s, **mode)
+                for _ in range(args.runs)]
+        results[label] = summarise(runs, args.graph)
+    print(f"machine: {os.cpu_count()} cores; graph {args.graph} "
+          f"({'fused alert_chain' if fused else 'one process per node'}); {args.runs} run(s) x "
+          f"{args.duration_s:g} s per configuration; camera 112 fps 1024x1024 at nice "
+          f"+{args.camera_nice} on cpus {list(cpus) or 'any'}")
+    print("'sample' = from the sample's stamp (scheduled trigger time); 'arrival' = from the "
+          "datagram's kernel receive time at the driver")
+    for label, s in results.items():
+        _print(label, s)
 
-    def r3(x: float) -> float:
-        return round(x, 3)
+    def r3(x: float) -> float | None:
+        return round(x, 3) if np.isfinite(x) else None
 
-    out = {"alert_p99_ms_100hz": r3(pct(a["alert"], 99)), "rcof_p99_ms_100hz": r3(pct(a["rcof"], 99)),
-           "loss": round(a["loss"], 5),
-           "alert_p50_ms_100hz": r3(pct(a["alert"], 50)), "alerts_100hz": len(a["alert"]),
-           "alert_arrival_p99_ms_100hz": r3(pct(a["alert_arrival"], 99)),
-           "alert_path_p99_ms_100hz": r3(pct(a["alert_path"], 99)),
-           "alert_path_arrival_p50_ms_100hz": r3(pct(a["alert_path_arrival"], 50)),
-           "alert_path_arrival_p99_ms_100hz": r3(pct(a["alert_path_arrival"], 99)),
-           "rcof_arrival_p50_ms_100hz": r3(pct(a["rcof_arrival"], 50)),
-           "rcof_arrival_p99_ms_100hz": r3(pct(a["rcof_arrival"], 99)),
-           "platform_sleep_p99_ms_100hz": r3(a["platform"]["p99_ms"]),
-           "alert_p99_ms_1khz": r3(pct(b["alert"], 99)), "rcof_p99_ms_1khz": r3(pct(b["rcof"], 99)),
-           "alert_path_arrival_p99_ms_1khz": r3(pct(b["alert_path_arrival"], 99)),
-           "rcof_arrival_p99_ms_1khz": r3(pct(b["rcof_arrival"], 99)),
-           "loss_1khz": round(b["loss"], 5), "alerts_1khz": len(b["alert"]),
-           "alert_path_node_p99_ms_100hz": r3(_node(a, "slip_predictor", "field_latency_p99_ms")),
-           "alert_path_node_p99_ms_1khz": r3(_node(b, "slip_predictor", "field_latency_p99_ms")),
-           "rcof_node_p99_ms_100hz": r3(_node(a, "rcof_monitor", "state_latency_p99_ms")),
-           "rcof_node_p99_ms_1khz": r3(_node(b, "rcof_monitor", "state_latency_p99_ms")),
-           "platform_sleep_p99_ms_1khz": r3(b["platform"]["p99_ms"]), "camera": camera,
-           "cpu_percent_100hz": a["cpu_percent"], "cpu_percent_1khz": b["cpu_percent"],
-           "camera_missed_100hz": r3(a["camera_missed"]), "camera_missed_1khz": r3(b["camera_missed"])}
-    out.update(mode)
+    out: dict[str, Any] = {"graph": args.graph, "runs": args.runs, "duration_s": args.duration_s}
+    for label, s in results.items():
+        idle = s["platform_idle_p99_ms"]
+        out[f"platform_idle_p99_ms_{label}"] = r3(idle)
+        out[f"platform_idle_fifo_p99_ms_{label}"] = r3(s["platform_idle_fifo_p99_ms"])
+        out[f"platform_loaded_p99_ms_{label}"] = r3(s["platform_loaded_p99_ms"])
+        for key in ("alert", "alert_arrival", "alert_path_arrival", "rcof"):
+            for q in (50, 99):
+                out[f"{key}_p{q}_ms_{label}"] = r3(s[key][q])
+            out[f"{key}_p99_x_idle_{label}"] = r3(s[key][99] / idle)
+        out[f"loss_{label}"] = r3(s["loss"])
+        out[f"alerts_{label}"] = s["alerts"]
+        out[f"rcof_node_p99_ms_{label}"] = r3(s["rcof_state_node_p99_ms"])
+        out[f"stages_{label}"] = {f"{n}.{st}": [r3(p50), r3(p99)] for n, st, _, p50, p99 in s["stages"]}
+        out[f"cpu_percent_{label}"] = s["cpu_percent"]
+    a, c, k = results.get("100hz"), results.get("100hz_camera"), results.get("1khz")
+    out.update({
+        "alert_arrival_p50_ms_100hz": r3(a["alert_arrival"][50]) if a else None,
+        "alert_arrival_p99_ms_100hz": r3(a["alert_arrival"][99]) if a else None,
+        "alert_arrival_p99_ms_100hz_camera": r3(c["alert_arrival"][99]) if c else None,
+        "camera_frames_processed": r3(c["camera_frames_processed"]) if c else None,
+        "loss_1khz": r3(k["loss"]) if k else None,
+        "rcof_p99_ms_1khz": r3(k["rcof_state_node_p99_ms"]) if k else None,
+        "platform_idle_p99_ms": r3(_med([s["platform_idle_p99_ms"] for s in results.values()])),
+    })
+    out.update({k2: v for k2, v in mode.items() if k2 != "camera_cpus"})
     print(json.dumps(_json_safe(out)))
     return 0
 

@@ -17,6 +17,7 @@ from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
 from shoe_floor_ros.core.grid import GridField, GridSpec
 from shoe_floor_ros.core.pressure.estimator import PressureEstimate, PsecrFrame
 from shoe_floor_ros.core.pressure.model import PressureModelParams
+from shoe_floor_ros.core.pressure.stream import estimate_scalars, publishable
 from shoe_floor_ros.msgconv.common import f64_array, header_msg, is_rosbags, u8_array
 
 
@@ -63,9 +64,8 @@ def build_pressure_field(types: Any, est: PressureEstimate, stamp_ns: int,
     p = est.params
     finite = np.all(np.isfinite(est.field.values))
     values = est.field.values if (est.valid and finite) else np.zeros(g.shape)
-    scal = [est.total_force_n, est.cop_x_m, est.cop_y_m, est.contact_length_m, p.heel_scale_n,
-            p.toe_scale_n, p.heel_mu, p.heel_sigma, p.toe_mu, p.toe_sigma]
-    ok = est.valid and finite and all(np.isfinite(v) for v in scal)
+    scal = estimate_scalars(est)
+    ok = publishable(est)
     if not ok:
         scal = [0.0] * len(scal)
     coeffs = np.asarray(p.legendre_coefficients, float) if ok else np.zeros(0)

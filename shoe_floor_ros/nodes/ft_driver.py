@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import functools
 import gc
-import os
 import selectors
 import threading
 import time
@@ -28,27 +27,17 @@ from std_srvs.srv import Trigger
 
 from shoe_floor_ros.config import ConfigError
 from shoe_floor_ros.core.ft import rdt_protocol
-from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore, FtReading
+from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore, FtReading, FtTotal
+from shoe_floor_ros.core.latency import StageStats
 from shoe_floor_ros.core.timebase import ns_to_sec_nsec
 from shoe_floor_ros.io.udp import Datagram, UdpEndpoint
 from shoe_floor_ros.ros.diagnostics import ERROR, WARN, Diagnostics, Status
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
+from shoe_floor_ros.ros.realtime import set_thread_realtime
 from shoe_floor_ros.ros.runner import run_node
 
 POLL_S = 0.01
-
-
-def set_realtime(priority: int, logger: object) -> None:
-    """Run the calling (reader) thread under SCHED_FIFO ``priority`` (0 = leave it alone): on a
-    busy machine it is then woken at once when a datagram arrives. Needs CAP_SYS_NICE; without it
-    the thread keeps the normal policy and a warning says so."""
-    if priority <= 0 or not hasattr(os, "sched_setscheduler"):
-        return
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-    except (OSError, ValueError) as exc:
-        logger.warning(f"reader thread stays at normal priority (SCHED_FIFO {priority}: {exc})")  # type: ignore[attr-defined]
 
 
 def _fill_stamp(stamp: object, ns: int) -> None:
@@ -60,6 +49,46 @@ def _fill_wrench(w: object, v: tuple[float, ...]) -> None:
     f.x, f.y, f.z, t.x, t.y, t.z = v
 
 
+class FtTopics:
+    """The driver's outputs in a node's namespace: ``ft/<sensor>/wrench``, ``ft/<sensor>/sample``
+    and ``ft/total_wrench``. One message object per topic, refilled: publish() serialises at
+    once, and not allocating per datagram keeps the garbage collector (and its pauses) out of
+    the hot path. Used by ft_driver and by the fused alert_chain."""
+
+    def __init__(self, node: Node, sensors: tuple[str, ...], foot: str) -> None:
+        self.pub_wrench = {s: node.create_publisher(WrenchStamped, f"ft/{s}/wrench",
+                                                    for_topic(f"ft/{s}/wrench")) for s in sensors}
+        self.pub_sample = {s: node.create_publisher(FtSample, f"ft/{s}/sample",
+                                                    for_topic(f"ft/{s}/sample")) for s in sensors}
+        self.pub_total = node.create_publisher(WrenchStamped, "ft/total_wrench",
+                                               for_topic("ft/total_wrench"))
+        self._msg_wrench = {s: WrenchStamped() for s in sensors}
+        self._msg_sample = {s: FtSample() for s in sensors}
+        for s in sensors:
+            self._msg_wrench[s].header.frame_id = self._msg_sample[s].header.frame_id = f"{foot}_{s}_ft"
+        self._msg_total = WrenchStamped()
+        self._msg_total.header.frame_id = f"shoe_{foot}"
+
+    def publish(self, r: FtReading) -> None:
+        w, s = self._msg_wrench[r.sensor], self._msg_sample[r.sensor]
+        _fill_stamp(w.header.stamp, r.stamp_ns)
+        _fill_wrench(w.wrench, r.wrench)
+        self.pub_wrench[r.sensor].publish(w)
+        _fill_stamp(s.header.stamp, r.stamp_ns)
+        _fill_stamp(s.receive_stamp, r.receive_ns)
+        s.device_time_s = r.device_time_s
+        s.sequence = r.sequence
+        s.status = r.status
+        _fill_wrench(s.wrench, r.wrench)
+        self.pub_sample[r.sensor].publish(s)
+
+    def publish_total(self, total: FtTotal) -> None:
+        m = self._msg_total
+        _fill_stamp(m.header.stamp, total.stamp_ns)
+        _fill_wrench(m.wrench, total.wrench)
+        self.pub_total.publish(m)
+
+
 class FtDriver(Node):
     def __init__(self, node_name: str = "ft_driver", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
@@ -69,19 +98,7 @@ class FtDriver(Node):
         except ValueError as exc:  # calibration / pose validation
             raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
         foot = self.cfg.foot
-        self.frames = {s: f"{foot}_{s}_ft" for s in self.core.sensors}
-        self.shoe_frame = f"shoe_{foot}"
-        self.pub_wrench = {s: self.create_publisher(WrenchStamped, f"ft/{s}/wrench",
-                                                    for_topic(f"ft/{s}/wrench")) for s in self.core.sensors}
-        self.pub_sample = {s: self.create_publisher(FtSample, f"ft/{s}/sample",
-                                                    for_topic(f"ft/{s}/sample")) for s in self.core.sensors}
-        self.pub_total = self.create_publisher(WrenchStamped, "ft/total_wrench", for_topic("ft/total_wrench"))
-        self._msg_wrench = {s: WrenchStamped() for s in self.core.sensors}
-        self._msg_sample = {s: FtSample() for s in self.core.sensors}
-        for s in self.core.sensors:
-            self._msg_wrench[s].header.frame_id = self._msg_sample[s].header.frame_id = self.frames[s]
-        self._msg_total = WrenchStamped()
-        self._msg_total.header.frame_id = self.shoe_frame
+        self.topics = FtTopics(self, tuple(self.core.sensors), foot)
         self._lock = threading.Lock()
         self._tare_event = threading.Event()
         self._tare_pending = False
@@ -97,6 +114,8 @@ class FtDriver(Node):
                 self.endpoints.append((UdpEndpoint(self.cfg.bind_host, port, self.cfg.allowed_sources,
                                                    max_datagram_bytes=512), s))
         self._latency_ns: dict[str, deque[int]] = {s: deque(maxlen=2000) for s in self.core.sensors}
+        # arrival of the datagram completing a trigger -> ft/total_wrench published (issue 13)
+        self.stages = StageStats(("decode_publish",))
         self._alive = dict.fromkeys(self.core.sensors, False)
         self._last_start_ns = dict.fromkeys(self.core.sensors, 0)
         self._rate_prev = {s: (time.monotonic(), 0) for s in self.core.sensors}
@@ -119,7 +138,7 @@ class FtDriver(Node):
 
     # --- reader thread ------------------------------------------------------------------------
     def _run(self) -> None:
-        set_realtime(self.cfg.reader_rt_priority, self.get_logger())
+        set_thread_realtime(self.cfg.reader_rt_priority, (), self.get_logger())
         sel = selectors.DefaultSelector()
         for ep, s in self.endpoints:
             sel.register(ep.fileno(), selectors.EVENT_READ, (ep, s))
@@ -139,28 +158,11 @@ class FtDriver(Node):
             self._tare_event.set()
         if reading is None:
             return
-        self._publish(reading)
+        self.topics.publish(reading)
         if total is not None:
-            m = self._msg_total
-            _fill_stamp(m.header.stamp, total.stamp_ns)
-            _fill_wrench(m.wrench, total.wrench)
-            self.pub_total.publish(m)
+            self.topics.publish_total(total)
+            self.stages.add_ns("decode_publish", time.time_ns() - dg.receive_ns)
         self._latency_ns[reading.sensor].append(time.time_ns() - dg.receive_ns)
-
-    def _publish(self, r: FtReading) -> None:
-        # one message object per topic, refilled: publish() serialises at once, and not allocating
-        # per datagram keeps the garbage collector (and its pauses) out of the hot path
-        w, s = self._msg_wrench[r.sensor], self._msg_sample[r.sensor]
-        _fill_stamp(w.header.stamp, r.stamp_ns)
-        _fill_wrench(w.wrench, r.wrench)
-        self.pub_wrench[r.sensor].publish(w)
-        _fill_stamp(s.header.stamp, r.stamp_ns)
-        _fill_stamp(s.receive_stamp, r.receive_ns)
-        s.device_time_s = r.device_time_s
-        s.sequence = r.sequence
-        s.status = r.status
-        _fill_wrench(s.wrench, r.wrench)
-        self.pub_sample[r.sensor].publish(s)
 
     def _housekeeping(self, now_ns: int) -> None:
         changed = False
@@ -257,6 +259,8 @@ class FtDriver(Node):
         st.set("unpaired", self.core.pairer.unpaired)
         for s, ss in self.core.sensors.items():
             st.set(f"{s}_bias", " ".join(f"{b:.4g}" for b in ss.tare.bias))
+        for k, v in self.stages.summary().items():
+            st.set(k, v)
         st.message = f"{self.cfg.protocol} protocol, pairing by {self.cfg.pairing}"
 
     def close(self) -> None:

@@ -24,6 +24,7 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 from shoe_floor_msgs.msg import ContactContour, PressureField, PsecrReadings
 
+from shoe_floor_ros.core.latency import StageStats
 from shoe_floor_ros.core.pressure.estimator import PressureEstimate
 from shoe_floor_ros.core.pressure.stream import FootPressure, PressureStreamConfig, Wrench3
 from shoe_floor_ros.core.timebase import stamp_to_ns
@@ -42,6 +43,10 @@ from shoe_floor_ros.ros.runner import run_node
 
 WRENCH_TOPICS = {"total": "ft/total_wrench", "fore": "ft/forefoot/wrench",
                  "hind": "ft/hindfoot/wrench"}
+# per-stage timing (issue 13, reported on /diagnostics as stage_<name>_*): DDS hop = take time -
+# the writer's source timestamp; sync_wait = output time - this PSECR frame's take time
+STAGES = ("dds_hop_psecr", "dds_hop_total_wrench", "conversion_in", "sync_wait",
+          "pressure_compute", "conversion_out", "publish")
 
 
 class PressureEstimatorNode(Node):
@@ -58,14 +63,17 @@ class PressureEstimatorNode(Node):
         self.bad = MalformedInput(self.get_logger())
         self.compute_s = 0.0
         self.frames = 0
+        self.stages = StageStats(STAGES)
+        self._taken: dict[int, int] = {}     # PSECR stamp -> take time (ns) while it waits
         self.pub = self.create_publisher(PressureField, "pressure/field", for_topic("pressure/field"))
         self.subs = [
-            self.create_subscription(PsecrReadings, "psecr/readings", self._on_psecr,
+            self.create_subscription(PsecrReadings, "psecr/readings", self._on_psecr,  # type: ignore[arg-type]
                                      for_topic("psecr/readings")),
             self.create_subscription(ContactContour, "contact/contour", self._on_contour,
                                      for_topic("contact/contour")),
         ]
         for stream, name in WRENCH_TOPICS.items():
+            # a two-argument callback: rclpy passes the message info (source timestamp) too
             self.subs.append(self.create_subscription(
                 WrenchStamped, name, functools.partial(self._on_wrench, stream), for_topic(name)))
         self.diag = Diagnostics(self, hardware_id=f"shoe_{self.foot}")
@@ -74,16 +82,24 @@ class PressureEstimatorNode(Node):
               f"cell_size_m={self.cfg.estimator.cell_size_m:g} "
               f"legendre_order={self.cfg.estimator.legendre_order} ready", flush=True)
 
-    def _on_psecr(self, msg: PsecrReadings) -> None:
+    def _on_psecr(self, msg: PsecrReadings, info: dict) -> None:
+        now = time.time_ns()
+        self.stages.add_ns("dds_hop_psecr", now - info["source_timestamp"])
         try:
             stamp = stamp_to_ns(msg.header.stamp)
             frame = psecr_from_msg(msg)
         except DECODE_ERRORS as exc:
             self.bad.drop("psecr/readings", exc)
             return
+        self.stages.add_ns("conversion_in", time.time_ns() - now)
+        self._taken[stamp] = now
+        if len(self._taken) > 4 * self.cfg.sync.max_pending:  # given up frames: forget the oldest
+            del self._taken[next(iter(self._taken))]
         self._feed(lambda: self.core.add_psecr(stamp, frame))
 
-    def _on_wrench(self, stream: str, msg: WrenchStamped) -> None:
+    def _on_wrench(self, stream: str, msg: WrenchStamped, info: dict) -> None:
+        if stream == "total":
+            self.stages.add_ns("dds_hop_total_wrench", time.time_ns() - info["source_timestamp"])
         try:
             stamp = wrench_stamp_ns(msg)
             _, _, fz = wrench_force(msg)
@@ -103,14 +119,25 @@ class PressureEstimatorNode(Node):
         self._feed(lambda: self.core.add_contour(stamp, poly))
 
     def _feed(self, step: Callable[[], list[tuple[int, PressureEstimate]]]) -> None:
-        t0 = time.perf_counter()
+        start = time.time_ns()   # the inputs of a frame matched now are all in
+        t0 = time.perf_counter_ns()
         results = step()
+        if not results:
+            return
+        t1 = time.perf_counter_ns()
+        self.compute_s += (t1 - t0) * 1e-9
+        self.frames += len(results)
+        for stamp, _ in results:
+            taken = self._taken.pop(stamp, None)
+            if taken is not None:
+                self.stages.add_ns("sync_wait", start - taken)
+        self.stages.add_ns("pressure_compute", (t1 - t0) // len(results))
         msgs = [build_pressure_field(self.types, est, stamp, self.frame) for stamp, est in results]
-        if results:
-            self.compute_s += time.perf_counter() - t0
-            self.frames += len(results)
+        t2 = time.perf_counter_ns()
+        self.stages.add_ns("conversion_out", (t2 - t1) // len(results))
         for msg in msgs:
             self.pub.publish(msg)
+        self.stages.add_ns("publish", (time.perf_counter_ns() - t2) // len(results))
 
     def _diagnose(self, st: Status) -> None:
         c = self.core.counters()
@@ -118,6 +145,8 @@ class PressureEstimatorNode(Node):
             st.set(k, v)
         st.set("malformed", self.bad.count)
         st.set("ms_per_frame", 1e3 * self.compute_s / max(self.frames, 1))
+        for k, v in self.stages.summary().items():
+            st.set(k, v)
         if c["bad_frames"] or self.bad.count or c["unmatched"] or c["late"] or c["overflow"]:
             st.worst(WARN, f"{c['bad_frames']} bad frames, {self.bad.count} malformed, "
                            f"{c['unmatched']} unmatched, {c['late']} late, "

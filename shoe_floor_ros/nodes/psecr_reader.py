@@ -21,6 +21,7 @@ from rclpy.node import Node
 from shoe_floor_msgs.msg import PsecrReadings
 
 from shoe_floor_ros.config import ConfigError
+from shoe_floor_ros.core.latency import StageStats
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.reader import PsecrOutput, PsecrReaderConfig, PsecrReaderCore
 from shoe_floor_ros.core.timebase import ns_to_sec_nsec
@@ -33,6 +34,33 @@ from shoe_floor_ros.ros.runner import run_node
 POLL_S = 0.01
 
 
+class PsecrTopic:
+    """``psecr/readings`` of a node (the layout arrays built once). Used by psecr_reader and by
+    the fused alert_chain."""
+
+    def __init__(self, node: Node, core: PsecrReaderCore, foot: str) -> None:
+        lay = core.layout
+        self._x = array.array("d", lay.x_m)
+        self._y = array.array("d", lay.y_m)
+        self._sec = array.array("H", lay.section_index)
+        self.frame_id = f"shoe_{foot}"
+        self.pub = node.create_publisher(PsecrReadings, "psecr/readings", for_topic("psecr/readings"))
+
+    def publish(self, o: PsecrOutput) -> None:
+        m = PsecrReadings()
+        m.header.stamp.sec, m.header.stamp.nanosec = ns_to_sec_nsec(o.stamp_ns)
+        m.header.frame_id = self.frame_id
+        m.receive_stamp.sec, m.receive_stamp.nanosec = ns_to_sec_nsec(o.receive_ns)
+        m.sequence = o.sequence
+        m.force_n = array.array("d", o.force_n.tolist())
+        m.raw = array.array("d", o.raw.tolist())
+        m.status = array.array("B", o.status.tolist())
+        m.unit_x_m = self._x
+        m.unit_y_m = self._y
+        m.section_index = self._sec
+        self.pub.publish(m)
+
+
 class PsecrReader(Node):
     def __init__(self, node_name: str = "psecr_reader", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
@@ -41,15 +69,11 @@ class PsecrReader(Node):
             self.core = PsecrReaderCore(self.cfg)
         except (ValueError, OSError, KeyError) as exc:  # calibration curve, layout file
             raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
-        lay = self.core.layout
-        self._x = array.array("d", lay.x_m)
-        self._y = array.array("d", lay.y_m)
-        self._sec = array.array("H", lay.section_index)
-        self.frame_id = f"shoe_{self.cfg.foot}"
-        self.pub = self.create_publisher(PsecrReadings, "psecr/readings", for_topic("psecr/readings"))
+        self.topic = PsecrTopic(self, self.core, self.cfg.foot)
         self.endpoint = UdpEndpoint(self.cfg.bind_host, self.cfg.listen_port, self.cfg.allowed_sources,
                                     max_datagram_bytes=protocol.frame_size(self.cfg.n_units) + 64)
         self._alive = False
+        self.stages = StageStats(("decode_publish",))   # datagram arrival -> published (issue 13)
         self._rate = (time.monotonic(), 0, 0.0)
         self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id=f"{self.cfg.foot} PSECR")
         self.diag.add("psecr", self._diag)
@@ -71,26 +95,13 @@ class PsecrReader(Node):
                 for dg in self.endpoint.read_all():
                     out = self.core.process(dg.data, dg.receive_ns)
                     if out is not None:
-                        self._publish(out)
+                        self.topic.publish(out)
+                        self.stages.add_ns("decode_publish", time.time_ns() - dg.receive_ns)
             alive = not self.core.stale(time.time_ns())
             if alive != self._alive:
                 self._alive = alive
                 self.diag.publish()
         sel.close()
-
-    def _publish(self, o: PsecrOutput) -> None:
-        m = PsecrReadings()
-        m.header.stamp.sec, m.header.stamp.nanosec = ns_to_sec_nsec(o.stamp_ns)
-        m.header.frame_id = self.frame_id
-        m.receive_stamp.sec, m.receive_stamp.nanosec = ns_to_sec_nsec(o.receive_ns)
-        m.sequence = o.sequence
-        m.force_n = array.array("d", o.force_n.tolist())
-        m.raw = array.array("d", o.raw.tolist())
-        m.status = array.array("B", o.status.tolist())
-        m.unit_x_m = self._x
-        m.unit_y_m = self._y
-        m.section_index = self._sec
-        self.pub.publish(m)
 
     def _diag(self, st: Status) -> None:
         c = self.core
@@ -116,6 +127,8 @@ class PsecrReader(Node):
         st.set("saturated_units", sat)
         st.set("dead_units", dead)
         st.set("saturated_frames", c.saturated_frames)
+        for k, v in self.stages.summary().items():
+            st.set(k, v)
         if c.stale(time.time_ns()):
             age = None if c.last_receive_ns is None else (time.time_ns() - c.last_receive_ns) * 1e-9
             st.worst(ERROR, "no data yet" if age is None

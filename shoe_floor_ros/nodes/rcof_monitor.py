@@ -12,7 +12,9 @@ the last namespace token (``/left`` -> ``left``) unless ``foot`` is set.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from types import SimpleNamespace
+from typing import Any
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
@@ -41,6 +43,43 @@ TYPES = SimpleNamespace(RcofState=RcofState, GaitEvent=GaitEvent, StepSummary=St
                         SlipAlert=SlipAlert, Header=Header, Time=Time)
 
 
+class RcofTopics:
+    """The RCOF monitor's outputs of a node: ``rcof/state``, ``gait/events``, ``gait/steps``,
+    ``rcof/alerts``. Used by rcof_monitor and by the fused alert_chain."""
+
+    def __init__(self, node: Node, foot: str, monitor: RcofMonitor) -> None:
+        self.foot, self.frame, self.monitor = foot, f"shoe_{foot}", monitor
+        self.pub_state = node.create_publisher(RcofState, "rcof/state", for_topic("rcof/state"))
+        self.pub_events = node.create_publisher(GaitEvent, "gait/events", for_topic("gait/events"))
+        self.pub_steps = node.create_publisher(StepSummary, "gait/steps", for_topic("gait/steps"))
+        self.pub_alerts = node.create_publisher(SlipAlert, "rcof/alerts", for_topic("rcof/alerts"))
+
+    def publish_alert(self, out: MonitorOutput, stamp_ns: int, now_ns: int) -> None:
+        if out.alert is not None:
+            self.pub_alerts.publish(build_rcof_alert(TYPES, now_ns, stamp_ns, self.frame, self.foot,
+                                                     out.alert))
+
+    def publish(self, out: MonitorOutput, stamp_ns: int, t0: int, now: Callable[[], Any],
+                alert: bool = True) -> int:
+        """Every output of one sample (``alert=False``: the alert was published already);
+        returns the host time [ns] the RCOF state was published at (0: none)."""
+        fr, state_ns = self.frame, 0
+        if out.sample is not None:
+            self.pub_state.publish(build_rcof_state(TYPES, stamp_ns, fr, out.sample))
+            state_ns = time.time_ns()
+        for ev in out.events:
+            self.pub_events.publish(build_gait_event(TYPES, t0, fr, self.foot, ev))
+        if out.step is not None:
+            self.pub_steps.publish(build_step_summary(TYPES, t0, fr, self.foot, out.step))
+            s, c = out.step, self.monitor.counts
+            print(f"[rcof_monitor] {self.foot} step {s.step_index} stance {s.stance_duration_s:.3f} s "
+                  f"peak_rcof_wa {s.peak_rcof_weight_acceptance:.3f} peak_rcof {s.peak_rcof_stance:.3f} "
+                  f"partial {int(s.partial)} samples {c['samples']} gaps {c['gaps']}", flush=True)
+        if alert:
+            self.publish_alert(out, stamp_ns, now().nanoseconds)
+        return state_ns
+
+
 class RcofMonitorNode(Node):
     def __init__(self, node_name: str = "rcof_monitor", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
@@ -52,10 +91,9 @@ class RcofMonitorNode(Node):
         self.monitor = RcofMonitor(self.cfg)
         self.t0_ns: int | None = None
         self.bad = MalformedInput(self.get_logger())
-        self.pub_state = self.create_publisher(RcofState, "rcof/state", for_topic("rcof/state"))
-        self.pub_events = self.create_publisher(GaitEvent, "gait/events", for_topic("gait/events"))
-        self.pub_steps = self.create_publisher(StepSummary, "gait/steps", for_topic("gait/steps"))
-        self.pub_alerts = self.create_publisher(SlipAlert, "rcof/alerts", for_topic("rcof/alerts"))
+        self.topics = RcofTopics(self, self.foot, self.monitor)
+        self.pub_state, self.pub_events = self.topics.pub_state, self.topics.pub_events
+        self.pub_steps, self.pub_alerts = self.topics.pub_steps, self.topics.pub_alerts
         # contract QoS (best effort, volatile) with a deeper local queue: a short stall of this
         # process then delays samples instead of dropping them (depth does not affect matching)
         qos = for_topic("ft/total_wrench")
@@ -94,21 +132,9 @@ class RcofMonitorNode(Node):
         self._publish(out, stamp_ns)
 
     def _publish(self, out: MonitorOutput, stamp_ns: int) -> None:
-        t0, fr = self.t0_ns or 0, self.frame
-        if out.sample is not None:
-            self.pub_state.publish(build_rcof_state(TYPES, stamp_ns, fr, out.sample))
-            self.latency.add(stamp_ns, time.time_ns())
-        for ev in out.events:
-            self.pub_events.publish(build_gait_event(TYPES, t0, fr, self.foot, ev))
-        if out.step is not None:
-            self.pub_steps.publish(build_step_summary(TYPES, t0, fr, self.foot, out.step))
-            s, c = out.step, self.monitor.counts
-            print(f"[rcof_monitor] {self.foot} step {s.step_index} stance {s.stance_duration_s:.3f} s "
-                  f"peak_rcof_wa {s.peak_rcof_weight_acceptance:.3f} peak_rcof {s.peak_rcof_stance:.3f} "
-                  f"partial {int(s.partial)} samples {c['samples']} gaps {c['gaps']}", flush=True)
-        if out.alert is not None:
-            now_ns = self.get_clock().now().nanoseconds
-            self.pub_alerts.publish(build_rcof_alert(TYPES, now_ns, stamp_ns, fr, self.foot, out.alert))
+        state_ns = self.topics.publish(out, stamp_ns, self.t0_ns or 0, self.get_clock().now)
+        if state_ns:
+            self.latency.add(stamp_ns, state_ns)
 
     def _diagnose(self, st: Status) -> None:
         c = self.monitor.counts

@@ -27,7 +27,7 @@ from shoe_floor_ros.core.friction.predictor import (
     VisionLatch,
 )
 from shoe_floor_ros.core.grid import GridField
-from shoe_floor_ros.core.latency import LatencyStats
+from shoe_floor_ros.core.latency import LatencyStats, StageStats
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.msgconv.friction import (
     build_friction_field,
@@ -42,6 +42,11 @@ from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
+
+# per-stage timing (issue 13, /diagnostics stage_<name>_*): DDS hop = take time - the writer's
+# source timestamp; pair_wait = pairing time - the pressure field's take time
+STAGES = ("dds_hop_pressure", "dds_hop_total_wrench", "conversion_in", "pair_wait",
+          "friction_compute", "conversion_out", "field_publish", "alert_publish")
 
 
 class SlipPredictorNode(Node):
@@ -60,13 +65,15 @@ class SlipPredictorNode(Node):
         self.compute_s = 0.0
         self.max_compute_s = 0.0
         self.vision = VisionLatch()
+        self.stages = StageStats(STAGES)
+        self._taken: dict[int, int] = {}      # pressure stamp -> take time (ns) while unpaired
         self.pub_field = self.create_publisher(FrictionField, "friction/field",
                                                for_topic("friction/field"))
         self.pub_alert = self.create_publisher(SlipAlert, "slip/alerts", for_topic("slip/alerts"))
         self.subs = [
-            self.create_subscription(PressureField, "pressure/field", self._on_pressure,
+            self.create_subscription(PressureField, "pressure/field", self._on_pressure,  # type: ignore[arg-type]
                                      for_topic("pressure/field")),
-            self.create_subscription(WrenchStamped, "ft/total_wrench", self._on_wrench,
+            self.create_subscription(WrenchStamped, "ft/total_wrench", self._on_wrench,  # type: ignore[arg-type]
                                      for_topic("ft/total_wrench")),
             self.create_subscription(DotField, "contact/dots", self._on_dots,
                                      for_topic("contact/dots")),
@@ -78,16 +85,23 @@ class SlipPredictorNode(Node):
               f"mode={self.cfg.mode} mu_static={self.cfg.mu_static:g} "
               f"mu_dynamic={self.cfg.mu_dynamic:g} ready", flush=True)
 
-    def _on_pressure(self, msg: PressureField) -> None:
+    def _on_pressure(self, msg: PressureField, info: dict) -> None:
+        now = time.time_ns()
+        self.stages.add_ns("dds_hop_pressure", now - info["source_timestamp"])
         try:
             stamp = stamp_to_ns(msg.header.stamp)
             fld: GridField | None = field_from_msg(msg) if msg.valid else None
         except DECODE_ERRORS as exc:
             self.bad.drop("pressure/field", exc)
             return
+        self.stages.add_ns("conversion_in", time.time_ns() - now)
+        self._taken[stamp] = now
+        if len(self._taken) > 64:   # dropped unpaired fields: forget the oldest
+            del self._taken[next(iter(self._taken))]
         self._run(self.pairer.add_field(stamp, fld))
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
+    def _on_wrench(self, msg: WrenchStamped, info: dict) -> None:
+        self.stages.add_ns("dds_hop_total_wrench", time.time_ns() - info["source_timestamp"])
         try:
             stamp = wrench_stamp_ns(msg)
             fx, fy, fz = wrench_force(msg)
@@ -104,20 +118,30 @@ class SlipPredictorNode(Node):
 
     def _run(self, pairs: list) -> None:
         for stamp, fld, w in pairs:
+            taken = self._taken.pop(stamp, None)
+            if taken is not None:
+                self.stages.add_ns("pair_wait", time.time_ns() - taken)
             vis = self.vision.at(stamp)
-            t0 = time.perf_counter()
+            t0 = time.perf_counter_ns()
             res, alerts = self.core.update(stamp, fld, w.fx_n, w.fy_n, w.fz_n, vis)
+            t1 = time.perf_counter_ns()
             msg = build_friction_field(self.types, res, stamp, f"{self.foot}_contact",
                                        None if fld is None else fld.grid)
-            dt = time.perf_counter() - t0
+            t2 = time.perf_counter_ns()
+            dt = (t2 - t0) * 1e-9
             self.compute_s += dt
             self.max_compute_s = max(self.max_compute_s, dt)
             self.frames += 1
+            self.stages.add_ns("friction_compute", t1 - t0)
+            self.stages.add_ns("conversion_out", t2 - t1)
             self.pub_field.publish(msg)
             self.latency.add(stamp, time.time_ns())
+            self.stages.add_ns("field_publish", time.perf_counter_ns() - t2)
             for a in alerts:
+                t3 = time.perf_counter_ns()
                 now = self.get_clock().now().nanoseconds
                 self.pub_alert.publish(build_slip_alert(self.types, a, now, f"shoe_{self.foot}"))
+                self.stages.add_ns("alert_publish", time.perf_counter_ns() - t3)
                 self.alert_latency.add(a.decided_ns or a.stamp_ns, now)
                 self.alerts += 1
                 print(f"[slip_predictor] {self.foot} {a.type} source={a.source_name} "
@@ -138,6 +162,8 @@ class SlipPredictorNode(Node):
             st.set(f"field_{k}", v)
         for k, v in self.alert_latency.summary().items():
             st.set(f"alert_{k}", v)
+        for k, v in self.stages.summary().items():
+            st.set(k, v)
         if c.bad_input or self.bad.count or c.unconverged or self.pairer.dropped:
             st.worst(WARN, f"{c.bad_input} bad input ({c.last_error}), {self.bad.count} "
                            f"malformed, {c.unconverged} unconverged, "

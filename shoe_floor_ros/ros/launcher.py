@@ -9,6 +9,7 @@ The params file holds, besides each node's ``ros__parameters``, a pseudo-node en
         devices: ["emulate ft --protocol shoe --port 50100"]   # shoe-floor subcommands, optional
         background_nodes: ["/left/contour_extractor"]         # optional: run these niced
         background_nice: 10                                   # their nice increment (1..19)
+        background_cpus: [0]                                  # optional: and pinned to these CPUs
 
 ``nodes`` entries are ``<type>:<fully qualified name>[@<group>]``; ``<type>`` is a module of
 :mod:`shoe_floor_ros.nodes` exposing ``NODE_CLASS`` and ``main``. Nodes that name the same
@@ -22,7 +23,9 @@ a node that exits on its own stops the graph with a clear message and a non-zero
 device that ends with code 0 has streamed all it had, and when every device has, the graph stops.
 ``background_nodes`` start with ``background_nice`` (the kernel then prefers the alert chain when
 the cores are short, e.g. the 112 fps camera pipeline on 2 cores; ``shoe-floor bench latency
---camera-nice``); a group is niced only if all its members are.
+--camera-nice``); a group is niced only if all its members are. ``background_cpus`` also pins
+those processes to the listed CPUs (e.g. the camera on CPU 0, the fused ``alert_chain``'s reader
+thread on CPU 1 by its ``rt_cpus``: config/graph_fast_camera.yaml).
 """
 
 from __future__ import annotations
@@ -63,6 +66,7 @@ class GraphSpec:
     nodes: tuple[NodeSpec, ...]
     devices: tuple[tuple[str, ...], ...]
     niceness: dict[str, int] = field(default_factory=dict)   # fqn -> nice increment
+    background_cpus: tuple[int, ...] = ()                    # CPUs of the background processes
 
     def nice_of(self, fqns: list[str]) -> int:
         """Nice increment of a process running ``fqns``: 0 unless every one is in the background."""
@@ -106,7 +110,22 @@ def load_graph(path: str | Path) -> GraphSpec:
     if dup:
         raise ConfigError(f"{path}: node names used twice: {sorted(dup)}")
     return GraphSpec(path, specs, tuple(tuple(shlex.split(d)) for d in devices),
-                     parse_niceness(graph, fqns, path))
+                     parse_niceness(graph, fqns, path), parse_cpus(graph, path))
+
+
+def parse_cpus(graph: dict, path: Path) -> tuple[int, ...]:
+    """``background_cpus``: CPUs the background nodes are pinned to (issue 13: the camera
+    pipeline off the alert chain's core); CPUs this machine lacks are dropped with a warning."""
+    cpus = graph.get("background_cpus") or []
+    if not isinstance(cpus, list) or not all(isinstance(c, int) and not isinstance(c, bool)
+                                             and c >= 0 for c in cpus):
+        raise ConfigError(f"{path}: {GRAPH_KEY}.background_cpus must be a list of CPU numbers >= 0")
+    avail = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else set(cpus)
+    use = tuple(c for c in cpus if c in avail)
+    if len(use) < len(cpus):
+        print(f"[graph] warning: background_cpus {cpus}: only {list(use)} available here"
+              + ("" if use else "; background nodes not pinned"), file=sys.stderr, flush=True)
+    return use
 
 
 def parse_niceness(graph: dict, fqns: list[str], path: Path) -> dict[str, int]:
@@ -130,11 +149,13 @@ def _die_with_parent() -> None:
         pass
 
 
-def _child_setup(nice: int) -> Callable[[], None]:
+def _child_setup(nice: int, cpus: tuple[int, ...] = ()) -> Callable[[], None]:
     def setup() -> None:
         _die_with_parent()
         if nice:
             os.nice(nice)
+        if cpus:
+            os.sched_setaffinity(0, cpus)
     return setup
 
 
@@ -155,16 +176,17 @@ class Supervisor:
         self.children: list[tuple[str, subprocess.Popen]] = []  # type: ignore[type-arg]
 
     def start(self, label: str, cmd: list[str], log: Path | None = None,
-              env: dict[str, str] | None = None, nice: int = 0) -> subprocess.Popen:  # type: ignore[type-arg]
-        """Start ``cmd`` (niced by ``nice``); its output goes to ``log`` (a file) when given, else
-        to ours."""
+              env: dict[str, str] | None = None, nice: int = 0,
+              cpus: tuple[int, ...] = ()) -> subprocess.Popen:  # type: ignore[type-arg]
+        """Start ``cmd`` (niced by ``nice``, pinned to ``cpus`` if given); its output goes to
+        ``log`` (a file) when given, else to ours."""
         out = None if log is None else log.open("w")
-        proc = subprocess.Popen(cmd, preexec_fn=_child_setup(nice), stdout=out,  # noqa: PLW1509
+        proc = subprocess.Popen(cmd, preexec_fn=_child_setup(nice, cpus), stdout=out,  # noqa: PLW1509
                                 stderr=subprocess.STDOUT if out else None,
                                 env=None if env is None else {**os.environ, **env})
         self.children.append((label, proc))
-        print(f"[graph] started {label} (pid {proc.pid}{f', nice +{nice}' if nice else ''})",
-              flush=True)
+        print(f"[graph] started {label} (pid {proc.pid}{f', nice +{nice}' if nice else ''}"
+              f"{f', cpus {list(cpus)}' if cpus else ''})", flush=True)
         return proc
 
     def first_exited(self, ignore: set[str] = frozenset()) -> tuple[str, int] | None:  # type: ignore[assignment]
@@ -197,13 +219,16 @@ def start_nodes(sup: Supervisor, spec: GraphSpec, params_file: Path, single_proc
     started: set[str] = set()
     for node in spec.nodes:
         if not node.group:
+            nice = spec.nice_of([node.fqn])
             sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file),
-                      nice=spec.nice_of([node.fqn]))
+                      nice=nice, cpus=spec.background_cpus if nice else ())
         elif node.group not in started:
             started.add(node.group)
             members = [n.fqn for n in spec.nodes if n.group == node.group]
+            nice = spec.nice_of(members)
             sup.start(f"group {node.group} ({', '.join(members)})",
-                      group_command(params_file, node.group), nice=spec.nice_of(members))
+                      group_command(params_file, node.group), nice=nice,
+                      cpus=spec.background_cpus if nice else ())
 
 
 def group_command(params_file: Path, group: str | None = None) -> list[str]:

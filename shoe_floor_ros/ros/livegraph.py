@@ -14,6 +14,7 @@ from typing import Any
 import yaml
 
 from shoe_floor_ros.core.friction.floors import floor_overrides
+from shoe_floor_ros.ros.fastgraph import fused_entry
 from shoe_floor_ros.ros.launcher import (
     NodeSpec,
     Supervisor,
@@ -52,12 +53,15 @@ class LiveGraph:
     def __init__(self, workdir: Path, foot: str = "left", floor: str = "soap", camera: bool = False,
                  extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG,
                  single_process: bool = False, group_models: bool = False,
-                 camera_nice: int = 0) -> None:
+                 camera_nice: int = 0, fused: bool = False,
+                 camera_cpus: tuple[int, ...] = ()) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
         params: dict[str, Any] = yaml.safe_load(base_config.read_text())
         params.pop("/shoe_floor_graph", None)
+        if fused:  # the fused alert chain (config/graph_fast.yaml), from the same base entries
+            params[f"/{foot}/alert_chain"] = {"ros__parameters": fused_entry(params, foot)}
 
         def entry(fqn: str) -> dict[str, Any]:
             return params.setdefault(fqn, {}).setdefault("ros__parameters", {})
@@ -66,9 +70,18 @@ class LiveGraph:
         entry(f"/{foot}/psecr_reader").update(listen_port=self.psecr_port, foot=foot)
         for fqn, values in floor_overrides(floor, (foot,)).items():
             entry(fqn).update(values)
-        # group_models: the foot's pressure estimator and slip predictor share one process
-        self.nodes = [NodeSpec(t, f"/{foot}", t, f"{foot}_models" if group_models and t in MODELS else "")
-                      for t in PIPELINE]
+        if fused:
+            chain = entry(f"/{foot}/alert_chain")
+            chain["ft"]["listen_port"], chain["psecr"]["listen_port"] = self.ft_port, self.psecr_port
+            over = floor_overrides(floor, (foot,))
+            chain["chain"]["slip"].update(over.get(f"/{foot}/slip_predictor", {}))
+            chain["chain"]["rcof"].update(over.get(f"/{foot}/rcof_monitor", {}))
+            self.nodes = [NodeSpec("alert_chain", f"/{foot}", "alert_chain")]
+        else:
+            # group_models: the foot's pressure estimator and slip predictor share one process
+            self.nodes = [NodeSpec(t, f"/{foot}", t,
+                                   f"{foot}_models" if group_models and t in MODELS else "")
+                          for t in PIPELINE]
         if camera:
             entry("/camera_source").update(source="synthetic:56", rate_hz=112.0, loop=True)
             self.nodes += [NodeSpec("camera_source", "/", "camera_source"),
@@ -81,8 +94,11 @@ class LiveGraph:
                          if camera and camera_nice else {})
         graph: dict[str, Any] = {"nodes": [f"{n.node_type}:{n.fqn}" + (f"@{n.group}" if n.group else "")
                                            for n in self.nodes]}
+        self.camera_cpus = tuple(camera_cpus) if camera else ()
         if self.niceness:
             graph.update(background_nodes=sorted(self.niceness), background_nice=camera_nice)
+        if self.camera_cpus:
+            graph.update(background_cpus=list(self.camera_cpus))
         params["/shoe_floor_graph"] = {"ros__parameters": graph}
         self.params_file = workdir / "params.yaml"
         self.params_file.write_text(yaml.safe_dump(params, sort_keys=False))
@@ -99,9 +115,11 @@ class LiveGraph:
             self.procs[g] = self.sup.start(f"group {g}", group_command(self.params_file, g),
                                            log=self.workdir / f"{g}.log")
         for n in [] if self.single_process else [n for n in self.nodes if not n.group]:
+            camera = n.node_type in ("camera_source", "contour_extractor")
             self.procs[n.fqn] = self.sup.start(f"node {n.fqn}", node_command(n, self.params_file),
                                                log=self.workdir / f"{n.name}.log",
-                                               nice=self.niceness.get(n.fqn, 0))
+                                               nice=self.niceness.get(n.fqn, 0),
+                                               cpus=self.camera_cpus if camera else ())
         if not wait_for_nodes([n.fqn for n in self.nodes], timeout_s, self.sup):
             raise RuntimeError(f"graph did not come up in {timeout_s} s; logs in {self.workdir}")
         self.check_alive()

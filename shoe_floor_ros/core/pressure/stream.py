@@ -10,7 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from shoe_floor_ros.core.contour import ContactPolygon
+from shoe_floor_ros.core.grid import GridField
 from shoe_floor_ros.core.pressure.estimator import (
     ForceInput,
     PressureEstimate,
@@ -105,4 +108,28 @@ class FootPressure:
                 "overflow": c.overflow, "pending": self.sync.pending}
 
 
-__all__ = ["FootPressure", "PressureStreamConfig", "Wrench3"]
+def estimate_scalars(est: PressureEstimate) -> list[float]:
+    """The scalar fields of ``PressureField`` from an estimate (in message order)."""
+    p = est.params
+    return [est.total_force_n, est.cop_x_m, est.cop_y_m, est.contact_length_m, p.heel_scale_n,
+            p.toe_scale_n, p.heel_mu, p.heel_sigma, p.toe_mu, p.toe_sigma]
+
+
+def publishable(est: PressureEstimate) -> bool:
+    """What ``PressureField.valid`` says for this estimate: valid and every number finite."""
+    return bool(est.valid and np.all(np.isfinite(est.field.values))
+                and all(np.isfinite(v) for v in estimate_scalars(est)))
+
+
+def published_field(est: PressureEstimate) -> GridField | None:
+    """The GridField a subscriber reads back (``msgconv.pressure.field_from_msg``) from the
+    PressureField of ``est``, or None where it reads ``valid = false``: the fused alert chain's
+    in-process hand-off, without building and reading the message."""
+    if not publishable(est):
+        return None
+    f = est.field
+    return GridField(f.grid, np.asarray(f.values, dtype=float), np.asarray(f.mask, dtype=bool))
+
+
+__all__ = ["FootPressure", "PressureStreamConfig", "Wrench3", "estimate_scalars", "publishable",
+           "published_field"]
