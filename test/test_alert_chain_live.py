@@ -30,7 +30,8 @@ def test_alert_chain_publishes_alerts_and_every_topic(tmp_path: Path) -> None:
     from shoe_floor_ros.ros.probe import Probe
 
     rclpy.init(args=[])
-    probe = Probe({**{f"/left/{t}": (lambda m: m) for t in TOPICS}, "/diagnostics": _diag})
+    probe = Probe({**{f"/left/{t}": (lambda m: m) for t in TOPICS}, "/diagnostics": _diag,
+                   "/floor/condition": lambda m: (m.mu_static, m.source)})
     ex = SingleThreadedExecutor()
     ex.add_node(probe)
     try:
@@ -52,6 +53,9 @@ def test_alert_chain_publishes_alerts_and_every_topic(tmp_path: Path) -> None:
     rec = probe.records
     missing = [t for t in TOPICS if not rec[f"/left/{t}"]]
     assert not missing, f"nothing on {missing}; log:\n{log}"
+    # the floor it uses, as the separate slip predictor and RCOF monitor announce it (soap: 0.1)
+    floors = {src.split(":")[0]: mu for _, (mu, src) in rec["/floor/condition"]}
+    assert floors.get("/left/alert_chain") == pytest.approx(0.1), floors
     alerts = [m for _, m in rec["/left/slip/alerts"]]
     assert alerts, "the delayed-slip bag raised no slip alert"
     assert {a.type for a in alerts} <= {1, 2, 3}

@@ -1,9 +1,13 @@
-"""``shoe-floor bench latency``: the whole graph live on this machine (issue 9).
+"""``shoe-floor bench latency``: the whole graph live on this machine (issues 9, 13).
 
-Emulators stream the delayed-slip bag over UDP (shoe protocol, both F/T sensors, and PSECR) ->
-ft_driver, psecr_reader -> pressure_estimator -> slip_predictor, rcof_monitor; with the camera on,
-camera_source publishes 1024x1024 mono8 frames at 112 fps to contour_extractor at the same time.
-Every node is its own process; a probe subscriber in this process records receive times.
+Emulators stream the delayed-slip bag over UDP (shoe protocol, both F/T sensors, and PSECR) into
+the fused ``alert_chain`` (``--graph fast``, the default; docs/latency.md) or into ft_driver,
+psecr_reader -> pressure_estimator -> slip_predictor, rcof_monitor, one process per node
+(``--graph nodes``); with the camera on, camera_source publishes 1024x1024 mono8 frames at 112 fps
+to contour_extractor at the same time (niced, pinned to ``--camera-cpus``). A probe subscriber in
+this process records receive times. Protocol (issue 13): configurations 100 Hz, 100 Hz + camera
+and 1 kHz, each ``--runs`` 5 runs of ``--duration-s`` 20 s; every figure is the median over the
+runs of each run's percentile.
 
 Latencies (host clock, docs/topics.md "Clocks"):
 
@@ -12,30 +16,39 @@ Latencies (host clock, docs/topics.md "Clocks"):
   clock by the driver's offset estimate, which on loopback equals the datagram's scheduled send
   time plus the minimum one-way delay; an emulator running late makes the figure larger, never
   smaller. "since first evidence" uses ``trigger_stamp`` instead (adds the debounce).
-- **arrival** variants start at the datagram's kernel receive time at the driver
-  (``receive_stamp``) instead: the graph's own share, without the sender's scheduling.
-- **(node)** rows: what the nodes themselves report on ``/diagnostics`` (publish time - sample
-  stamp, every sample; core/latency.py), needing no subscriber that could fall behind.
-- **platform**: a child process that only sleeps on a 1 ms grid, in the same run: how late this
-  machine wakes an idle process; every other tail sits on it.
-- **alert path** = receive time of ``friction/field`` at the probe - its stamp: the slip
-  predictor's output for every sample (the alerts are decided in the same callback), so the
-  percentiles rest on thousands of samples, not on the few alerts a step produces.
-- **rcof** = receive time of ``rcof/state`` at the probe - its stamp (one DDS hop more than
-  "published").
-- **loss** = 1 - rcof states received / triggers the emulator sent (every trigger is one total
+- **arrival** variants start at the kernel receive time of the sample's *last* datagram (its
+  PSECR frame or the F/T pair of the same trigger, whichever came later; ``receive_stamp``):
+  the graph's own share, without the sender's scheduling.
+- **per-stage breakdown**: what the nodes report on ``/diagnostics`` (``stage_*``,
+  core/latency.StageStats; docs/latency.md lists the stages), in path order; the fused chain's
+  ``arrival_to_*`` stages are the same arrival-based figures measured in-process, per sample.
+- **platform idle**: a child process that only sleeps on a 1 ms grid, run alone for ``--idle-s``
+  before and after each run (and once under SCHED_FIFO); **platform loaded**: the same beside the
+  graph. Every figure is also given as a ratio to the idle p99 of the same runs.
+- **alert path** = receive time of ``friction/field`` at the probe - its stamp / last arrival:
+  every modelled sample (the alerts are decided in the same call), so the percentiles rest on
+  thousands of samples, not on the few alerts a step produces.
+- **rcof** = receive time of ``rcof/state`` at the probe - its stamp (100 Hz); at 1 kHz
+  ``rcof_p99_ms_1khz`` is the fused chain's in-process arrival -> RCOF state published (the
+  separate graph: rcof_monitor's publish - stamp).
+- **loss** = 1 - rcof states published / triggers the emulator sent (every trigger is one total
   wrench, hence one RCOF state).
+- **camera frames processed** = contour_extractor's frames / (frames + frames missed by stamp).
 - **CPU per node** = user+system time of each process over the run / wall time (100 % = one core).
 
-Last stdout line: JSON with ``alert_p99_ms_100hz``, ``rcof_p99_ms_100hz``, ``loss`` and the
-1 kHz figures.
+Last stdout line: JSON with ``alert_arrival_p50_ms_100hz``, ``alert_arrival_p99_ms_100hz``,
+``alert_arrival_p99_ms_100hz_camera``, ``camera_frames_processed``, ``loss_1khz``,
+``rcof_p99_ms_1khz``, ``platform_idle_p99_ms``, and per configuration every figure, its ratio to
+the idle platform and the per-stage breakdown.
 """
 
 from __future__ import annotations
 
 import argparse
+import bisect
 import json
 import os
+import random
 import subprocess
 import sys
 import tempfile
@@ -179,6 +192,19 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
     def lat(items: list[tuple[int, int]]) -> list[float]:
         return [(a - b) / 1e6 for a, b in items]
 
+    # a modelled sample needs its PSECR frame and both F/T datagrams: its arrival is the later
+    # of the PSECR arrival and that of the F/T pair nearest in stamp (within 5 ms)
+    ft_stamps = sorted(ft_arrival)
+
+    def last_arrival(stamp: int) -> int | None:
+        if stamp not in psecr_arrival:
+            return None
+        i = bisect.bisect_left(ft_stamps, stamp)
+        near = [ft_stamps[j] for j in (i - 1, i) if 0 <= j < len(ft_stamps)
+                and abs(ft_stamps[j] - stamp) <= 5_000_000]
+        ft = ft_arrival[min(near, key=lambda s: abs(s - stamp))] if near else psecr_arrival[stamp]
+        return max(psecr_arrival[stamp], ft)
+
     alerts = rec[p + "slip/alerts"]
     friction = rec[p + "friction/field"]
     rcof = rec[p + "rcof/state"]
@@ -186,10 +212,10 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
         "rate_hz": rate_hz, "camera": camera, "triggers": triggers, "alerts": len(alerts),
         "alert": lat([(pub, dec) for _, (pub, dec, _, _) in alerts]),
         "alert_since_trigger": lat([(pub, trig) for _, (pub, _, _, trig) in alerts]),
-        "alert_arrival": lat([(pub, psecr_arrival[dec]) for _, (pub, dec, _, _) in alerts
-                              if dec in psecr_arrival]),
+        "alert_arrival": lat([(pub, a) for _, (pub, dec, _, _) in alerts
+                              if (a := last_arrival(dec)) is not None]),
         "alert_path": lat([(rx, st) for rx, st in friction]),
-        "alert_path_arrival": lat([(rx, psecr_arrival[st]) for rx, st in friction if st in psecr_arrival]),
+        "alert_path_arrival": lat([(rx, a) for rx, st in friction if (a := last_arrival(st)) is not None]),
         "rcof": lat([(rx, st) for rx, st in rcof]),
         "rcof_arrival": lat([(rx, ft_arrival[st]) for rx, st in rcof if st in ft_arrival]),
         "reported": reported,
@@ -273,6 +299,8 @@ def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
         key = what.split("_")[1]
         for q in ("p50", "p99"):
             s[f"{what}_node_{q}_ms"] = _med([_node(r, node, f"{key}_latency_{q}_ms") for r in runs])
+    s["rcof_arrival_node_p99_ms"] = _med([_node(r, "alert_chain", "stage_arrival_to_rcof_state_p99_ms")
+                                          for r in runs])
     stages: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
     for r in runs:
         for node, st, n, p50, p99 in _stages(r, graph):
@@ -327,6 +355,10 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     ap.add_argument("--camera-cpus", default="0",
                     help="CPUs the camera pipeline is pinned to (launcher background_cpus; '' = any)")
     args = ap.parse_args(argv)
+    # a DDS domain of its own (unless one is set): another graph on the machine must not answer
+    # the probe (its alerts, its camera diagnostics)
+    os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(120, 200)))
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     wanted = [c for c in CONFIGS if c[0] in args.configs.split(",")]
     fused = args.graph == "fast"
     cpus = tuple(int(c) for c in args.camera_cpus.split(",") if c.strip())
@@ -337,7 +369,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         runs = [run_once(rate, args.duration_s, camera, args.bag, idle_s=args.idle_s, **mode)
                 for _ in range(args.runs)]
         results[label] = summarise(runs, args.graph)
-    print(f"machine: {os.cpu_count()} cores; graph {args.graph} "
+    print(f"machine: {os.cpu_count()} cores; ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}; graph {args.graph} "
           f"({'fused alert_chain' if fused else 'one process per node'}); {args.runs} run(s) x "
           f"{args.duration_s:g} s per configuration; camera 112 fps 1024x1024 at nice "
           f"+{args.camera_nice} on cpus {list(cpus) or 'any'}")
@@ -362,6 +394,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         out[f"loss_{label}"] = r3(s["loss"])
         out[f"alerts_{label}"] = s["alerts"]
         out[f"rcof_node_p99_ms_{label}"] = r3(s["rcof_state_node_p99_ms"])
+        out[f"rcof_arrival_node_p99_ms_{label}"] = r3(s["rcof_arrival_node_p99_ms"])
         out[f"stages_{label}"] = {f"{n}.{st}": [r3(p50), r3(p99)] for n, st, _, p50, p99 in s["stages"]}
         out[f"cpu_percent_{label}"] = s["cpu_percent"]
     a, c, k = results.get("100hz"), results.get("100hz_camera"), results.get("1khz")
@@ -371,7 +404,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         "alert_arrival_p99_ms_100hz_camera": r3(c["alert_arrival"][99]) if c else None,
         "camera_frames_processed": r3(c["camera_frames_processed"]) if c else None,
         "loss_1khz": r3(k["loss"]) if k else None,
-        "rcof_p99_ms_1khz": r3(k["rcof_state_node_p99_ms"]) if k else None,
+        "rcof_p99_ms_1khz": r3(k["rcof_arrival_node_p99_ms"] if fused else k["rcof_state_node_p99_ms"])
+        if k else None,
         "platform_idle_p99_ms": r3(_med([s["platform_idle_p99_ms"] for s in results.values()])),
     })
     out.update({k2: v for k2, v in mode.items() if k2 != "camera_cpus"})

@@ -7,8 +7,10 @@ DDS hop, no executor wake-up and no message conversion between the datagram and 
 alerts (``slip/alerts``, ``rcof/alerts``) are published first; then, in the same thread, every
 topic the separate nodes publish (``ft/*``, ``psecr/readings``, ``pressure/field``,
 ``friction/field``, ``rcof/state``, ``gait/*``), so recording and other subscribers see the same
-graph. The camera's ``contact/contour`` and ``contact/dots`` are taken on the executor thread and
-handed to the reader thread through a lock-free queue.
+graph, and ``/floor/condition`` (latched) as the slip predictor and RCOF monitor do. The camera's
+``contact/contour`` and ``contact/dots`` and live parameter changes (the slip predictor's and
+RCOF monitor's ``LIVE_PARAMETERS`` under ``chain.slip.`` / ``chain.rcof.``) are taken on the
+executor thread and handed to the reader thread through a lock-free queue.
 
 The reader thread runs under SCHED_FIFO ``rt_priority`` on ``rt_cpus`` (root or CAP_SYS_NICE;
 without it a warning and normal scheduling). Parameters: ``ft.*`` (FtDriverConfig; shoe protocol
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 import gc
 import selectors
+import sys
 import threading
 import time
 from collections import deque
@@ -36,11 +39,13 @@ from shoe_floor_msgs.msg import ContactContour, DotField, FrictionField, Pressur
 from shoe_floor_ros.config import ConfigError
 from shoe_floor_ros.core.chain import AlertChainCore, ChainConfig, ChainOutput
 from shoe_floor_ros.core.contour import ContactPolygon
+from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
 from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore
 from shoe_floor_ros.core.latency import LatencyStats, StageStats
 from shoe_floor_ros.core.pressure.estimator import PsecrFrame
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.reader import PsecrReaderConfig, PsecrReaderCore
+from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.io.udp import UdpEndpoint
 from shoe_floor_ros.msgconv.friction import (
@@ -54,6 +59,7 @@ from shoe_floor_ros.nodes.ft_driver import FtTopics
 from shoe_floor_ros.nodes.psecr_reader import PsecrTopic
 from shoe_floor_ros.nodes.rcof_monitor import RcofTopics
 from shoe_floor_ros.ros.diagnostics import ERROR, WARN, Diagnostics, Status
+from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
@@ -61,11 +67,20 @@ from shoe_floor_ros.ros.realtime import set_thread_realtime
 from shoe_floor_ros.ros.runner import run_node
 
 POLL_S = 0.01
+RING = 8192             # values kept per latency statistic
+GIL_SWITCH_S = 0.0005
 SENSOR_STREAM = {"forefoot": "fore", "hindfoot": "hind"}
 # the node's own stages (the core adds pressure_compute, handoff, friction_compute, rcof_compute):
 # decode = datagram arrival -> decoded sample; alert_publish = building + publishing one alert;
 # publish_rest = every other topic of one datagram, after the alerts (off the alert's path)
-STAGES = ("decode", "alert_publish", "publish_rest")
+# arrival_to_* = from the kernel receive time of the datagram that completed the sample (the
+# chain cannot start earlier) to the alert / friction field / RCOF state being published
+STAGES = ("decode", "alert_publish", "publish_rest", "arrival_to_alert", "arrival_to_field",
+          "arrival_to_rcof_state")
+# live parameters: those of the slip predictor and the RCOF monitor (the floor's COF among them)
+FLOOR_GROUPS = (("chain.slip.", "slip_predictor", SlipPredictorConfig),
+                ("chain.rcof.", "rcof_monitor", RcofMonitorConfig))
+LIVE = tuple(prefix + n for prefix, _, cls in FLOOR_GROUPS for n in cls.LIVE_PARAMETERS)
 
 
 @dataclass
@@ -82,7 +97,7 @@ class AlertChainConfig:
 class AlertChain(Node):
     def __init__(self, node_name: str = "alert_chain", namespace: str = "") -> None:
         super().__init__(node_name, namespace=namespace)
-        self.cfg = declare_config(self, AlertChainConfig)
+        self.cfg = declare_config(self, AlertChainConfig, live=LIVE, on_change=self._reconfigure)
         ns_foot = self.get_namespace().strip("/").split("/")[-1]
         foot = self.cfg.foot or (ns_foot if ns_foot in ("left", "right") else "left")
         self.foot = foot
@@ -97,6 +112,9 @@ class AlertChain(Node):
             raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
         self.core = AlertChainCore(self.cfg.chain)
         self.core.warm_up()
+        groups = {"chain.slip.": self.cfg.chain.slip, "chain.rcof.": self.cfg.chain.rcof}
+        self.floors = {prefix: FloorPublisher(self, kind, groups[prefix])
+                       for prefix, kind, _ in FLOOR_GROUPS}
         lay = self.psecr.layout   # as a subscriber of psecr/readings reads it (msgconv.pressure)
         self._layout = (np.asarray(lay.x_m, dtype=float), np.asarray(lay.y_m, dtype=float),
                         np.asarray(lay.section_index, dtype=np.int64))
@@ -112,16 +130,18 @@ class AlertChain(Node):
         self.pub_friction = self.create_publisher(FrictionField, "friction/field",
                                                   for_topic("friction/field"))
         self.pub_alert = self.create_publisher(SlipAlert, "slip/alerts", for_topic("slip/alerts"))
-        # camera inputs: taken here on the executor, applied by the reader thread
-        self._camera: deque[tuple[str, int, Any]] = deque(maxlen=256)
+        # camera inputs and live parameter changes: taken on the executor, applied by the reader
+        # thread between two datagrams
+        self._inbox: deque[tuple[str, int, Any]] = deque(maxlen=256)
         self.subs = [
             self.create_subscription(ContactContour, "contact/contour", self._on_contour,
                                      for_topic("contact/contour")),
             self.create_subscription(DotField, "contact/dots", self._on_dots, for_topic("contact/dots")),
         ]
         self.stages = StageStats(STAGES)
+        # bounded rings: the executor thread's percentiles hold the GIL the reader thread needs
         self.field_latency, self.alert_latency, self.state_latency = (
-            LatencyStats(), LatencyStats(), LatencyStats())
+            LatencyStats(RING), LatencyStats(RING), LatencyStats(RING))
         self.alerts = 0
         self.ft_ep = UdpEndpoint(self.cfg.ft.bind_host, self.cfg.ft.listen_port,
                                  self.cfg.ft.allowed_sources, max_datagram_bytes=512)
@@ -129,6 +149,7 @@ class AlertChain(Node):
                                     self.cfg.psecr.allowed_sources,
                                     max_datagram_bytes=protocol.frame_size(self.cfg.psecr.n_units) + 64)
         self._alive = {"ft": False, "psecr": False}
+        self._rx_ns = 0          # arrival of the datagram being handled (reader thread)
         self.scheduling = "starting"
         self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id=f"shoe_{foot}")
         self.diag.add("alert chain", self._diagnose)
@@ -136,6 +157,9 @@ class AlertChain(Node):
         # walks it (and stalls the reader thread)
         gc.collect()
         gc.freeze()
+        # a thread waiting for the GIL asks for it after this long (CPython default 5 ms): the
+        # reader thread then waits at most about this for the executor thread
+        sys.setswitchinterval(GIL_SWITCH_S)
         self._stop = threading.Event()
         self._started = threading.Event()
         self._thread = threading.Thread(target=self._run, name="alert_chain", daemon=True)
@@ -146,16 +170,19 @@ class AlertChain(Node):
               f"{self.psecr_ep.port}, model_rate_hz={self.cfg.chain.model_rate_hz:g}, "
               f"reader thread: {self.scheduling}", flush=True)
 
-    # --- camera inputs (executor thread) -------------------------------------------------------
+    # --- executor thread: camera inputs, live parameters ----------------------------------------
+    def _reconfigure(self, changed: dict) -> None:
+        self._inbox.append(("reconfigure", 0, changed))
+
     def _on_contour(self, msg: ContactContour) -> None:
         try:
-            self._camera.append(("contour", stamp_to_ns(msg.header.stamp), polygon_from_contour(msg)))
+            self._inbox.append(("contour", stamp_to_ns(msg.header.stamp), polygon_from_contour(msg)))
         except DECODE_ERRORS as exc:
             self.bad.drop("contact/contour", exc)
 
     def _on_dots(self, msg: DotField) -> None:
         try:
-            self._camera.append(("dots", stamp_to_ns(msg.header.stamp), vision_slip_fraction(msg)))
+            self._inbox.append(("dots", stamp_to_ns(msg.header.stamp), vision_slip_fraction(msg)))
         except DECODE_ERRORS as exc:
             self.bad.drop("contact/dots", exc)
 
@@ -170,20 +197,27 @@ class AlertChain(Node):
             for key, _ in sel.select(POLL_S):
                 ep = self.ft_ep if key.data == "ft" else self.psecr_ep
                 for dg in ep.read_all():
-                    self._camera_inputs()
+                    self._inbox_inputs()
+                    self._rx_ns = dg.receive_ns
                     if key.data == "ft":
                         self._on_ft(dg.data, dg.receive_ns)
                     else:
                         self._on_psecr(dg.data, dg.receive_ns)
-            self._camera_inputs()
-            self._housekeeping(time.time_ns())
+            self._rx_ns = time.time_ns()
+            self._inbox_inputs()
+            self._housekeeping(self._rx_ns)
         sel.close()
 
-    def _camera_inputs(self) -> None:
-        while self._camera:
-            kind, stamp, value = self._camera.popleft()
+    def _inbox_inputs(self) -> None:
+        while self._inbox:
+            kind, stamp, value = self._inbox.popleft()
             if kind == "dots":
                 self.core.add_vision(stamp, value)
+            elif kind == "reconfigure":
+                self.core.slip.reconfigure()
+                self.core.rcof.reconfigure()
+                for prefix, floor in self.floors.items():
+                    floor.changed({k[len(prefix):]: v for k, v in value.items() if k.startswith(prefix)})
             else:
                 poly: ContactPolygon = value
                 self._emit(self.core.add_contour(stamp, poly), None)
@@ -220,6 +254,7 @@ class AlertChain(Node):
             now = time.time_ns()
             self.pub_alert.publish(build_slip_alert(self.ftypes, a, now, f"shoe_{self.foot}"))
             self.stages.add_ns("alert_publish", time.perf_counter_ns() - t0)
+            self.stages.add_ns("arrival_to_alert", now - self._rx_ns)
             self.alert_latency.add(a.decided_ns or a.stamp_ns, now)
             self.alerts += 1
         r = out.rcof
@@ -229,6 +264,7 @@ class AlertChain(Node):
                                                 self.get_clock().now, alert=False)
             if state_ns:
                 self.state_latency.add(total_stamp_ns, state_ns)
+                self.stages.add_ns("arrival_to_rcof_state", state_ns - self._rx_ns)
         if not (out.pressure or out.friction):
             return
         t0 = time.perf_counter_ns()
@@ -238,7 +274,9 @@ class AlertChain(Node):
             self.pub_friction.publish(build_friction_field(
                 self.ftypes, f.result, f.stamp_ns, f"{self.foot}_contact",
                 None if f.field is None else f.field.grid))
-            self.field_latency.add(f.stamp_ns, time.time_ns())
+            now = time.time_ns()
+            self.field_latency.add(f.stamp_ns, now)
+            self.stages.add_ns("arrival_to_field", now - self._rx_ns)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
         for a in out.alerts:
             print(f"[alert_chain] {self.foot} {a.type} source={a.source_name} seq={a.sequence} "
