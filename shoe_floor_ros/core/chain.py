@@ -108,12 +108,24 @@ class AlertChainCore:
     # --- inputs ---------------------------------------------------------------------------------
     def add_total(self, stamp_ns: int, w: Vec6) -> ChainOutput:
         """Total wrench on the shoe (shoe frame): RCOF, the friction demand and F_z / COP."""
-        out = self._begin()
+        rcof = self.add_total_rcof(stamp_ns, w)
+        out = self.add_total_models(stamp_ns, w)
+        out.rcof = rcof
+        return out
+
+    def add_total_rcof(self, stamp_ns: int, w: Vec6) -> MonitorOutput:
+        """The RCOF part of :meth:`add_total` (cheap: the caller may publish it before the models
+        run), then call :meth:`add_total_models` with the same sample."""
         t0 = time.perf_counter_ns()
         if self.rcof_t0_ns is None:
             self.rcof_t0_ns = stamp_ns
-        out.rcof = self.rcof.update((stamp_ns - self.rcof_t0_ns) * 1e-9, w[0], w[1], w[2])
+        res = self.rcof.update((stamp_ns - self.rcof_t0_ns) * 1e-9, w[0], w[1], w[2])
         self.stages.add_ns("rcof_compute", time.perf_counter_ns() - t0)
+        return res
+
+    def add_total_models(self, stamp_ns: int, w: Vec6) -> ChainOutput:
+        """The pressure / friction part of :meth:`add_total`."""
+        out = self._begin()
         self._friction(self.pairer.add_wrench(stamp_ns, w[0], w[1], w[2]))
         t0 = time.perf_counter_ns()
         self._pressure(self.pressure.add_wrench("total", stamp_ns, Wrench3(w[2], w[3], w[4])), t0)

@@ -45,7 +45,7 @@ from shoe_floor_ros.core.latency import LatencyStats, StageStats
 from shoe_floor_ros.core.pressure.estimator import PsecrFrame
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.reader import PsecrReaderConfig, PsecrReaderCore
-from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
+from shoe_floor_ros.core.rcof.monitor import MonitorOutput, RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.io.udp import UdpEndpoint
 from shoe_floor_ros.msgconv.friction import (
@@ -220,7 +220,7 @@ class AlertChain(Node):
                     floor.changed({k[len(prefix):]: v for k, v in value.items() if k.startswith(prefix)})
             else:
                 poly: ContactPolygon = value
-                self._emit(self.core.add_contour(stamp, poly), None)
+                self._emit(self.core.add_contour(stamp, poly))
 
     def _on_ft(self, data: bytes, receive_ns: int) -> None:
         reading, total = self.ft.process(data, receive_ns)
@@ -228,12 +228,14 @@ class AlertChain(Node):
             return
         self.stages.add_ns("decode", time.time_ns() - receive_ns)
         out = self.core.add_sensor(SENSOR_STREAM[reading.sensor], reading.stamp_ns, reading.wrench)
-        self._emit(out, None)
+        self._emit(out)
         t0 = time.perf_counter_ns()
         self.ft_topics.publish(reading)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
         if total is not None:
-            self._emit(self.core.add_total(total.stamp_ns, total.wrench), total.stamp_ns)
+            # RCOF first (cheap), then the models this sample may complete
+            self._rcof(self.core.add_total_rcof(total.stamp_ns, total.wrench), total.stamp_ns)
+            self._emit(self.core.add_total_models(total.stamp_ns, total.wrench))
             self.ft_topics.publish_total(total)
 
     def _on_psecr(self, data: bytes, receive_ns: int) -> None:
@@ -242,13 +244,22 @@ class AlertChain(Node):
             return
         self.stages.add_ns("decode", time.time_ns() - receive_ns)
         frame = PsecrFrame(o.force_n, o.status, *self._layout)
-        self._emit(self.core.add_psecr(o.stamp_ns, frame), None)
+        self._emit(self.core.add_psecr(o.stamp_ns, frame))
         t0 = time.perf_counter_ns()
         self.psecr_topic.publish(o)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
 
-    def _emit(self, out: ChainOutput, total_stamp_ns: int | None) -> None:
-        """Alerts first, then the rest of what one input produced."""
+    def _rcof(self, r: MonitorOutput, stamp_ns: int) -> None:
+        """RCOF alert, then state, gait events and steps of one total wrench."""
+        self.rcof_topics.publish_alert(r, stamp_ns, time.time_ns())
+        state_ns = self.rcof_topics.publish(r, stamp_ns, self.core.rcof_t0_ns or 0,
+                                            self.get_clock().now, alert=False)
+        if state_ns:
+            self.state_latency.add(stamp_ns, state_ns)
+            self.stages.add_ns("arrival_to_rcof_state", state_ns - self._rx_ns)
+
+    def _emit(self, out: ChainOutput) -> None:
+        """Slip alerts first, then the rest of what one input produced."""
         for a in out.alerts:
             t0 = time.perf_counter_ns()
             now = time.time_ns()
@@ -257,14 +268,6 @@ class AlertChain(Node):
             self.stages.add_ns("arrival_to_alert", now - self._rx_ns)
             self.alert_latency.add(a.decided_ns or a.stamp_ns, now)
             self.alerts += 1
-        r = out.rcof
-        if r is not None and total_stamp_ns is not None:
-            self.rcof_topics.publish_alert(r, total_stamp_ns, time.time_ns())
-            state_ns = self.rcof_topics.publish(r, total_stamp_ns, self.core.rcof_t0_ns or 0,
-                                                self.get_clock().now, alert=False)
-            if state_ns:
-                self.state_latency.add(total_stamp_ns, state_ns)
-                self.stages.add_ns("arrival_to_rcof_state", state_ns - self._rx_ns)
         if not (out.pressure or out.friction):
             return
         t0 = time.perf_counter_ns()
