@@ -61,9 +61,10 @@ def test_alert_chain_publishes_alerts_and_every_topic(tmp_path: Path) -> None:
     assert {a.type for a in alerts} <= {1, 2, 3}
     assert all(math.isfinite(a.slip_fraction) and math.isfinite(a.rcof) for a in alerts)
     assert "reader thread:" in log
-    reports = [d for _, ds in rec["/diagnostics"] for n, d in ds.items() if "alert_chain" in n]
+    reports = [d for _, ds in rec["/diagnostics"] for n, d in ds.items()
+               if n.endswith("alert_chain: alert chain")]
     assert reports, "no /diagnostics from alert_chain"
     last = reports[-1]
     for stage in ("decode", "pressure_compute", "friction_compute", "alert_publish"):
         assert float(last[f"stage_{stage}_n"]) > 0, last
-    assert last["malformed"] == "0" and last["ft_malformed"] == "0"
+    assert last["ft_malformed"] == "0" and last["psecr_malformed"] == "0"

@@ -2,7 +2,7 @@
 
 One process, one reader thread, receives both F/T sensors (shoe protocol) and the PSECR array over
 UDP, decodes them (:class:`FtDriverCore`, :class:`PsecrReaderCore`) and runs pressure, friction,
-slip alerts and RCOF in the same call (:class:`~shoe_floor_ros.core.chain.AlertChainCore`): no
+slip alerts and RCOF in the same call (:class:`~shoe_floor_ros.processors.alert_chain.AlertChainCore`): no
 DDS hop, no executor wake-up and no message conversion between the datagram and the alert. The
 alerts (``slip/alerts``, ``rcof/alerts``) are published first; then, in the same thread, every
 topic the separate nodes publish (``ft/*``, ``psecr/readings``, ``pressure/field``,
@@ -23,6 +23,7 @@ set. ``config/graph_fast.yaml`` is the graph (generated from ``config/graph.yaml
 
 from __future__ import annotations
 
+import functools
 import gc
 import selectors
 import sys
@@ -34,40 +35,32 @@ from typing import Any
 
 import numpy as np
 from rclpy.node import Node
-from shoe_floor_msgs.msg import ContactContour, DotField, FrictionField, PressureField, SlipAlert
+from shoe_floor_msgs.msg import ContactContour, DotField
 
 from shoe_floor_ros.config import ConfigError
-from shoe_floor_ros.core.chain import AlertChainCore, ChainConfig, ChainOutput
-from shoe_floor_ros.core.contour import ContactPolygon
 from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
 from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore
-from shoe_floor_ros.core.latency import LatencyStats, StageStats
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.latency import StageStats
 from shoe_floor_ros.core.pressure.estimator import PsecrFrame
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.reader import PsecrReaderConfig, PsecrReaderCore
-from shoe_floor_ros.core.rcof.monitor import MonitorOutput, RcofMonitorConfig
-from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
 from shoe_floor_ros.io.udp import UdpEndpoint
-from shoe_floor_ros.msgconv.friction import (
-    build_friction_field,
-    build_slip_alert,
-    rclpy_friction_types,
-    vision_slip_fraction,
-)
-from shoe_floor_ros.msgconv.pressure import build_pressure_field, polygon_from_contour, rclpy_pressure_types
 from shoe_floor_ros.nodes.ft_driver import FtTopics
 from shoe_floor_ros.nodes.psecr_reader import PsecrTopic
-from shoe_floor_ros.nodes.rcof_monitor import RcofTopics
+from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainConfig, ChainOutput
+from shoe_floor_ros.processors.base import Processor
 from shoe_floor_ros.ros.diagnostics import ERROR, WARN, Diagnostics, Status
 from shoe_floor_ros.ros.floor import FloorPublisher
-from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
+from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.realtime import set_thread_realtime
 from shoe_floor_ros.ros.runner import run_node
+from shoe_floor_ros.topics import topic as contract_topic
 
 POLL_S = 0.01
-RING = 8192             # values kept per latency statistic
 GIL_SWITCH_S = 0.0005
 SENSOR_STREAM = {"forefoot": "fore", "hindfoot": "hind"}
 # the node's own stages (the core adds pressure_compute, handoff, friction_compute, rcof_compute):
@@ -77,6 +70,7 @@ SENSOR_STREAM = {"forefoot": "fore", "hindfoot": "hind"}
 # chain cannot start earlier) to the alert / friction field / RCOF state being published
 STAGES = ("decode", "alert_publish", "publish_rest", "arrival_to_alert", "arrival_to_field",
           "arrival_to_rcof_state")
+ARRIVAL_STAGES = {"friction/field": "arrival_to_field", "rcof/state": "arrival_to_rcof_state"}
 # live parameters: those of the slip predictor and the RCOF monitor (the floor's COF among them)
 FLOOR_GROUPS = (("chain.slip.", "slip_predictor", SlipPredictorConfig),
                 ("chain.rcof.", "rcof_monitor", RcofMonitorConfig))
@@ -110,29 +104,21 @@ class AlertChain(Node):
             self.psecr = PsecrReaderCore(self.cfg.psecr)
         except (ValueError, OSError, KeyError) as exc:
             raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
-        self.core = AlertChainCore(self.cfg.chain)
-        self.core.warm_up()
+        self.core = AlertChainCore(self.cfg.chain, foot, live=True)
         groups = {"chain.slip.": self.cfg.chain.slip, "chain.rcof.": self.cfg.chain.rcof}
         self.floors = {prefix: FloorPublisher(self, kind, groups[prefix])
                        for prefix, kind, _ in FLOOR_GROUPS}
         lay = self.psecr.layout   # as a subscriber of psecr/readings reads it (msgconv.pressure)
         self._layout = (np.asarray(lay.x_m, dtype=float), np.asarray(lay.y_m, dtype=float),
                         np.asarray(lay.section_index, dtype=np.int64))
-        self.ptypes, self.ftypes = rclpy_pressure_types(), rclpy_friction_types()
-        self.bad = MalformedInput(self.get_logger())
-        # outputs: the same topics as ft_driver, psecr_reader, pressure_estimator, slip_predictor
-        # and rcof_monitor
+        # outputs: the same topics as ft_driver, psecr_reader and the pressure, slip and RCOF nodes
         self.ft_topics = FtTopics(self, tuple(self.ft.sensors), foot)
         self.psecr_topic = PsecrTopic(self, self.psecr, foot)
-        self.rcof_topics = RcofTopics(self, foot, self.core.rcof)
-        self.pub_pressure = self.create_publisher(PressureField, "pressure/field",
-                                                  for_topic("pressure/field"))
-        self.pub_friction = self.create_publisher(FrictionField, "friction/field",
-                                                  for_topic("friction/field"))
-        self.pub_alert = self.create_publisher(SlipAlert, "slip/alerts", for_topic("slip/alerts"))
+        self.pubs = {t: self.create_publisher(message_class(contract_topic(t).msgtype), t, for_topic(t))
+                     for proc in self.core.processors for t in proc.outputs}
         # camera inputs and live parameter changes: taken on the executor, applied by the reader
         # thread between two datagrams
-        self._inbox: deque[tuple[str, int, Any]] = deque(maxlen=256)
+        self._inbox: deque[tuple[str, Any]] = deque(maxlen=256)
         self.subs = [
             self.create_subscription(ContactContour, "contact/contour", self._on_contour,
                                      for_topic("contact/contour")),
@@ -140,8 +126,6 @@ class AlertChain(Node):
         ]
         self.stages = StageStats(STAGES)
         # bounded rings: the executor thread's percentiles hold the GIL the reader thread needs
-        self.field_latency, self.alert_latency, self.state_latency = (
-            LatencyStats(RING), LatencyStats(RING), LatencyStats(RING))
         self.alerts = 0
         self.ft_ep = UdpEndpoint(self.cfg.ft.bind_host, self.cfg.ft.listen_port,
                                  self.cfg.ft.allowed_sources, max_datagram_bytes=512)
@@ -153,6 +137,8 @@ class AlertChain(Node):
         self.scheduling = "starting"
         self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id=f"shoe_{foot}")
         self.diag.add("alert chain", self._diagnose)
+        for proc in self.core.processors:
+            self.diag.add(proc.diag_name, functools.partial(self._diagnose_processor, proc))
         # everything allocated so far out of the collector's reach: a full collection no longer
         # walks it (and stalls the reader thread)
         gc.collect()
@@ -172,19 +158,17 @@ class AlertChain(Node):
 
     # --- executor thread: camera inputs, live parameters ----------------------------------------
     def _reconfigure(self, changed: dict) -> None:
-        self._inbox.append(("reconfigure", 0, changed))
+        self._inbox.append(("reconfigure", changed))
 
     def _on_contour(self, msg: ContactContour) -> None:
-        try:
-            self._inbox.append(("contour", stamp_to_ns(msg.header.stamp), polygon_from_contour(msg)))
-        except DECODE_ERRORS as exc:
-            self.bad.drop("contact/contour", exc)
+        value = self.core.pressure.decode("contact/contour", msg)   # malformed: counted there
+        if value is not None:
+            self._inbox.append(("contour", value))
 
     def _on_dots(self, msg: DotField) -> None:
-        try:
-            self._inbox.append(("dots", stamp_to_ns(msg.header.stamp), vision_slip_fraction(msg)))
-        except DECODE_ERRORS as exc:
-            self.bad.drop("contact/dots", exc)
+        value = self.core.slip.decode("contact/dots", msg)
+        if value is not None:
+            self._inbox.append(("dots", value))
 
     # --- reader thread -------------------------------------------------------------------------
     def _run(self) -> None:
@@ -210,80 +194,73 @@ class AlertChain(Node):
 
     def _inbox_inputs(self) -> None:
         while self._inbox:
-            kind, stamp, value = self._inbox.popleft()
+            kind, value = self._inbox.popleft()
+            now = time.time_ns()
             if kind == "dots":
-                self.core.add_vision(stamp, value)
-            elif kind == "reconfigure":
-                self.core.slip.reconfigure()
-                self.core.rcof.reconfigure()
-                for prefix, floor in self.floors.items():
-                    floor.changed({k[len(prefix):]: v for k, v in value.items() if k.startswith(prefix)})
+                self._emit(self.core.add_dots(value, now))
+            elif kind == "contour":
+                self._emit(self.core.add_contour(value, now))
             else:
-                poly: ContactPolygon = value
-                self._emit(self.core.add_contour(stamp, poly))
+                for prefix, floor in self.floors.items():
+                    rel = {k[len(prefix):]: v for k, v in value.items() if k.startswith(prefix)}
+                    if rel:
+                        (self.core.slip if "slip" in prefix else self.core.rcof).reconfigure(rel)
+                        floor.changed(rel)
 
     def _on_ft(self, data: bytes, receive_ns: int) -> None:
         reading, total = self.ft.process(data, receive_ns)
         if reading is None:
             return
-        self.stages.add_ns("decode", time.time_ns() - receive_ns)
-        out = self.core.add_sensor(SENSOR_STREAM[reading.sensor], reading.stamp_ns, reading.wrench)
-        self._emit(out)
+        now = time.time_ns()
+        self.stages.add_ns("decode", now - receive_ns)
+        self._emit(self.core.add_sensor(SENSOR_STREAM[reading.sensor],
+                                        StampedWrench(reading.stamp_ns, *reading.wrench), now))
         t0 = time.perf_counter_ns()
         self.ft_topics.publish(reading)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
         if total is not None:
+            w = StampedWrench(total.stamp_ns, *total.wrench)
             # RCOF first (cheap), then the models this sample may complete
-            self._rcof(self.core.add_total_rcof(total.stamp_ns, total.wrench), total.stamp_ns)
-            self._emit(self.core.add_total_models(total.stamp_ns, total.wrench))
+            self._emit(self.core.add_total_rcof(w, time.time_ns()))
+            self._emit(self.core.add_total_models(w, time.time_ns()))
             self.ft_topics.publish_total(total)
 
     def _on_psecr(self, data: bytes, receive_ns: int) -> None:
         o = self.psecr.process(data, receive_ns)
         if o is None:
             return
-        self.stages.add_ns("decode", time.time_ns() - receive_ns)
-        frame = PsecrFrame(o.force_n, o.status, *self._layout)
-        self._emit(self.core.add_psecr(o.stamp_ns, frame))
+        now = time.time_ns()
+        self.stages.add_ns("decode", now - receive_ns)
+        self._emit(self.core.add_psecr(Stamped(o.stamp_ns, PsecrFrame(o.force_n, o.status, *self._layout)),
+                                       now))
         t0 = time.perf_counter_ns()
         self.psecr_topic.publish(o)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
 
-    def _rcof(self, r: MonitorOutput, stamp_ns: int) -> None:
-        """RCOF alert, then state, gait events and steps of one total wrench."""
-        self.rcof_topics.publish_alert(r, stamp_ns, time.time_ns())
-        state_ns = self.rcof_topics.publish(r, stamp_ns, self.core.rcof_t0_ns or 0,
-                                            self.get_clock().now, alert=False)
-        if state_ns:
-            self.state_latency.add(stamp_ns, state_ns)
-            self.stages.add_ns("arrival_to_rcof_state", state_ns - self._rx_ns)
+    def _publish(self, topic: str, value: Any, proc: Processor) -> int:
+        now = time.time_ns()
+        self.pubs[topic].publish(proc.encode(topic, value, now))
+        line = proc.describe(topic, value)
+        if line:
+            print(f"[alert_chain] {line}", flush=True)
+        return now
 
     def _emit(self, out: ChainOutput) -> None:
-        """Slip alerts first, then the rest of what one input produced."""
-        for a in out.alerts:
+        """Alerts first, then the rest of what one input produced."""
+        for topic, value, proc in out.alerts:
             t0 = time.perf_counter_ns()
-            now = time.time_ns()
-            self.pub_alert.publish(build_slip_alert(self.ftypes, a, now, f"shoe_{self.foot}"))
+            now = self._publish(topic, value, proc)
             self.stages.add_ns("alert_publish", time.perf_counter_ns() - t0)
             self.stages.add_ns("arrival_to_alert", now - self._rx_ns)
-            self.alert_latency.add(a.decided_ns or a.stamp_ns, now)
             self.alerts += 1
-        if not (out.pressure or out.friction):
+        if not out.rest:
             return
         t0 = time.perf_counter_ns()
-        for stamp, est in out.pressure:
-            self.pub_pressure.publish(build_pressure_field(self.ptypes, est, stamp, f"{self.foot}_contact"))
-        for f in out.friction:
-            self.pub_friction.publish(build_friction_field(
-                self.ftypes, f.result, f.stamp_ns, f"{self.foot}_contact",
-                None if f.field is None else f.field.grid))
-            now = time.time_ns()
-            self.field_latency.add(f.stamp_ns, now)
-            self.stages.add_ns("arrival_to_field", now - self._rx_ns)
+        for topic, value, proc in out.rest:
+            now = self._publish(topic, value, proc)
+            if topic in ARRIVAL_STAGES:
+                self.stages.add_ns(ARRIVAL_STAGES[topic], time.time_ns() - self._rx_ns)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
-        for a in out.alerts:
-            print(f"[alert_chain] {self.foot} {a.type} source={a.source_name} seq={a.sequence} "
-                  f"trigger={a.stamp_ns / 1e9:.6f}", flush=True)
 
     def _housekeeping(self, now_ns: int) -> None:
         alive = {"ft": not all(self.ft.stale(s, now_ns) for s in self.ft.sensors),
@@ -294,7 +271,6 @@ class AlertChain(Node):
 
     # --- diagnostics -----------------------------------------------------------------------------
     def _diagnose(self, st: Status) -> None:
-        c = self.core
         for s, ss in self.ft.sensors.items():
             st.set(f"ft_{s}_published", ss.published)
             st.set(f"ft_{s}_lost", ss.seq.lost)
@@ -302,21 +278,10 @@ class AlertChain(Node):
         st.set("psecr_published", self.psecr.published)
         st.set("psecr_lost", self.psecr.seq.lost)
         st.set("psecr_malformed", sum(self.psecr.malformed.values()))
-        for k, v in c.pressure.counters().items():
-            st.set(f"pressure_{k}", v)
-        sc = c.slip.counters
-        for k in ("frames", "solved", "no_contact", "bad_input", "unconverged"):
-            st.set(f"slip_{k}", getattr(sc, k))
-        st.set("unpaired_dropped", c.pairer.dropped)
-        st.set("decimated_frames", c.decimated)
+        st.set("decimated_frames", self.core.decimated)
         st.set("alerts", self.alerts)
-        st.set("malformed", self.bad.count)
         st.set("scheduling", self.scheduling)
-        for prefix, stats in (("field_", self.field_latency), ("alert_", self.alert_latency),
-                              ("state_", self.state_latency)):
-            for k, v in stats.summary().items():
-                st.set(prefix + k, v)
-        for stage_stats in (self.stages, c.stages):
+        for stage_stats in (self.stages, self.core.stages):
             for k, v in stage_stats.summary().items():
                 st.set(k, v)
         now = time.time_ns()
@@ -324,11 +289,15 @@ class AlertChain(Node):
                                  ("psecr", not self.psecr.stale(now))) if not ok]
         if stale:
             st.worst(ERROR, f"no data from {', '.join(stale)}")
-        elif sc.bad_input or self.bad.count or sc.unconverged or c.pairer.dropped:
-            st.worst(WARN, f"{sc.bad_input} bad input ({sc.last_error}), {self.bad.count} malformed, "
-                           f"{sc.unconverged} unconverged, {c.pairer.dropped} unpaired")
         else:
             st.message = f"streaming; reader thread {self.scheduling}"
+
+    def _diagnose_processor(self, proc: Processor, st: Status) -> None:
+        h = proc.health()
+        for k, v in h.values.items():
+            st.set(k, v)
+        if h.warning:
+            st.worst(WARN, h.warning)
 
     def close(self) -> None:
         self._stop.set()

@@ -1,179 +1,32 @@
 """slip_predictor: beam-spring friction field and slip alerts per foot (seed 000 Sec. 3.2, 4).
 
-Thin rclpy adapter over :class:`shoe_floor_ros.core.friction.predictor.SlipPredictor`. Subscribes
-in its foot namespace: ``pressure/field`` (PressureField, Pa, contact frame), ``ft/total_wrench``
-(WrenchStamped, shoe frame, force on the shoe: friction demand = (F_x, F_y), RCOF from F_z) and,
-optionally, ``contact/dots`` (DotField: its slip-area fraction is vision evidence). A pressure
-field is paired with the wrench of the same stamp (it was computed from it). Publishes
-``friction/field`` (FrictionField, stamp = the input sample's) and ``slip/alerts`` (SlipAlert on
-the alert QoS: reliable, transient local, depth 1000; ``trigger_stamp`` = triggering sample,
-``header.stamp`` = publish time). Bad input is counted, dropped, reported on ``/diagnostics``.
+The rclpy face of :class:`~shoe_floor_ros.processors.slip.SlipProcessor` (generic adapter:
+:class:`~shoe_floor_ros.ros.processor_node.ProcessorNode`). Subscribes in its foot namespace:
+``pressure/field`` (PressureField, Pa, contact frame), ``ft/total_wrench`` (WrenchStamped, shoe
+frame, force on the shoe: friction demand = (F_x, F_y), RCOF from F_z) and, optionally,
+``contact/dots`` (DotField: its slip-area fraction is vision evidence). A pressure field is
+paired with the wrench of the same stamp (it was computed from it). Publishes ``friction/field``
+(FrictionField, stamp = the input sample's) and ``slip/alerts`` (SlipAlert on the alert QoS:
+reliable, transient local, depth 1000; ``trigger_stamp`` = triggering sample, ``header.stamp`` =
+publish time). Bad input is counted, dropped, reported on ``/diagnostics``.
 Parameters: :class:`~shoe_floor_ros.core.friction.predictor.SlipPredictorConfig` (``sole.*``,
 ``solver.*``, ``alerts.*``); docs/friction.md.
 """
 
 from __future__ import annotations
 
-import time
-
-from geometry_msgs.msg import WrenchStamped
-from rclpy.node import Node
-from shoe_floor_msgs.msg import DotField, FrictionField, PressureField, SlipAlert
-
-from shoe_floor_ros.core.friction.predictor import (
-    SlipPredictor,
-    SlipPredictorConfig,
-    StampPairer,
-    VisionLatch,
-)
-from shoe_floor_ros.core.grid import GridField
-from shoe_floor_ros.core.latency import LatencyStats, StageStats
-from shoe_floor_ros.core.timebase import stamp_to_ns
-from shoe_floor_ros.msgconv.friction import (
-    build_friction_field,
-    build_slip_alert,
-    rclpy_friction_types,
-    vision_slip_fraction,
-)
-from shoe_floor_ros.msgconv.pressure import field_from_msg
-from shoe_floor_ros.msgconv.wrench import wrench_force, wrench_stamp_ns
-from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
-from shoe_floor_ros.ros.floor import FloorPublisher
-from shoe_floor_ros.ros.malformed import DECODE_ERRORS, MalformedInput
-from shoe_floor_ros.ros.params import declare_config
-from shoe_floor_ros.ros.qos import for_topic
+from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+from shoe_floor_ros.processors.slip import SlipProcessor
+from shoe_floor_ros.ros.processor_node import ProcessorNode
 from shoe_floor_ros.ros.runner import run_node
 
-# per-stage timing (issue 13, /diagnostics stage_<name>_*): DDS hop = take time - the writer's
-# source timestamp; pair_wait = pairing time - the pressure field's take time
-STAGES = ("dds_hop_pressure", "dds_hop_total_wrench", "conversion_in", "pair_wait",
-          "friction_compute", "conversion_out", "field_publish", "alert_publish")
 
+class SlipPredictorNode(ProcessorNode):
+    processor_class = SlipProcessor
+    config_class = SlipPredictorConfig
 
-class SlipPredictorNode(Node):
     def __init__(self, node_name: str = "slip_predictor", namespace: str = "") -> None:
-        super().__init__(node_name, namespace=namespace)
-        self.cfg = declare_config(self, SlipPredictorConfig, on_change=self._reconfigure)
-        ns_foot = self.get_namespace().strip("/").split("/")[-1]
-        self.cfg.foot = str(self.cfg.foot or ns_foot or "left")
-        self.foot = self.cfg.foot
-        self.core = SlipPredictor(self.cfg)
-        self.floor = FloorPublisher(self, "slip_predictor", self.cfg)
-        self.pairer = StampPairer(int(self.cfg.pair_tolerance_s * 1e9))
-        self.types = rclpy_friction_types()
-        self.bad = MalformedInput(self.get_logger())
-        self.frames = 0
-        self.alerts = 0
-        self.compute_s = 0.0
-        self.max_compute_s = 0.0
-        self.vision = VisionLatch()
-        self.stages = StageStats(STAGES)
-        self._taken: dict[int, int] = {}      # pressure stamp -> take time (ns) while unpaired
-        self.pub_field = self.create_publisher(FrictionField, "friction/field",
-                                               for_topic("friction/field"))
-        self.pub_alert = self.create_publisher(SlipAlert, "slip/alerts", for_topic("slip/alerts"))
-        self.subs = [
-            self.create_subscription(PressureField, "pressure/field", self._on_pressure,  # type: ignore[arg-type]
-                                     for_topic("pressure/field")),
-            self.create_subscription(WrenchStamped, "ft/total_wrench", self._on_wrench,  # type: ignore[arg-type]
-                                     for_topic("ft/total_wrench")),
-            self.create_subscription(DotField, "contact/dots", self._on_dots,
-                                     for_topic("contact/dots")),
-        ]
-        self.latency, self.alert_latency = LatencyStats(), LatencyStats()
-        self.diag = Diagnostics(self, hardware_id=f"shoe_{self.foot}")
-        self.diag.add("slip", self._diagnose)
-        print(f"[slip_predictor] {self.get_fully_qualified_name()} foot={self.foot} "
-              f"mode={self.cfg.mode} mu_static={self.cfg.mu_static:g} "
-              f"mu_dynamic={self.cfg.mu_dynamic:g} ready", flush=True)
-
-    def _reconfigure(self, changed: dict) -> None:
-        self.core.reconfigure()
-        self.floor.changed(changed)
-
-    def _on_pressure(self, msg: PressureField, info: dict) -> None:
-        now = time.time_ns()
-        self.stages.add_ns("dds_hop_pressure", now - info["source_timestamp"])
-        try:
-            stamp = stamp_to_ns(msg.header.stamp)
-            fld: GridField | None = field_from_msg(msg) if msg.valid else None
-        except DECODE_ERRORS as exc:
-            self.bad.drop("pressure/field", exc)
-            return
-        self.stages.add_ns("conversion_in", time.time_ns() - now)
-        self._taken[stamp] = now
-        if len(self._taken) > 64:   # dropped unpaired fields: forget the oldest
-            del self._taken[next(iter(self._taken))]
-        self._run(self.pairer.add_field(stamp, fld))
-
-    def _on_wrench(self, msg: WrenchStamped, info: dict) -> None:
-        self.stages.add_ns("dds_hop_total_wrench", time.time_ns() - info["source_timestamp"])
-        try:
-            stamp = wrench_stamp_ns(msg)
-            fx, fy, fz = wrench_force(msg)
-        except DECODE_ERRORS as exc:
-            self.bad.drop("ft/total_wrench", exc)
-            return
-        self._run(self.pairer.add_wrench(stamp, fx, fy, fz))
-
-    def _on_dots(self, msg: DotField) -> None:
-        try:
-            self.vision.add(stamp_to_ns(msg.header.stamp), vision_slip_fraction(msg))
-        except DECODE_ERRORS as exc:
-            self.bad.drop("contact/dots", exc)
-
-    def _run(self, pairs: list) -> None:
-        for stamp, fld, w in pairs:
-            taken = self._taken.pop(stamp, None)
-            if taken is not None:
-                self.stages.add_ns("pair_wait", time.time_ns() - taken)
-            vis = self.vision.at(stamp)
-            t0 = time.perf_counter_ns()
-            res, alerts = self.core.update(stamp, fld, w.fx_n, w.fy_n, w.fz_n, vis)
-            t1 = time.perf_counter_ns()
-            msg = build_friction_field(self.types, res, stamp, f"{self.foot}_contact",
-                                       None if fld is None else fld.grid)
-            t2 = time.perf_counter_ns()
-            dt = (t2 - t0) * 1e-9
-            self.compute_s += dt
-            self.max_compute_s = max(self.max_compute_s, dt)
-            self.frames += 1
-            self.stages.add_ns("friction_compute", t1 - t0)
-            self.stages.add_ns("conversion_out", t2 - t1)
-            self.pub_field.publish(msg)
-            self.latency.add(stamp, time.time_ns())
-            self.stages.add_ns("field_publish", time.perf_counter_ns() - t2)
-            for a in alerts:
-                t3 = time.perf_counter_ns()
-                now = self.get_clock().now().nanoseconds
-                self.pub_alert.publish(build_slip_alert(self.types, a, now, f"shoe_{self.foot}"))
-                self.stages.add_ns("alert_publish", time.perf_counter_ns() - t3)
-                self.alert_latency.add(a.decided_ns or a.stamp_ns, now)
-                self.alerts += 1
-                print(f"[slip_predictor] {self.foot} {a.type} source={a.source_name} "
-                      f"seq={a.sequence} trigger={a.stamp_ns / 1e9:.6f}", flush=True)
-
-    def _diagnose(self, st: Status) -> None:
-        c = self.core.counters
-        for k in ("frames", "solved", "no_contact", "bad_input", "unconverged"):
-            st.set(k, getattr(c, k))
-        st.set("unpaired_dropped", self.pairer.dropped)
-        st.set("malformed", self.bad.count)
-        st.set("alerts", self.alerts)
-        st.set("ms_per_frame", 1e3 * self.compute_s / max(self.frames, 1))
-        st.set("max_ms_per_frame", 1e3 * self.max_compute_s)
-        st.set("sliding", self.core.machine.sliding)
-        # publish time - sample stamp: friction field (every sample) and alerts (trigger stamp)
-        for k, v in self.latency.summary().items():
-            st.set(f"field_{k}", v)
-        for k, v in self.alert_latency.summary().items():
-            st.set(f"alert_{k}", v)
-        for k, v in self.stages.summary().items():
-            st.set(k, v)
-        if c.bad_input or self.bad.count or c.unconverged or self.pairer.dropped:
-            st.worst(WARN, f"{c.bad_input} bad input ({c.last_error}), {self.bad.count} "
-                           f"malformed, {c.unconverged} unconverged, "
-                           f"{self.pairer.dropped} unpaired")
+        super().__init__(node_name, namespace)
 
 
 NODE_CLASS = SlipPredictorNode
