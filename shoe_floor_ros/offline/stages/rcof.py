@@ -46,14 +46,29 @@ def monitor_config(params: dict[str, dict[str, Any]], foot: str) -> RcofMonitorC
     return config_from_dict(RcofMonitorConfig, node_params(params, f"/{foot}/rcof_monitor"))
 
 
-def step_row(foot: str, t0_ns: int, s: StepSummaryData) -> list[Any]:
-    return [foot, s.step_index, f"{to_ns(t0_ns, s.heel_strike_s) / 1e9:.6f}",
-            f"{to_ns(t0_ns, s.toe_off_s) / 1e9:.6f}", f"{s.stance_duration_s:.6f}",
-            f"{s.peak_rcof_weight_acceptance:.6f}", f"{s.peak_rcof_weight_acceptance_time_s:.6f}",
-            f"{s.peak_rcof_weight_acceptance_percent:.3f}", f"{s.peak_rcof_stance:.6f}",
-            f"{s.peak_rcof_stance_time_s:.6f}", f"{s.peak_rcof_stance_percent:.3f}",
-            f"{s.peak_normal_force_n:.3f}", f"{s.available_cof:.4f}", f"{s.margin:.6f}",
-            f"{s.slip_probability:.6g}", int(s.partial)]
+def step_record(foot: str, t0_ns: int, s: StepSummaryData) -> dict[str, Any]:
+    """One step as a row of ``STEP_COLUMNS`` (typed; times = absolute stamps in seconds)."""
+    return {"foot": foot, "step_index": s.step_index,
+            "heel_strike_s": to_ns(t0_ns, s.heel_strike_s) / 1e9,
+            "toe_off_s": to_ns(t0_ns, s.toe_off_s) / 1e9,
+            "stance_duration_s": s.stance_duration_s,
+            "peak_rcof_weight_acceptance": s.peak_rcof_weight_acceptance,
+            "peak_rcof_weight_acceptance_time_s": s.peak_rcof_weight_acceptance_time_s,
+            "peak_rcof_weight_acceptance_percent": s.peak_rcof_weight_acceptance_percent,
+            "peak_rcof_stance": s.peak_rcof_stance, "peak_rcof_stance_time_s": s.peak_rcof_stance_time_s,
+            "peak_rcof_stance_percent": s.peak_rcof_stance_percent,
+            "peak_normal_force_n": s.peak_normal_force_n, "available_cof": s.available_cof,
+            "margin": s.margin, "slip_probability": s.slip_probability, "partial": int(s.partial)}
+
+
+STEP_FORMATS = ("{}", "{}", "{:.6f}", "{:.6f}", "{:.6f}", "{:.6f}", "{:.6f}", "{:.3f}", "{:.6f}",
+                "{:.6f}", "{:.3f}", "{:.3f}", "{:.4f}", "{:.6f}", "{:.6g}", "{}")
+
+
+def step_row(foot: str, t0_ns: int, s: StepSummaryData) -> list[str]:
+    """:func:`step_record` formatted for ``steps.csv``."""
+    return [f.format(v) for f, v in zip(STEP_FORMATS, step_record(foot, t0_ns, s).values(),
+                                        strict=True)]
 
 
 class RcofFootStage(ProcessorStage):
@@ -86,6 +101,22 @@ class RcofFootStage(ProcessorStage):
     @property
     def t0_ns(self) -> int:
         return self.proc.t0_ns or 0
+
+    def samples(self) -> dict[str, np.ndarray] | None:
+        """The record analysis per sample (the columns of ``rcof_<foot>.csv`` the report plots;
+        ``t_s`` = absolute stamp in seconds), or None before :meth:`finish` / without samples."""
+        rec = self.record_analysis
+        if rec is None:
+            return None
+        return {"t_s": (self.t0_ns + np.round(rec.t_s * 1e9)) / 1e9, "fx_n": rec.fx_n,
+                "fy_n": rec.fy_n, "fz_n": rec.fz_n, "rcof": rec.rcof,
+                "valid": rec.valid.astype(float), "in_stance": rec.in_stance.astype(float),
+                "stance_percent": rec.stance_percent}
+
+    def steps(self) -> list[dict[str, Any]]:
+        """The record analysis's steps as :func:`step_record` rows."""
+        rec = self.record_analysis
+        return [] if rec is None else [step_record(self.foot, self.t0_ns, s) for s in rec.steps]
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         self.flush(self.stamps[-1] if self.stamps else 0)
@@ -152,4 +183,5 @@ def build(params: dict[str, dict[str, Any]], feet: list[str]) -> list[Stage]:
     return [*stages, RcofSummary(stages)]
 
 
-__all__ = ["RcofFootStage", "RcofSummary", "Stamped", "build", "monitor_config", "step_row"]
+__all__ = ["RcofFootStage", "RcofSummary", "Stamped", "build", "monitor_config", "step_record",
+           "step_row"]

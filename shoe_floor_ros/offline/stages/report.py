@@ -1,5 +1,6 @@
-"""Last offline stage: ``DIR/report.html`` with PNG figures, after every other stage has written
-its CSVs (``rcof_<foot>.csv``, ``steps.csv``, ``alerts.csv``).
+"""Last offline stage: ``DIR/report.html`` with PNG figures, from what the earlier stages of its
+pipeline hold (the RCOF record analysis and steps of :class:`~.rcof.RcofFootStage`, the slip
+alerts of :class:`~.slip.AlertsCsv`; no CSV file is read back).
 
 Consumes ``/<foot>/pressure/field``, ``/<foot>/friction/field`` and ``/<foot>/rcof/alerts``
 (messages emitted by the earlier stages, or recorded in the bag) and ``/<foot>/truth/slip``
@@ -13,15 +14,18 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
+from shoe_floor_ros.offline.stages.rcof import RcofFootStage
+from shoe_floor_ros.offline.stages.slip import AlertsCsv, alert_record
 
 STANCE_POINTS_PCT = (12.0, 46.0, 92.0)     # seed 000 Fig. 8
 MAX_FIELDS_PER_FOOT = 30000
+S = TypeVar("S", bound=Stage)
 
 
 def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict[str, Any]]) -> None:
@@ -29,20 +33,6 @@ def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict[str, Any]])
         w = csv.DictWriter(fh, columns)
         w.writeheader()
         w.writerows(rows)
-
-
-def _read_csv(path: Path) -> list[dict[str, Any]]:
-    if not path.is_file():
-        return []
-    with path.open() as fh:
-        rows = list(csv.DictReader(fh))
-    for r in rows:
-        for k, v in r.items():
-            try:
-                r[k] = float(v)
-            except (TypeError, ValueError):
-                pass
-    return rows
 
 
 def _grid_extent(g: Any) -> tuple[float, float, float, float]:
@@ -91,6 +81,11 @@ class ReportStage(Stage):
                 "stick": arr("stick", np.uint8), "mask": arr("in_contact", np.uint8).astype(bool),
                 "slip_fraction": float(m.slip_fraction), "extent": _grid_extent(g)}))
 
+    def _stages(self, kind: type[S]) -> list[S]:
+        """The stages of this pipeline of ``kind`` (the report reads what they hold)."""
+        stages = self._bus.stages if self._bus is not None else ()
+        return [st for st in stages if isinstance(st, kind)]
+
     # ---------------------------------------------------------------- report
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         if out_dir is None:
@@ -98,23 +93,24 @@ class ReportStage(Stage):
         from shoe_floor_ros.report import figures, scoring
         from shoe_floor_ros.report.html import Section, write_report
 
-        alerts = _read_csv(out_dir / "alerts.csv") + self.rcof_alerts
+        rcof_feet = {st.foot: st for st in self._stages(RcofFootStage)}
+        alerts = [alert_record(a) for st in self._stages(AlertsCsv) for a in st.all_alerts()]
+        alerts += self.rcof_alerts
         alerts.sort(key=lambda a: a["stamp_s"])
-        steps = _read_csv(out_dir / "steps.csv")
+        steps = [row for st in rcof_feet.values() for row in st.steps()]
         sections: list[Section] = []
         t0_candidates: list[float] = []
         truth_rows: list[dict[str, Any]] = []
         score_rows: list[dict[str, Any]] = []
         figs_made = 0
         for foot in self.feet:
-            samples = _read_csv(out_dir / f"rcof_{foot}.csv")
-            if not samples and not self.pressure[foot]:
+            col = rcof_feet[foot].samples() if foot in rcof_feet else None
+            if col is None and not self.pressure[foot]:
                 continue
             sec = Section(f"{foot} foot")
             foot_alerts = [a for a in alerts if a["foot"] == foot]
             acof = self._available_cof(foot, steps)
-            if samples:
-                col = {k: np.array([r[k] for r in samples], dtype=float) for k in samples[0]}
+            if col is not None:
                 t0_candidates.append(float(col["t_s"][0]))
                 sec.figures.append(figures.rcof_vs_stance(
                     out_dir / f"rcof_stance_{foot}.png", foot, col["t_s"], col["rcof"], col["valid"],

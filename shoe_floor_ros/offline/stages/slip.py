@@ -43,6 +43,18 @@ def _evidence_names(mask: int) -> str:
     return "+".join(n for b, n in ((1, "model"), (2, "rcof"), (4, "vision")) if mask & b)
 
 
+def alert_record(a: Alert) -> dict[str, Any]:
+    """One slip alert as a row of ``ALERT_COLUMNS`` (typed; ``stamp_s`` = trigger stamp, µs)."""
+    return {"stamp_s": round(a.stamp_ns / 1e9, 6), "type": a.type, "source": a.source_name, "foot": a.foot,
+            "evidence": _evidence_names(a.evidence_mask), "rcof": a.rcof,
+            "rcof_valid": int(a.rcof_valid), "available_cof": a.available_cof,
+            "slip_fraction": a.slip_fraction, "confidence": a.confidence, "sequence": a.sequence}
+
+
+ALERT_FORMATS = ("{:.6f}", "{}", "{}", "{}", "{}", "{:.4f}", "{}", "{:.4g}", "{:.4f}", "{:.3f}",
+                 "{}")
+
+
 class SlipStage(ProcessorStage):
     proc: SlipProcessor
 
@@ -107,10 +119,8 @@ class AlertsCsv(Stage):
                 w = csv.writer(fh)
                 w.writerow(ALERT_COLUMNS)
                 for a in alerts:
-                    w.writerow([f"{a.stamp_ns / 1e9:.6f}", a.type, a.source_name, a.foot,
-                                _evidence_names(a.evidence_mask), f"{a.rcof:.4f}",
-                                int(a.rcof_valid), f"{a.available_cof:.4g}",
-                                f"{a.slip_fraction:.4f}", f"{a.confidence:.3f}", a.sequence])
+                    w.writerow([f.format(v) for f, v in
+                                zip(ALERT_FORMATS, alert_record(a).values(), strict=True)])
         counts: dict[str, int] = {}
         for a in alerts:
             counts[f"{a.foot}_{a.type}"] = counts.get(f"{a.foot}_{a.type}", 0) + 1
