@@ -22,6 +22,7 @@ from typing import Any
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.offline.column_feed import column_envelopes
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -44,6 +45,25 @@ def _time_pass(stages_fn, envs: list[Envelope], camera: bool) -> float:
             and (camera or e.topic not in CAMERA_TOPICS)]
     t0 = time.perf_counter()
     pipe.run_envelopes(feed)
+    pipe.finish(None)
+    return time.perf_counter() - t0
+
+
+def _sensor_topics(bag: Path) -> list[str]:
+    with BagReader(bag) as r:
+        return [t for t in r.topics if t not in CAMERA_TOPICS]
+
+
+def _end_to_end(stages_fn, bag: Path, feed: str) -> float:  # type: ignore[no-untyped-def]
+    """Read, decode (per message or as columns) and analyse the bag without its camera topics."""
+    t0 = time.perf_counter()
+    pipe = Pipeline(stages_fn())
+    topics = [t for t in _sensor_topics(bag) if t not in pipe.produced]
+    if feed == "columns":
+        pipe.run_envelopes(column_envelopes(bag, topics))
+    else:
+        with BagReader(bag) as r:
+            pipe.run_envelopes(Envelope(m.topic, m.log_time_ns, r.decode(m)) for m in r.messages(topics))
     pipe.finish(None)
     return time.perf_counter() - t0
 
@@ -85,6 +105,21 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         rows.append((label, 1e3 * best, x))
         figures["x_realtime_camera" if camera else "x_realtime_no_camera"] = round(x, 2)
 
+    # end to end without camera (issue 13 item 4): read + decode + analyse, messages vs columns
+    e2e: dict[str, float] = {}
+    for feed in ("messages", "columns"):
+        e2e[feed] = min(_end_to_end(analysis, args.bag, feed) for _ in range(args.repeat))
+        figures[f"x_realtime_no_camera_end_to_end_{feed}"] = round(duration_s / e2e[feed], 2)
+    sensor = _sensor_topics(args.bag)
+    t0 = time.perf_counter()
+    column_envelopes(args.bag, sensor)
+    col_decode_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with BagReader(args.bag) as r:
+        for m in r.messages(sensor):
+            r.decode(m)
+    msg_decode_s = time.perf_counter() - t0
+
     with tempfile.TemporaryDirectory() as tmp:
         pipe = Pipeline(build_stages(params, feet))
         pipe.run_envelopes(e for e in envs if e.topic not in pipe.produced)
@@ -98,8 +133,15 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     for label, ms, x in rows:
         print(f"{label:<12} {ms:>12.1f} {x:>12.2f}")
     print(f"report (figures + CSV): {1e3 * report_s:.0f} ms")
+    print(f"sensor topics decoded: per message {1e3 * msg_decode_s:.1f} ms "
+          f"({duration_s / msg_decode_s:.1f} x real time), as columns {1e3 * col_decode_s:.1f} ms "
+          f"({duration_s / col_decode_s:.1f} x real time)")
+    print("end to end, no camera (read + decode + analyse): "
+          + ", ".join(f"{k} {1e3 * v:.1f} ms = {duration_s / v:.2f} x real time" for k, v in e2e.items()))
     figures.update({"bag": str(args.bag), "recorded_s": round(duration_s, 3),
                     "decode_x_realtime": round(duration_s / decode_s, 2),
+                    "sensor_decode_messages_x_realtime": round(duration_s / msg_decode_s, 2),
+                    "sensor_decode_columns_x_realtime": round(duration_s / col_decode_s, 2),
                     "report_ms": round(1e3 * report_s, 1)})
     print(json.dumps(figures))
     return 0

@@ -1,0 +1,77 @@
+"""The offline pipeline's input without a Python message per sample (issue 13 item 4).
+
+The sensor topics of a bag (``WrenchStamped``, ``PsecrReadings``) are decoded as NumPy columns
+(:mod:`shoe_floor_ros.bag.columns`) and handed to the processor stages as the core values their
+decoders would make of each message (``Envelope.value``, :mod:`shoe_floor_ros.processors.values`),
+in the bag's order; any other topic, or a sensor topic whose layout varies, is decoded per
+message as before. The analysis is the same (``test/test_column_feed.py``: equal outputs).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from shoe_floor_ros.bag.columns import ColumnError, columns, stamps_ns
+from shoe_floor_ros.bag.reader import BagMessage, BagReader
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.pressure.estimator import PsecrFrame
+from shoe_floor_ros.offline.pipeline import Envelope
+
+
+def _wrenches(c: dict[str, np.ndarray]) -> list[Any]:
+    cols = [stamps_ns(c).tolist()] + [c[f"wrench.{k}.{a}"].tolist()
+                                      for k in ("force", "torque") for a in "xyz"]
+    return [StampedWrench(*row) for row in zip(*cols, strict=True)]
+
+
+def _psecr(c: dict[str, np.ndarray]) -> list[Any]:
+    force, status = c["force_n"].astype(float), c["status"].astype(np.uint8)
+    ux, uy = c["unit_x_m"].astype(float), c["unit_y_m"].astype(float)
+    sec = c["section_index"].astype(np.int64)
+    return [Stamped(s, PsecrFrame(force[i], status[i], ux[i], uy[i], sec[i]))
+            for i, s in enumerate(stamps_ns(c).tolist())]
+
+
+#: message type -> columns -> the core value of each message (the topic's decoder's output)
+VALUES: dict[str, Callable[[dict[str, np.ndarray]], list[Any]]] = {
+    "geometry_msgs/msg/WrenchStamped": _wrenches,
+    "shoe_floor_msgs/msg/PsecrReadings": _psecr,
+}
+
+
+def column_envelopes(bag: str | Path, topics: list[str]) -> list[Envelope]:
+    """The bag's messages on ``topics``, in order, as envelopes: column-decoded values where
+    :data:`VALUES` knows the type, decoded messages otherwise."""
+    with BagReader(bag) as reader:
+        order: list[tuple[str, int]] = []
+        raw: dict[str, list[bytes]] = defaultdict(list)
+        msgtype: dict[str, str] = {}
+        for m in reader.messages([t for t in topics if t in reader.topics]):
+            order.append((m.topic, m.log_time_ns))
+            raw[m.topic].append(m.rawdata)
+            msgtype[m.topic] = m.msgtype
+        values: dict[str, list[Any]] = {}
+        as_values: set[str] = set()
+        for topic, data in raw.items():
+            conv = VALUES.get(msgtype[topic])
+            if conv is not None:
+                try:
+                    values[topic] = conv(columns(data, msgtype[topic]))
+                    as_values.add(topic)
+                    continue
+                except ColumnError:
+                    pass
+            values[topic] = [reader.decode(BagMessage(topic, msgtype[topic], 0, d)) for d in data]
+    index: dict[str, int] = defaultdict(int)
+    out: list[Envelope] = []
+    for topic, log_ns in order:
+        v = values[topic][index[topic]]
+        index[topic] += 1
+        out.append(Envelope(topic, log_ns, value=v) if topic in as_values
+                   else Envelope(topic, log_ns, v))
+    return out
