@@ -38,6 +38,10 @@ def alert_row(msg: Any, foot: str, emitter: str) -> dict[str, Any]:
             "confidence": f"{float(msg.confidence):.3f}", "sequence": int(msg.sequence)}
 
 
+def _order(r: dict[str, Any]) -> tuple[float, str, str, int]:
+    return float(r["stamp_s"]), r["foot"], r["emitter"], int(r["sequence"])
+
+
 class AlertsCsv(Stage):
     """Every emitter's alerts of every foot into one ``alerts.csv``, in trigger-stamp order."""
 
@@ -56,8 +60,18 @@ class AlertsCsv(Stage):
         except (AttributeError, TypeError, ValueError):
             self.malformed += 1
 
+    def records(self) -> list[dict[str, Any]]:
+        """The rows in order with numbers as numbers (what the report tabulates and scores)."""
+        out = []
+        for r in sorted(self.rows, key=_order):
+            rec: dict[str, Any] = dict(r)
+            for k in ("stamp_s", "rcof", "available_cof", "slip_fraction", "confidence"):
+                rec[k] = float(r[k])
+            out.append(rec)
+        return out
+
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
-        self.rows.sort(key=lambda r: (float(r["stamp_s"]), r["foot"], r["emitter"], r["sequence"]))
+        self.rows.sort(key=_order)
         if out_dir is not None:
             with (out_dir / "alerts.csv").open("w", newline="") as fh:
                 w = csv.DictWriter(fh, ALERT_COLUMNS)

@@ -1,9 +1,9 @@
-"""Last offline stage: ``DIR/report.html`` with PNG figures, after every other stage has written
-its CSVs (``rcof_<foot>.csv``, ``steps.csv``, ``alerts.csv``).
+"""Last offline stage: ``DIR/report.html`` with PNG figures, from what the earlier stages of its
+pipeline hold (the RCOF record analysis and steps of :class:`~.rcof.RcofFootStage`, every
+emitter's alerts of :class:`~.alerts.AlertsCsv`; no CSV file is read back).
 
 Consumes ``/<foot>/pressure/field``, ``/<foot>/friction/field`` (messages emitted by the earlier
 stages, or recorded in the bag) and ``/<foot>/truth/slip`` (simulated bags).
-Reads ``alerts.csv`` (every emitter's alerts, :mod:`shoe_floor_ros.offline.stages.alerts`).
 Writes, when the bag has ground truth (:mod:`shoe_floor_ros.report.scoring`),
 ``alerts_vs_truth.csv``: per true slip episode, the first onset and termination alerts and their
 delays; ``alert_scores.csv``: per alert emitter, a verdict first (a missed true slip leads),
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -27,9 +27,12 @@ from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.floor import from_params
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
+from shoe_floor_ros.offline.stages.alerts import AlertsCsv
+from shoe_floor_ros.offline.stages.rcof import RcofFootStage
 
 STANCE_POINTS_PCT = (12.0, 46.0, 92.0)     # seed 000 Fig. 8
 MAX_FIELDS_PER_FOOT = 30000
+S = TypeVar("S", bound=Stage)
 
 
 #: absolute stamps [s] in CSV rows; the report's tables show them relative to the first sample
@@ -54,20 +57,6 @@ def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict[str, Any]])
         w = csv.DictWriter(fh, columns)
         w.writeheader()
         w.writerows(rows)
-
-
-def _read_csv(path: Path) -> list[dict[str, Any]]:
-    if not path.is_file():
-        return []
-    with path.open() as fh:
-        rows = list(csv.DictReader(fh))
-    for r in rows:
-        for k, v in r.items():
-            try:
-                r[k] = float(v)
-            except (TypeError, ValueError):
-                pass
-    return rows
 
 
 def _grid_extent(g: Any) -> tuple[float, float, float, float]:
@@ -122,6 +111,11 @@ class ReportStage(Stage):
                 "stick": arr("stick", np.uint8), "mask": arr("in_contact", np.uint8).astype(bool),
                 "slip_fraction": float(m.slip_fraction), "extent": _grid_extent(g)}))
 
+    def _stages(self, kind: type[S]) -> list[S]:
+        """The stages of this pipeline of ``kind`` (the report reads what they hold)."""
+        stages = self._bus.stages if self._bus is not None else ()
+        return [st for st in stages if isinstance(st, kind)]
+
     # ---------------------------------------------------------------- report
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         if out_dir is None:
@@ -129,22 +123,22 @@ class ReportStage(Stage):
         from shoe_floor_ros.report import figures, scoring
         from shoe_floor_ros.report.html import Section, write_report
 
-        alerts = _read_csv(out_dir / "alerts.csv")
-        steps = _read_csv(out_dir / "steps.csv")
+        rcof_feet = {st.foot: st for st in self._stages(RcofFootStage)}
+        alerts = [r for st in self._stages(AlertsCsv) for r in st.records()]
+        steps = [row for st in rcof_feet.values() for row in st.steps()]
         sections: list[Section] = []
         t0_candidates: list[float] = []
         truth_rows: list[dict[str, Any]] = []
         score_rows: list[dict[str, Any]] = []
         figs_made = 0
         for foot in self.feet:
-            samples = _read_csv(out_dir / f"rcof_{foot}.csv")
-            if not samples and not self.pressure[foot]:
+            col = rcof_feet[foot].samples() if foot in rcof_feet else None
+            if col is None and not self.pressure[foot]:
                 continue
             sec = Section(f"{foot} foot")
             foot_alerts = [a for a in alerts if a["foot"] == foot]
             acof, mu_s, mu_k = self.cof[foot]
-            if samples:
-                col = {k: np.array([r[k] for r in samples], dtype=float) for k in samples[0]}
+            if col is not None:
                 t0_candidates.append(float(col["t_s"][0]))
                 sec.figures.append(figures.rcof_vs_stance(
                     out_dir / f"rcof_stance_{foot}.png", foot, col["t_s"], col["rcof"], col["valid"],
