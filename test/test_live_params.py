@@ -72,11 +72,11 @@ def test_valid_change_is_applied_logged_and_published(nodes, spawn, shoe_floor) 
     ok, why = _set(client, SP, "mu_static", 0.3)
     assert ok, why
     sp.wait_for("set mu_static 1.05 -> 0.3")
-    sp.wait_for("/left/slip_predictor (slip_predictor): parameter set uses floor custom "
+    sp.wait_for("/left/slip_predictor: parameter set (slip_predictor) uses floor custom "
                 "(mu_s 0.3, mu_k 0.75)")
     assert _set(client, RM, "gate_n", 80.0)[0]
     rm.wait_for("set gate_n 50.0 -> 80.0")
-    assert "parameter set uses floor" not in rm.output          # not a floor parameter
+    assert "parameter set (rcof_monitor) uses floor" not in rm.output          # not a floor parameter
     fn = {f.fqn: f for f in client.floor_nodes(10.0, expect=2)}
     assert fn[SP].values == {"mu_static": 0.3, "mu_dynamic": 0.75}
     assert fn[SP].kinds == ("slip_predictor",) and fn[RM].kinds == ("rcof_monitor",)
@@ -91,8 +91,8 @@ def test_floor_cli_sets_every_node(nodes, shoe_floor, spawn) -> None:
                for ln in cmd.lines), cmd.output
     assert any(ln.startswith(RM) and "available_cof=0.1" in ln and "floor soap" in ln
                for ln in cmd.lines), cmd.output
-    rm.wait_for("/left/rcof_monitor (rcof_monitor): parameter set uses floor soap (mu_s 0.1, mu_k 0.1)")
-    sp.wait_for("/left/slip_predictor (slip_predictor): parameter set uses floor soap (mu_s 0.1, mu_k 0.1)")
+    rm.wait_for("/left/rcof_monitor: parameter set (rcof_monitor) uses floor soap (mu_s 0.1, mu_k 0.1)")
+    sp.wait_for("/left/slip_predictor: parameter set (slip_predictor) uses floor soap (mu_s 0.1, mu_k 0.1)")
     bad = spawn(*shoe_floor, "floor", "set", "0.2,0.4")
     assert bad.wait(30) == 2 and "kinetic COF 0.4 > static COF 0.2" in bad.output
     get = spawn(*shoe_floor, "floor", "get", "--expect", "2", "--wait", "20")

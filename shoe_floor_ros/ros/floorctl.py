@@ -10,6 +10,7 @@ node's reason), then reads back what each node now uses.
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -98,9 +99,12 @@ class FloorClient:
     def floor_nodes(self, wait_s: float = DISCOVERY_S, only: list[str] | None = None,
                     expect: int | None = None) -> list[FloorNode]:
         """Every floor node discovered within ``wait_s`` (DDS discovery has no end: the whole
-        window is used unless ``expect`` nodes, or every node of ``only``, are found first)."""
+        window is used unless ``expect`` nodes, or every node of ``only``, are found first).
+        Every discovered node is asked at once; one that does not answer within
+        ``CALL_TIMEOUT_S`` (a busy tool, e.g. a replayer) is left out, with a note on stderr."""
         wanted = {p for ps in FLOOR_PARAMETERS.values() for p in ps}
         found: dict[str, FloorNode] = {}
+        pending: dict[str, tuple[Future, float]] = {}
         asked: set[str] = set()
         deadline = time.monotonic() + wait_s
         while True:
@@ -108,15 +112,25 @@ class FloorClient:
                 if only and fqn not in only:
                     continue
                 asked.add(fqn)
-                names = set(self.call(fqn, lambda c: c.list_parameters()).result.names)
-                kinds = tuple(k for k, ps in FLOOR_PARAMETERS.items() if set(ps) <= names)
-                if kinds:
-                    found[fqn] = FloorNode(fqn, kinds, self.values(fqn, sorted(names & wanted)))
-            if (expect is not None and len(found) >= expect) or (only and set(only) <= asked):
+                cl = self._client(fqn)
+                if cl.services_are_ready() or cl.wait_for_services(1.0):
+                    pending[fqn] = (cl.list_parameters(), time.monotonic() + CALL_TIMEOUT_S)
+            self.executor.spin_once(timeout_sec=0.05)
+            for fqn, (fut, until) in list(pending.items()):
+                if fut.done() and fut.result() is not None:
+                    del pending[fqn]
+                    names = set(fut.result().result.names)
+                    kinds = tuple(k for k, ps in FLOOR_PARAMETERS.items() if set(ps) <= names)
+                    if kinds:
+                        found[fqn] = FloorNode(fqn, kinds, self.values(fqn, sorted(names & wanted)))
+                elif time.monotonic() > until:
+                    del pending[fqn]
+                    print(f"note: {fqn} did not answer list_parameters in {CALL_TIMEOUT_S:g} s "
+                          "(left out)", file=sys.stderr)
+            if (expect is not None and len(found) >= expect) or (only and set(only) <= set(found)):
                 break
-            if time.monotonic() >= deadline:
+            if time.monotonic() >= deadline and not pending:
                 break
-            time.sleep(0.05)
         return [found[k] for k in sorted(found)]
 
     def values(self, fqn: str, names: list[str]) -> dict[str, float]:

@@ -152,8 +152,17 @@ def condition_of(kind: str, values: Mapping[str, float], source: str = "") -> Fl
 
 
 def source_text(node_fqn: str, kind: str, how: str) -> str:
-    """``source`` of a node's condition: ``"<fqn> (<kind>): <how>"`` (:func:`rank` reads the kind)."""
-    return f"{node_fqn} ({kind}): {how}"
+    """``source`` of a node's condition: ``"<fqn>: <how> (<kind>)"`` (:func:`rank` reads the kind,
+    :func:`source_key` the node and kind)."""
+    return f"{node_fqn}: {how} ({kind})"
+
+
+def source_key(source: str) -> str:
+    """The node and kind of a ``source`` (``"/left/rcof_monitor (rcof_monitor)"``), without how
+    it was set: one key per publisher of conditions."""
+    fqn, _, rest = source.partition(":")
+    kind = rest.rsplit("(", 1)[1] if "(" in rest else ""
+    return f"{fqn} ({kind}" if kind else fqn
 
 
 def rank(fc: FloorCondition) -> int:
@@ -184,7 +193,7 @@ class FloorLog:
         last: dict[str, tuple[float, float]] = {}
         out = []
         for ns, fc in self.seen:
-            node = fc.source.split(":", 1)[0]
+            node = source_key(fc.source)
             mu = (fc.mu_static, fc.mu_kinetic)
             if node in last and last[node] != mu:
                 out.append((ns, fc))
