@@ -208,3 +208,14 @@ def test_analyze_prints_trial_and_subject(tmp_path: Path, capsys: pytest.Capture
     out = capsys.readouterr().out.splitlines()
     assert "; trial heel_03; subject S07" in out[-2]
     assert '"trial": "heel_03", "subject": "S07"' in out[-1]
+
+
+def test_bench_recording_runs(capsys: pytest.CaptureFixture) -> None:
+    """The benchmark's kill loop on one short interval: each loss within its interval."""
+    import json
+
+    from shoe_floor_ros.bench.recording import main as bench
+
+    assert bench(["--intervals", "0.2", "--kills", "2", "--seed", "1", "--write-scale", "0.05"]) == 0
+    res = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert all(0 <= r["lost_s"] <= 0.2 + 0.05 for r in res["kill"][0]["runs"])
