@@ -1,7 +1,9 @@
-"""Validation (issue 4, item 4; seed 000 Fig. 8 pattern): from a known synthetic field the
-estimator recovers the total force (rel. error <= 1e-9), the COP within a few mm and the peak
-locations within one cell at S = 12 % (single heel peak), 46 % (double heel/toe peak) and 92 %
-(single toe peak)."""
+"""Consistency checks (issue 4 item 4; seed 000 Fig. 8 pattern): from a field of the estimator's
+own family (log-normal x Legendre, sections at the estimator's positions) the estimator recovers
+the COP within a few mm and the peak locations within one cell at S = 12 % (single heel peak),
+46 % (double heel/toe peak) and 92 % (single toe peak). The total force is not checked: the
+estimator rescales its field to the measured F_z, so such a check cannot fail. Fields outside
+the family: ``test_pressure_vs_truth.py`` and ``shoe-floor bench pressure_truth``."""
 
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ import pytest
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.core.grid import GridField
-from shoe_floor_ros.core.pressure import field_cop, field_total_force_n
+from shoe_floor_ros.core.pressure import field_cop
 from shoe_floor_ros.core.pressure.estimator import (
     PressureEstimator,
     PressureEstimatorConfig,
@@ -46,15 +48,12 @@ def longitudinal_peak(f: GridField, lo: float, hi: float) -> float:
 
 @pytest.mark.parametrize("stance", [0.12, 0.46, 0.92])
 @pytest.mark.parametrize("tie", [False, True])
-def test_recovers_force_cop_and_peaks(stance: float, tie: bool) -> None:
+def test_consistency_recovers_cop_and_peaks(stance: float, tie: bool) -> None:
     case = synthetic_case(stance, tied=tie)
     est = PressureEstimator(PressureEstimatorConfig(tie_peaks=tie))
     r = est.estimate(case.polygon, case.forces, case.psecr, stance, grid=case.truth.grid)
     assert r.valid
     assert np.all(np.isfinite(r.field.values))
-    fz = case.forces.normal_force_n
-    assert abs(r.total_force_n - fz) <= 1e-9 * fz
-    assert abs(field_total_force_n(r.field) - fz) <= 1e-9 * fz
     tx, ty = field_cop(case.truth)
     assert np.hypot(r.cop_x_m - tx, r.cop_y_m - ty) < COP_TOL_M
     c = case.truth.grid.cell_size_m
@@ -152,7 +151,6 @@ def test_simulator_bag_against_its_truth() -> None:
         assert np.all(np.isfinite(f.values))
         if tr is None or not (e.valid and tr.valid):
             continue
-        assert e.total_force_n == pytest.approx(tr.total_force_n, rel=0.05)   # sensor noise
         if abs(e.contact_length_m - 0.27) < 1e-9 and abs(tr.contact_length_m - 0.27) < 1e-9:
             flat += 1
             ft = field_from_msg(tr)
@@ -172,8 +170,7 @@ def test_with_the_driver_psecr_layout(stance: float) -> None:
                                           np.array(lay.section_index)))
     r = PressureEstimator().estimate(case.polygon, case.forces, case.psecr, stance,
                                      grid=case.truth.grid)
-    fz = case.forces.normal_force_n
-    assert r.valid and abs(r.total_force_n - fz) <= 1e-9 * fz
+    assert r.valid
     assert r.flags & PressureFlags.UNDERDETERMINED           # its n_x = 1 sections
     tx, ty = field_cop(case.truth)
     assert np.hypot(r.cop_x_m - tx, r.cop_y_m - ty) < COP_TOL_M

@@ -79,6 +79,10 @@ class PressureEstimatorConfig:
     lateral_refinements: int = 2
     tie_peaks: bool = False                   # paper's mu_H + mu_T = l_s (read as peak positions)
     fit_sigma: bool = True
+    sigma_mode: str = "frame"                 # frame: sigma fitted every frame; stance: fitted on
+                                              # the first sigma_stance_frames of a stance, then
+                                              # held at their median (the paper's reading)
+    sigma_stance_frames: int = 8
     sigma_default: float = 0.4                # Table 1's 0.4 read as the log-normal sigma
     sigma_min: float = 0.05
     sigma_max: float = 1.2
@@ -109,6 +113,10 @@ class PressureEstimatorConfig:
             raise ValueError("peak_margin_fraction must be in [0, 0.45)")
         if self.legendre_regularisation <= 0:
             raise ValueError("legendre_regularisation must be > 0")
+        if self.sigma_mode not in ("frame", "stance"):
+            raise ValueError(f"sigma_mode must be frame or stance, got {self.sigma_mode!r}")
+        if int(self.sigma_stance_frames) < 1:
+            raise ValueError("sigma_stance_frames must be >= 1")
 
 
 @dataclass
@@ -175,11 +183,16 @@ class PressureEstimator:
     def __init__(self, config: PressureEstimatorConfig | None = None) -> None:
         self.cfg = config or PressureEstimatorConfig()
         self._theta_prev: np.ndarray | None = None   # (logit x_H/l, logit x_T/l, log sigma)
+        self._sigma_fits: list[float] = []           # sigma_mode stance: this stance's fits
+        self._sigma_held: float | None = None        # ... and the held value (theta units)
         self._group_key: tuple[bytes, bytes] | None = None
         self._group: tuple[np.ndarray, np.ndarray] | None = None
 
     def reset(self) -> None:
+        """New stance (no contact): forget the warm start and a held sigma."""
         self._theta_prev = None
+        self._sigma_fits = []
+        self._sigma_held = None
 
     def warm_up(self) -> None:
         """Run one synthetic frame (compiles/loads the numba kernel), then forget it."""
@@ -404,6 +417,10 @@ class PressureEstimator:
             free.remove(2)
             prior = prior.copy()
             prior[2] = default[2]
+        elif cfg.sigma_mode == "stance" and self._sigma_held is not None:
+            free.remove(2)
+            prior = prior.copy()
+            prior[2] = self._sigma_held
         if not free:
             return prior.copy(), 0
         qmax = float(np.max(qk)) if qk.size and np.max(qk) > 0 else 0.0
@@ -422,6 +439,10 @@ class PressureEstimator:
             it += i2
             if c2 < cost:
                 theta, cost = t2, c2
+        if cfg.fit_sigma and cfg.sigma_mode == "stance" and self._sigma_held is None:
+            self._sigma_fits.append(float(theta[2]))
+            if len(self._sigma_fits) >= int(cfg.sigma_stance_frames):
+                self._sigma_held = float(np.median(self._sigma_fits))
         return theta, it
 
     def _solve(self, kern, args, theta: np.ndarray, free: list[int]  # type: ignore[no-untyped-def]
