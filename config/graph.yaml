@@ -73,6 +73,7 @@
       legendre_regularisation: 1.0e-4
       tie_peaks: false
       fit_sigma: true
+      sigma_mode: "frame"          # or "stance": fitted on the first frames, then held (paper)
       sigma_default: 0.4
       min_total_force_n: 20.0
       edge_of_stance_fraction: 0.05
@@ -101,6 +102,7 @@
       legendre_regularisation: 1.0e-4
       tie_peaks: false
       fit_sigma: true
+      sigma_mode: "frame"          # or "stance": fitted on the first frames, then held (paper)
       sigma_default: 0.4
       min_total_force_n: 20.0
       edge_of_stance_fraction: 0.05
