@@ -1,0 +1,317 @@
+"""alert_chain: the fused low-latency alert chain of one foot (issue 13, docs/latency.md).
+
+One process, one reader thread, receives both F/T sensors (shoe protocol) and the PSECR array over
+UDP, decodes them (:class:`FtDriverCore`, :class:`PsecrReaderCore`) and runs pressure, friction,
+slip alerts and RCOF in the same call (:class:`~shoe_floor_ros.processors.alert_chain.AlertChainCore`): no
+DDS hop, no executor wake-up and no message conversion between the datagram and the alert. The
+alerts (``slip/alerts``, ``rcof/alerts``) are published first; then, in the same thread, every
+topic the separate nodes publish (``ft/*``, ``psecr/readings``, ``pressure/field``,
+``friction/field``, ``rcof/state``, ``gait/*``), so recording and other subscribers see the same
+graph, and ``/floor/condition`` (latched) as the slip predictor and RCOF monitor do. The camera's
+``contact/contour`` and ``contact/dots`` and live parameter changes (the slip predictor's and
+RCOF monitor's ``LIVE_PARAMETERS`` under ``chain.slip.`` / ``chain.rcof.``) are taken on the
+executor thread and handed to the reader thread through a lock-free queue.
+
+The reader thread runs under SCHED_FIFO ``rt_priority`` on ``rt_cpus`` (root or CAP_SYS_NICE;
+without it a warning and normal scheduling). Parameters: ``ft.*`` (FtDriverConfig; shoe protocol
+only), ``psecr.*`` (PsecrReaderConfig), ``pressure.*`` (PressureStreamConfig), ``slip.*``
+(SlipPredictorConfig), ``rcof.*`` (RcofMonitorConfig), ``model_rate_hz``, ``rt_priority``,
+``rt_cpus``, ``diagnostics_period_s``; the foot is the last namespace token unless ``foot`` is
+set. ``config/graph_fast.yaml`` is the graph (generated from ``config/graph.yaml`` by
+``tools/gen_graph_fast.py``).
+"""
+
+from __future__ import annotations
+
+import functools
+import gc
+import selectors
+import sys
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from rclpy.node import Node
+from shoe_floor_msgs.msg import ContactContour, DotField
+
+from shoe_floor_ros.config import ConfigError
+from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.latency import StageStats
+from shoe_floor_ros.core.pressure.estimator import PsecrFrame
+from shoe_floor_ros.core.psecr import protocol
+from shoe_floor_ros.core.psecr.reader import PsecrReaderConfig, PsecrReaderCore
+from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
+from shoe_floor_ros.io.udp import UdpEndpoint
+from shoe_floor_ros.nodes.ft_driver import FtTopics
+from shoe_floor_ros.nodes.psecr_reader import PsecrTopic
+from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainConfig, ChainOutput
+from shoe_floor_ros.processors.base import Processor
+from shoe_floor_ros.ros.diagnostics import ERROR, WARN, Diagnostics, Status
+from shoe_floor_ros.ros.floor import FloorPublisher
+from shoe_floor_ros.ros.msgtypes import message_class
+from shoe_floor_ros.ros.params import declare_config
+from shoe_floor_ros.ros.qos import for_topic
+from shoe_floor_ros.ros.realtime import set_thread_realtime
+from shoe_floor_ros.ros.runner import run_node
+from shoe_floor_ros.topics import topic as contract_topic
+
+POLL_S = 0.01
+GIL_SWITCH_S = 0.0005
+SENSOR_STREAM = {"forefoot": "fore", "hindfoot": "hind"}
+# the node's own stages (the core adds pressure_compute, handoff, friction_compute, rcof_compute):
+# decode = datagram arrival -> decoded sample; alert_publish = building + publishing one alert;
+# publish_rest = every other topic of one datagram, after the alerts (off the alert's path)
+# arrival_to_* = from the kernel receive time of the datagram that completed the sample (the
+# chain cannot start earlier) to the alert / friction field / RCOF state being published
+STAGES = ("decode", "alert_publish", "publish_rest", "arrival_to_alert", "arrival_to_field",
+          "arrival_to_rcof_state")
+ARRIVAL_STAGES = {"friction/field": "arrival_to_field", "rcof/state": "arrival_to_rcof_state"}
+# live parameters: those of the slip predictor and the RCOF monitor (the floor's COF among them)
+FLOOR_GROUPS = (("chain.slip.", "slip_predictor", SlipPredictorConfig),
+                ("chain.rcof.", "rcof_monitor", RcofMonitorConfig))
+LIVE = tuple(prefix + n for prefix, _, cls in FLOOR_GROUPS for n in cls.LIVE_PARAMETERS)
+
+
+@dataclass
+class AlertChainConfig:
+    foot: str = ""                     # "" = from the namespace
+    ft: FtDriverConfig = field(default_factory=FtDriverConfig)
+    psecr: PsecrReaderConfig = field(default_factory=PsecrReaderConfig)
+    chain: ChainConfig = field(default_factory=ChainConfig)
+    rt_priority: int = 20              # SCHED_FIFO priority of the reader thread (0 = normal)
+    rt_cpus: tuple[int, ...] = (-1,)   # CPUs of the reader thread (-1 = any)
+    diagnostics_period_s: float = 1.0
+
+
+class AlertChain(Node):
+    def __init__(self, node_name: str = "alert_chain", namespace: str = "") -> None:
+        super().__init__(node_name, namespace=namespace)
+        self.cfg = declare_config(self, AlertChainConfig, live=LIVE, on_change=self._reconfigure)
+        ns_foot = self.get_namespace().strip("/").split("/")[-1]
+        foot = self.cfg.foot or (ns_foot if ns_foot in ("left", "right") else "left")
+        self.foot = foot
+        self.cfg.ft.foot = self.cfg.psecr.foot = self.cfg.chain.slip.foot = foot
+        if self.cfg.ft.protocol != "shoe":
+            raise ConfigError(f"node {self.get_fully_qualified_name()}: ft.protocol must be 'shoe' "
+                              f"(one datagram stream for both sensors), got {self.cfg.ft.protocol!r}")
+        try:
+            self.ft = FtDriverCore(self.cfg.ft)
+            self.psecr = PsecrReaderCore(self.cfg.psecr)
+        except (ValueError, OSError, KeyError) as exc:
+            raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
+        self.core = AlertChainCore(self.cfg.chain, foot, live=True)
+        groups = {"chain.slip.": self.cfg.chain.slip, "chain.rcof.": self.cfg.chain.rcof}
+        self.floors = {prefix: FloorPublisher(self, kind, groups[prefix])
+                       for prefix, kind, _ in FLOOR_GROUPS}
+        lay = self.psecr.layout   # as a subscriber of psecr/readings reads it (msgconv.pressure)
+        self._layout = (np.asarray(lay.x_m, dtype=float), np.asarray(lay.y_m, dtype=float),
+                        np.asarray(lay.section_index, dtype=np.int64))
+        # outputs: the same topics as ft_driver, psecr_reader and the pressure, slip and RCOF nodes
+        self.ft_topics = FtTopics(self, tuple(self.ft.sensors), foot)
+        self.psecr_topic = PsecrTopic(self, self.psecr, foot)
+        self.pubs = {t: self.create_publisher(message_class(contract_topic(t).msgtype), t, for_topic(t))
+                     for proc in self.core.processors for t in proc.outputs}
+        # camera inputs and live parameter changes: taken on the executor, applied by the reader
+        # thread between two datagrams
+        self._inbox: deque[tuple[str, Any]] = deque(maxlen=256)
+        self.subs = [
+            self.create_subscription(ContactContour, "contact/contour", self._on_contour,
+                                     for_topic("contact/contour")),
+            self.create_subscription(DotField, "contact/dots", self._on_dots, for_topic("contact/dots")),
+        ]
+        self.stages = StageStats(STAGES)
+        # bounded rings: the executor thread's percentiles hold the GIL the reader thread needs
+        self.alerts = 0
+        self.ft_ep = UdpEndpoint(self.cfg.ft.bind_host, self.cfg.ft.listen_port,
+                                 self.cfg.ft.allowed_sources, max_datagram_bytes=512)
+        self.psecr_ep = UdpEndpoint(self.cfg.psecr.bind_host, self.cfg.psecr.listen_port,
+                                    self.cfg.psecr.allowed_sources,
+                                    max_datagram_bytes=protocol.frame_size(self.cfg.psecr.n_units) + 64)
+        self._alive = {"ft": False, "psecr": False}
+        self._rx_ns = 0          # arrival of the datagram being handled (reader thread)
+        self.scheduling = "starting"
+        self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id=f"shoe_{foot}")
+        self.diag.add("alert chain", self._diagnose)
+        for proc in self.core.processors:
+            self.diag.add(proc.diag_name, functools.partial(self._diagnose_processor, proc))
+        # everything allocated so far out of the collector's reach: a full collection no longer
+        # walks it (and stalls the reader thread)
+        gc.collect()
+        gc.freeze()
+        # a thread waiting for the GIL asks for it after this long (CPython default 5 ms): the
+        # reader thread then waits at most about this for the executor thread
+        sys.setswitchinterval(GIL_SWITCH_S)
+        self._stop = threading.Event()
+        self._started = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="alert_chain", daemon=True)
+        self._thread.start()
+        self._started.wait(5.0)
+        print(f"[alert_chain] {self.get_fully_qualified_name()} foot={foot} ft on "
+              f"{self.ft_ep.address[0]}:{self.ft_ep.port}, psecr on {self.psecr_ep.address[0]}:"
+              f"{self.psecr_ep.port}, model_rate_hz={self.cfg.chain.model_rate_hz:g}, "
+              f"reader thread: {self.scheduling}", flush=True)
+
+    # --- executor thread: camera inputs, live parameters ----------------------------------------
+    def _reconfigure(self, changed: dict) -> None:
+        self._inbox.append(("reconfigure", changed))
+
+    def _on_contour(self, msg: ContactContour) -> None:
+        value = self.core.pressure.decode("contact/contour", msg)   # malformed: counted there
+        if value is not None:
+            self._inbox.append(("contour", value))
+
+    def _on_dots(self, msg: DotField) -> None:
+        value = self.core.slip.decode("contact/dots", msg)
+        if value is not None:
+            self._inbox.append(("dots", value))
+
+    # --- reader thread -------------------------------------------------------------------------
+    def _run(self) -> None:
+        self.scheduling = set_thread_realtime(self.cfg.rt_priority, self.cfg.rt_cpus, self.get_logger())
+        self._started.set()
+        sel = selectors.DefaultSelector()
+        sel.register(self.ft_ep.fileno(), selectors.EVENT_READ, "ft")
+        sel.register(self.psecr_ep.fileno(), selectors.EVENT_READ, "psecr")
+        while not self._stop.is_set():
+            for key, _ in sel.select(POLL_S):
+                ep = self.ft_ep if key.data == "ft" else self.psecr_ep
+                for dg in ep.read_all():
+                    self._inbox_inputs()
+                    self._rx_ns = dg.receive_ns
+                    if key.data == "ft":
+                        self._on_ft(dg.data, dg.receive_ns)
+                    else:
+                        self._on_psecr(dg.data, dg.receive_ns)
+            self._rx_ns = time.time_ns()
+            self._inbox_inputs()
+            self._housekeeping(self._rx_ns)
+        sel.close()
+
+    def _inbox_inputs(self) -> None:
+        while self._inbox:
+            kind, value = self._inbox.popleft()
+            now = time.time_ns()
+            if kind == "dots":
+                self._emit(self.core.add_dots(value, now))
+            elif kind == "contour":
+                self._emit(self.core.add_contour(value, now))
+            else:
+                for prefix, floor in self.floors.items():
+                    rel = {k[len(prefix):]: v for k, v in value.items() if k.startswith(prefix)}
+                    if rel:
+                        (self.core.slip if "slip" in prefix else self.core.rcof).reconfigure(rel)
+                        floor.changed(rel)
+
+    def _on_ft(self, data: bytes, receive_ns: int) -> None:
+        reading, total = self.ft.process(data, receive_ns)
+        if reading is None:
+            return
+        now = time.time_ns()
+        self.stages.add_ns("decode", now - receive_ns)
+        self._emit(self.core.add_sensor(SENSOR_STREAM[reading.sensor],
+                                        StampedWrench(reading.stamp_ns, *reading.wrench), now))
+        t0 = time.perf_counter_ns()
+        self.ft_topics.publish(reading)
+        self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
+        if total is not None:
+            w = StampedWrench(total.stamp_ns, *total.wrench)
+            # RCOF first (cheap), then the models this sample may complete
+            self._emit(self.core.add_total_rcof(w, time.time_ns()))
+            self._emit(self.core.add_total_models(w, time.time_ns()))
+            self.ft_topics.publish_total(total)
+
+    def _on_psecr(self, data: bytes, receive_ns: int) -> None:
+        o = self.psecr.process(data, receive_ns)
+        if o is None:
+            return
+        now = time.time_ns()
+        self.stages.add_ns("decode", now - receive_ns)
+        self._emit(self.core.add_psecr(Stamped(o.stamp_ns, PsecrFrame(o.force_n, o.status, *self._layout)),
+                                       now))
+        t0 = time.perf_counter_ns()
+        self.psecr_topic.publish(o)
+        self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
+
+    def _publish(self, topic: str, value: Any, proc: Processor) -> int:
+        now = time.time_ns()
+        self.pubs[topic].publish(proc.encode(topic, value, now))
+        line = proc.describe(topic, value)
+        if line:
+            print(f"[alert_chain] {line}", flush=True)
+        return now
+
+    def _emit(self, out: ChainOutput) -> None:
+        """Alerts first, then the rest of what one input produced."""
+        for topic, value, proc in out.alerts:
+            t0 = time.perf_counter_ns()
+            now = self._publish(topic, value, proc)
+            self.stages.add_ns("alert_publish", time.perf_counter_ns() - t0)
+            self.stages.add_ns("arrival_to_alert", now - self._rx_ns)
+            self.alerts += 1
+        if not out.rest:
+            return
+        t0 = time.perf_counter_ns()
+        for topic, value, proc in out.rest:
+            now = self._publish(topic, value, proc)
+            if topic in ARRIVAL_STAGES:
+                self.stages.add_ns(ARRIVAL_STAGES[topic], time.time_ns() - self._rx_ns)
+        self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
+
+    def _housekeeping(self, now_ns: int) -> None:
+        alive = {"ft": not all(self.ft.stale(s, now_ns) for s in self.ft.sensors),
+                 "psecr": not self.psecr.stale(now_ns)}
+        if alive != self._alive:
+            self._alive = alive
+            self.diag.publish()
+
+    # --- diagnostics -----------------------------------------------------------------------------
+    def _diagnose(self, st: Status) -> None:
+        for s, ss in self.ft.sensors.items():
+            st.set(f"ft_{s}_published", ss.published)
+            st.set(f"ft_{s}_lost", ss.seq.lost)
+        st.set("ft_malformed", sum(self.ft.malformed.values()))
+        st.set("psecr_published", self.psecr.published)
+        st.set("psecr_lost", self.psecr.seq.lost)
+        st.set("psecr_malformed", sum(self.psecr.malformed.values()))
+        st.set("decimated_frames", self.core.decimated)
+        st.set("alerts", self.alerts)
+        st.set("scheduling", self.scheduling)
+        for stage_stats in (self.stages, self.core.stages):
+            for k, v in stage_stats.summary().items():
+                st.set(k, v)
+        now = time.time_ns()
+        stale = [n for n, ok in (("ft", not all(self.ft.stale(s, now) for s in self.ft.sensors)),
+                                 ("psecr", not self.psecr.stale(now))) if not ok]
+        if stale:
+            st.worst(ERROR, f"no data from {', '.join(stale)}")
+        else:
+            st.message = f"streaming; reader thread {self.scheduling}"
+
+    def _diagnose_processor(self, proc: Processor, st: Status) -> None:
+        h = proc.health()
+        for k, v in h.values.items():
+            st.set(k, v)
+        if h.warning:
+            st.worst(WARN, h.warning)
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(2.0)
+        self.ft_ep.close()
+        self.psecr_ep.close()
+
+
+NODE_CLASS = AlertChain
+
+
+def main() -> int:
+    return run_node(AlertChain)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
