@@ -42,9 +42,10 @@ def test_dry_floor_analysis_of_every_trial_gives_no_onset(tmp_path, capsys) -> N
         assert cli(["analyze", str(bag), "--out", str(out), "--no-progress",
                     "--stages", "rcof", "--floor", "dry"]) == 0
         summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-        for foot, counts in summary["rcof"].items():
-            if isinstance(counts, dict):
-                assert counts.get("alerts", 0) == 0, (name, foot)
+        feet = {f: c for f, c in summary["rcof"].items() if isinstance(c, dict)}
+        assert feet and all("alerts" in c for c in feet.values()), summary["rcof"]
+        for foot, counts in feet.items():
+            assert counts["alerts"] == 0, (name, foot)
         onsets = {k: v for k, v in summary.get("slip_alerts", {}).items() if "onset" in k}
         assert not any(onsets.values()), (name, onsets)
 
