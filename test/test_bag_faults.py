@@ -219,3 +219,19 @@ def test_bench_recording_runs(capsys: pytest.CaptureFixture) -> None:
     assert bench(["--intervals", "0.2", "--kills", "2", "--seed", "1", "--write-scale", "0.05"]) == 0
     res = json.loads(capsys.readouterr().out.splitlines()[-1])
     assert all(0 <= r["lost_s"] <= 0.2 + 0.05 for r in res["kill"][0]["runs"])
+
+
+def test_damaged_first_chunk_channels_come_from_the_metadata(tmp_path: Path) -> None:
+    """The first chunk carries the schema and channel records; with it damaged, the later
+    chunks' messages are still kept (channel rebuilt from metadata.yaml's topic order)."""
+    chunked_bag(tmp_path / "b", 5, 20)
+    mcap = tmp_path / "b" / "b_0.mcap"
+    refs = mcap_scan.scan(mcap).chunks
+    data = bytearray(mcap.read_bytes())
+    data[refs[0].offset + refs[0].length - 30] ^= 0x01
+    mcap.write_bytes(bytes(data))
+    plain = mcap_scan.scan(mcap)
+    assert len(plain.chunks) == 4 and not plain.channels  # on its own: nothing decodable
+    rep = recover(tmp_path / "b")
+    assert rep.kept == 80 and rep.topics == {TOPIC: 80}
+    assert numbers(tmp_path / "b") == list(range(20, 100))

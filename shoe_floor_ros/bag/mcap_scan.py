@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import mmap
 import struct
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from io import BytesIO
 from pathlib import Path
@@ -27,6 +27,8 @@ _U64 = struct.Struct("<Q")
 _KNOWN = {int(op) for op in Opcode}
 #: MCAP metadata record holding the bag's custom_data (written at the start of every file)
 CUSTOM_DATA_RECORD = "shoe_floor_custom_data"
+#: the MCAP header ``library`` prefix of this project's writer (bag/writer.py)
+WRITER_LIBRARY = "shoe_floor_ros/"
 
 
 @dataclass
@@ -45,6 +47,7 @@ class McapScan:
     path: Path
     size: int = 0
     profile: str = ""
+    library: str = ""
     schemas: dict[int, Schema] = field(default_factory=dict)
     channels: dict[int, Channel] = field(default_factory=dict)
     chunks: list[ChunkRef] = field(default_factory=list)
@@ -156,7 +159,9 @@ def _scan_records(res: McapScan, buf: memoryview, raw: mmap.mmap) -> None:
                 ch = Channel.read(_stream(content))
                 res.channels[ch.id] = ch
             elif op == Opcode.HEADER:
-                res.profile = _stream(content).read_prefixed_string()
+                hs = _stream(content)
+                res.profile = hs.read_prefixed_string()
+                res.library = hs.read_prefixed_string()
             elif op == Opcode.METADATA:
                 md = Metadata.read(_stream(content))
                 res.metadata[md.name] = md.metadata
@@ -196,6 +201,41 @@ def _add_chunk(res: McapScan, offset: int, length: int, chunk: Chunk, records: l
         elif isinstance(rec, Channel):
             res.channels[rec.id] = rec
     res.chunks.append(ChunkRef(offset, length, start, end, counts))
+
+
+def fill_missing_channels(res: McapScan, topics: list[tuple[str, str]],
+                          msgdef: Callable[[str], str]) -> list[int]:
+    """Channels whose records were lost with a damaged chunk, rebuilt from the bag's topic list.
+
+    Only for files of this project's writer, which numbers channels 1, 2, ... in the order of
+    ``metadata.yaml`` ``topics_with_message_count`` in every file. ``topics`` = that list as
+    (name, type); ``msgdef(type)`` gives a schema's text. Returns the channel ids filled in.
+    """
+    if not res.library.startswith(WRITER_LIBRARY):
+        return []
+    used = {cid for c in res.chunks for cid in c.counts}
+    filled = []
+    for cid in sorted(used - set(res.channels)):
+        if not 0 < cid <= len(topics):
+            continue
+        name, msgtype = topics[cid - 1]
+        if any(ch.topic == name for ch in res.channels.values()):
+            continue
+        sid = next((k for k, sc in res.schemas.items() if sc.name == msgtype), None)
+        if sid is None:
+            try:
+                data = msgdef(msgtype).encode()
+            except Exception:  # noqa: BLE001 - a type this installation does not know
+                continue
+            sid = max([*res.schemas, 0]) + 1
+            res.schemas[sid] = Schema(id=sid, name=msgtype, encoding="ros2msg", data=data)
+        res.channels[cid] = Channel(id=cid, topic=name, message_encoding="cdr",
+                                    metadata={"offered_qos_profiles": "[]"}, schema_id=sid)
+        filled.append(cid)
+    if filled:
+        res.problems.append(f"channels {filled} rebuilt from metadata.yaml (their records were "
+                            "in a damaged chunk)")
+    return filled
 
 
 def chunk_messages(path: Path, ref: ChunkRef) -> list[Message]:

@@ -47,6 +47,22 @@ def mcap_files(path: Path) -> list[Path]:
     return sorted((p for p in path.glob("*.mcap") if p.is_file()), key=key)
 
 
+def scan_files(path: Path) -> list[mcap_scan.McapScan]:
+    """Tolerant scans of every MCAP file of the bag; channels lost with a damaged chunk are
+    rebuilt from ``metadata.yaml`` where that is sound (``mcap_scan.fill_missing_channels``)."""
+    scans = [mcap_scan.scan(p) for p in mcap_files(path)]
+    info = meta.read(path) if path.is_dir() else None
+    topics = [(t["topic_metadata"]["name"], t["topic_metadata"]["type"])
+              for t in (info or {}).get("topics_with_message_count", [])
+              if isinstance(t, dict) and isinstance(t.get("topic_metadata"), dict)]
+    if topics:
+        store = typestore()
+        for s in scans:
+            mcap_scan.fill_missing_channels(
+                s, topics, lambda msgtype: store.generate_msgdef(msgtype, ros_version=2)[0])
+    return scans
+
+
 class _Scanned:
     """The bag as found in its MCAP data (no metadata.yaml, no MCAP summary needed)."""
 
@@ -140,8 +156,7 @@ class BagReader:
             except Exception:  # noqa: BLE001
                 pass
             self._reader = None
-        files = mcap_files(self.path)
-        scans = [mcap_scan.scan(p) for p in files]
+        scans = scan_files(self.path)
         if not any(s.channels for s in scans):
             found = "; ".join(f"{s.path.name}: {', '.join(s.problems)}" for s in scans)
             raise BagError(f"{self.path}: {reason}" + (f"; no MCAP data to read ({found})"

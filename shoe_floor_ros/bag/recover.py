@@ -17,7 +17,7 @@ from pathlib import Path
 
 from shoe_floor_ros.bag import mcap_scan
 from shoe_floor_ros.bag import metadata as meta
-from shoe_floor_ros.bag.reader import mcap_files
+from shoe_floor_ros.bag.reader import mcap_files, scan_files
 from shoe_floor_ros.bag.writer import BagError, McapFile, TopicDef
 
 
@@ -103,10 +103,9 @@ def recover(path: str | Path) -> RecoverReport:
     bag = Path(path)
     if not bag.is_dir():
         raise BagError(f"{bag}: not a bag directory")
-    files = mcap_files(bag)
-    if not files:
+    if not mcap_files(bag):
         raise BagError(f"{bag}: no MCAP file to recover from")
-    scans = [mcap_scan.scan(p) for p in files]
+    scans = scan_files(bag)
     old = meta.read(bag)
     custom = meta.custom_data_of(old)
     if not custom:

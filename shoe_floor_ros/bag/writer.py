@@ -35,7 +35,7 @@ from mcap.writer import LIBRARY_IDENTIFIER, CompressionType
 from mcap.writer import Writer as McapWriter
 
 from shoe_floor_ros.bag import metadata as meta
-from shoe_floor_ros.bag.mcap_scan import CUSTOM_DATA_RECORD
+from shoe_floor_ros.bag.mcap_scan import CUSTOM_DATA_RECORD, WRITER_LIBRARY
 from shoe_floor_ros.bag.typestore import typestore
 
 #: chunks close at this uncompressed size even between flushes (rosbags' and mcap's default)
@@ -65,7 +65,7 @@ class McapFile:
         self.path = path
         self.fh: IO[bytes] = open(path, "xb")  # closed in finish() / abandon()
         self.mcap = McapWriter(self.fh, chunk_size=CHUNK_SIZE, compression=CompressionType.NONE)
-        self.mcap.start(profile="ros2", library=f"shoe_floor_ros/{LIBRARY_IDENTIFIER}")
+        self.mcap.start(profile="ros2", library=f"{WRITER_LIBRARY}{LIBRARY_IDENTIFIER}")
         if custom_data:
             self.mcap.add_metadata(CUSTOM_DATA_RECORD, dict(custom_data))
         self.schemas: dict[str, int] = {}
@@ -225,6 +225,12 @@ class BagWriter:
         name = storage_name(self.path, len(self.files))
         self.files.append(meta.FileInfo(name))
         self._file = McapFile(self.path / name, list(self._topics.values()), self.custom_data)
+        if self.fsync:  # the new directory entry itself must survive a power loss
+            fd = os.open(self.path, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
 
     def _should_split(self, t_ns: int) -> bool:
         cur = self.files[-1]
