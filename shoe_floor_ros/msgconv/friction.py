@@ -19,6 +19,7 @@ from shoe_floor_ros.core.friction.alerts import Alert
 from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.grid import GridSpec
 from shoe_floor_ros.msgconv.common import f64_array, finite_or_zero, is_rosbags, time_msg, u8_array
+from shoe_floor_ros.msgconv.pressure import grid_from_msg
 
 ALERT_TYPES = {"partial_slip": 1, "onset": 2, "termination": 3}     # SlipAlert.TYPE_*
 ALERT_TYPE_NAMES = {v: k for k, v in ALERT_TYPES.items()}
@@ -105,3 +106,20 @@ def rosbags_friction_types() -> Any:
                            SlipAlert=ts["shoe_floor_msgs/msg/SlipAlert"],
                            GridSpec=ts["shoe_floor_msgs/msg/GridSpec"],
                            Header=ts["std_msgs/msg/Header"], Time=ts["builtin_interfaces/msg/Time"])
+
+
+def friction_maps_from_msg(msg: Any) -> tuple[GridSpec, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """FrictionField -> (grid, friction_x_n, friction_y_n, stick, in_contact), each ``(ny, nx)``;
+    ValueError if a per-cell array does not match the grid."""
+    grid = grid_from_msg(msg)
+    n = grid.nx * grid.ny
+
+    def cells(values: Any, dtype: Any) -> np.ndarray:
+        a = (np.frombuffer(bytes(values), dtype=np.uint8) if isinstance(values, (bytes, bytearray))
+             else np.asarray(values)).astype(dtype)
+        if a.size != n:
+            raise ValueError(f"FrictionField array of {a.size} cells on a {grid.nx}x{grid.ny} grid")
+        return a.reshape(grid.shape)
+
+    return (grid, cells(msg.friction_x_n, float), cells(msg.friction_y_n, float),
+            cells(msg.stick, bool), cells(msg.in_contact, bool))
