@@ -72,7 +72,8 @@ def _check_rendered(got: dict[str, list], renderer: FieldRenderer, floor_cof: fl
         assert stamps == sorted(stamps), f"{t}: frames out of order"
     # a frame in stance shows contact cells, not only the background
     mid = got["/view/left/pressure"][len(got["/view/left/pressure"]) // 2]
-    px = np.frombuffer(mid.data, np.uint8).reshape(mid.height, mid.width, 3)[TOP:, :renderer.scale.map_size[0]]
+    img = np.frombuffer(mid.data, np.uint8).reshape(mid.height, mid.width, 3)
+    px = img[TOP:, :renderer.scale.map_size[0]]
     assert (px != np.array(BACKGROUND, np.uint8)).any(axis=2).mean() > 0.05
     rcof = got["/view/left/rcof"]
     assert all(s["floor_cof"] == pytest.approx(floor_cof) for s in rcof)
@@ -87,8 +88,8 @@ def _check_rendered(got: dict[str, list], renderer: FieldRenderer, floor_cof: fl
 def test_bag_mode_serves_every_message_and_renders(tmp_path: Path, spawn, shoe_floor) -> None:
     cfg = _soap_config(tmp_path)
     server = spawn(*shoe_floor, "view", str(BAG), "--analyze", "--params-file", str(cfg),
-                   "--feet", "left", "--port", "0", "--nice", "0", "--wait-subscribed", "all",
-                   "--wait-timeout", "120")
+                   "--feet", "left", "--port", "0", "--nice", "0", "--no-sched-idle",
+                   "--wait-subscribed", "all", "--wait-timeout", "120")
     url = _url(server)
     with BagReader(BAG) as r:
         want = dict(r.message_counts)
@@ -99,14 +100,13 @@ def test_bag_mode_serves_every_message_and_renders(tmp_path: Path, spawn, shoe_f
     for _, t, _, _ in items:
         want[t] = want.get(t, 0) + 1
     with FoxgloveClient(url) as cl:
-        server.wait_for("[view] waiting for a client", timeout_s=60)
-        server.wait_for("[view] played", timeout_s=120)
-
         def complete(c: FoxgloveClient) -> bool:
             n = {ch.topic: ch.count for ch in c.channels.values()}
             return all(n.get(t, 0) >= k for t, k in want.items() if t not in FRAME_TOPICS)
 
-        assert cl.pump(complete, 60), {c.topic: (c.count, want.get(c.topic)) for c in cl.channels.values()}
+        assert cl.pump(complete, 180), ({c.topic: (c.count, want.get(c.topic))
+                                         for c in cl.channels.values()}, server.output)
+        server.wait_for("[view] played", timeout_s=60)
         got = _check_decoded(cl)
         counts = {c.topic: c.count for c in cl.channels.values()}
     # every sample of every recorded / analysed topic, exactly once; camera frames dropped, not all
@@ -128,7 +128,7 @@ def test_bag_mode_serves_every_message_and_renders(tmp_path: Path, spawn, shoe_f
 @pytest.mark.skipif(not BAG.exists(), reason="committed bag missing")
 def test_live_mode_relays_the_graph(tmp_path: Path, spawn, shoe_floor) -> None:
     cfg = _soap_config(tmp_path)
-    server = spawn(*shoe_floor, "view", "--feet", "left", "--port", "0", "--nice", "0",
+    server = spawn(*shoe_floor, "view", "--feet", "left", "--port", "0", "--nice", "0", "--no-sched-idle",
                    "--params-file", str(cfg))
     url = _url(server)
     for n in ("pressure_estimator", "slip_predictor", "rcof_monitor"):

@@ -215,10 +215,18 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     ap.add_argument("--camera-nice", type=int, default=10, choices=range(20), metavar="0..19",
                     help="camera_source and contour_extractor niced, as config/graph_camera.yaml "
                          "runs them (launcher background_nodes; 0 = same priority as the rest)")
+    ap.add_argument("--with-viewer", type=int, default=0, metavar="PAIRS",
+                    help="comparison mode: PAIRS x (100 Hz run without, then with shoe-floor view "
+                         "and a client subscribed to everything); bench/_viewer.py")
     args = ap.parse_args(argv)
     camera = not args.no_camera
     mode = {"single_process": args.single_process, "group_models": args.group_models,
             "camera_nice": args.camera_nice}
+    if args.with_viewer:
+        from shoe_floor_ros.bench._viewer import compare
+
+        return compare(lambda: run_once(100.0, args.duration_100hz, camera, args.bag, **mode),
+                       args.with_viewer, f"100 Hz, camera {'on' if camera else 'off'}, {mode}")
     runs = [run_once(100.0, args.duration_100hz, camera, args.bag, **mode),
             run_once(1000.0, args.duration_1khz, camera, args.bag, **mode)]
     print(f"machine: {os.cpu_count()} cores; camera {'on (112 fps, 1024x1024)' if camera else 'off'}; "

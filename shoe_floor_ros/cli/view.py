@@ -24,6 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="rate of rendered frames (newest field only; samples are all relayed)")
     p.add_argument("--nice", type=int, default=10, choices=range(20), metavar="0..19",
                    help="niceness of the viewer process (the alert chain runs first)")
+    p.add_argument("--no-sched-idle", dest="sched_idle", action="store_false",
+                   help="keep the normal scheduling class (default: SCHED_IDLE, the viewer runs "
+                        "only on CPU time nothing else wants)")
     p.add_argument("--backlog", type=int, default=8192,
                    help="messages queued per client; a client further behind loses the oldest")
     p.add_argument("--pressure-max-kpa", type=float, default=500.0, help="top of the pressure scale")
@@ -42,6 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shoe_floor_ros.view.priority import lower_priority
+
+    args.priority = lower_priority(args.nice, args.sched_idle)    # before the server's imports
     from shoe_floor_ros.view.server import run as serve
 
     return serve(args)

@@ -19,6 +19,7 @@ Bad input (a message that does not decode or does not fit its grid) is counted i
 from __future__ import annotations
 
 import collections
+import functools
 import json
 import math
 import sys
@@ -81,7 +82,7 @@ def rcof_topic(topic: str) -> str:
 
 def cdr_decoder() -> Callable[[bytes, str], Any]:
     store = typestore()
-    return lambda raw, msgtype: store.deserialize_cdr(raw, msgtype)
+    return store.deserialize_cdr
 
 
 def _ns(t: Any) -> int:
@@ -132,7 +133,7 @@ class ViewHub:
             self._bad(topic, str(exc))
             return
         for out in rendered_topics(topic, msgtype):
-            self.channel(out, lambda: ch.typed_channel(self.ctx, out, RawImage))
+            self.channel(out, functools.partial(ch.typed_channel, self.ctx, out, RawImage))
         if msgtype == RCOF:
             self.channel(rcof_topic(topic), lambda: ch.json_channel(self.ctx, rcof_topic(topic),
                                                                      ch.RCOF_SCHEMA))

@@ -1,15 +1,15 @@
 """``shoe-floor view``: the Foxglove WebSocket server, live (the DDS graph) or over a bag.
 
-Runs in its own process, niced (default +10) before any thread starts, so the alert chain is
-always scheduled first; frames are rendered on a timer from the newest message only (see
-:mod:`shoe_floor_ros.view.hub`). Binds to loopback unless ``--host`` says otherwise
-(docs/view.md: the Foxglove protocol has no authentication).
+Runs in its own process at a lower CPU priority than the graph (nice +10 and SCHED_IDLE by
+default, :mod:`shoe_floor_ros.view.priority`), so the alert chain is always scheduled first;
+frames are rendered on a timer from the newest message only (:mod:`shoe_floor_ros.view.hub`).
+Binds to loopback unless ``--host`` says otherwise (docs/view.md: the Foxglove protocol has no
+authentication).
 """
 
 from __future__ import annotations
 
 import json
-import os
 import signal
 import sys
 import time
@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import foxglove
-from foxglove.websocket import Capability, ChannelView, Client
+from foxglove.websocket import Capability, ChannelView, Client, ServerListener
 
 from shoe_floor_ros.config import ConfigError, load_params_file, node_params
 from shoe_floor_ros.view.hub import FloorCof, ViewHub
@@ -26,7 +26,7 @@ from shoe_floor_ros.view.render import FieldRenderer, RenderScale
 SUBPROTOCOL = "foxglove.sdk.v1"
 
 
-class Listener:
+class Listener(ServerListener):
     """Server callbacks (on the server's thread): record subscriptions, queue resends."""
 
     def __init__(self, hub: ViewHub) -> None:
@@ -53,14 +53,12 @@ def floor_from_params(params_file: str | None, foot: str) -> FloorCof:
         return FloorCof()
 
 
-def _announce(server: Any, host: str, hub: ViewHub, mode: str) -> None:
+def _announce(server: Any, host: str, hub: ViewHub, mode: str, priority: str) -> None:
     print(f"[view] serving ws://{host}:{server.port} ({SUBPROTOCOL}), {mode}; "
-          f"frames at {1 / hub.period_s:g} Hz; nice {os.nice(0)}", flush=True)
+          f"frames at {1 / hub.period_s:g} Hz; {priority}", flush=True)
 
 
 def run(args: Any) -> int:
-    if args.nice:
-        os.nice(args.nice)      # before the server's threads exist: they inherit it
     scale = RenderScale(pressure_max_kpa=args.pressure_max_kpa, friction_max_kpa=args.friction_max_kpa)
     ctx = foxglove.Context()
     hub = ViewHub(ctx, FieldRenderer(scale), args.render_hz,
@@ -93,7 +91,8 @@ def _serve_live(args: Any, ctx: foxglove.Context, hub: ViewHub, listener: Listen
     server = _start(args, ctx, listener, [])
     node = ViewNode(hub, tuple(args.feet))
     hub.set_floor(hub.floor)
-    _announce(server, args.host, hub, f"live: {len(node.subs)} topics of feet {','.join(args.feet)}")
+    _announce(server, args.host, hub, f"live: {len(node.subs)} topics of feet {','.join(args.feet)}",
+              args.priority)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
@@ -122,7 +121,8 @@ def _serve_bag(args: Any, ctx: foxglove.Context, hub: ViewHub, listener: Listene
         hub.advertise(topic, msgtype)
     hub.set_floor(hub.floor)
     _announce(server, args.host, hub, f"bag {src.path} ({len(hub.channels)} channels, "
-                                      f"rate {args.rate:g}{', analysed' if args.analyze else ''})")
+                                      f"rate {args.rate:g}{', analysed' if args.analyze else ''})",
+              args.priority)
     last_log = {"ns": 0}
 
     def idle() -> None:

@@ -43,7 +43,7 @@ class ChannelInfo:
 def make_decoder(c: ChannelInfo) -> Callable[[bytes], Any]:
     """A decoder of payloads from the channel's advertised encoding and schema."""
     if c.encoding == "json":
-        return lambda b: json.loads(b)
+        return json.loads
     if c.encoding == "cdr" and c.schema_encoding == "ros2msg":
         from mcap.records import Schema
         from mcap_ros2.decoder import DecoderFactory
@@ -61,7 +61,7 @@ def make_decoder(c: ChannelInfo) -> Callable[[bytes], Any]:
         for fd in fds.file:
             pool.Add(fd)
         cls = message_factory.GetMessageClass(pool.FindMessageTypeByName(c.schema_name))
-        return lambda b: cls.FromString(b)
+        return cls.FromString  # type: ignore[no-any-return]
     raise ValueError(f"{c.topic}: unsupported encoding {c.encoding} / schema {c.schema_encoding}")
 
 
@@ -71,9 +71,10 @@ class FoxgloveClient:
 
     def __init__(self, url: str, decode: bool = True, keep: int = -1, open_timeout_s: float = 10.0) -> None:
         from websockets.sync.client import connect
+        from websockets.typing import Subprotocol
 
-        self.ws = connect(url, subprotocols=[SUBPROTOCOL], open_timeout=open_timeout_s,  # type: ignore[list-item]
-                          max_size=None)
+        self.ws = connect(url, subprotocols=[Subprotocol(SUBPROTOCOL)], open_timeout=open_timeout_s,
+                          max_size=None, compression=None, proxy=None, legacy=True)
         self.decode = decode
         self.keep = keep
         self.server_info: dict[str, Any] = {}
