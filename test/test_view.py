@@ -214,3 +214,42 @@ def test_committed_layout_is_current_and_shows_served_topics() -> None:
     assert shown and shown <= served, sorted(shown - served)
     assert {"/view/left/pressure", "/view/left/friction", "/view/left/stick_slip", "/view/events",
             "/view/left/rcof", "/left/ft/total_wrench"} <= shown
+
+
+def test_hub_counts_and_drops_bad_input(tmp_path: Path, capsys) -> None:
+    """Malformed CDR, a field whose arrays do not fit its grid, a non-finite floor COF: counted,
+    named once per topic, dropped; nothing crashes and the good state is kept."""
+    import foxglove
+
+    from shoe_floor_ros.bag.typestore import typestore
+    from shoe_floor_ros.view.hub import FLOOR, PRESSURE, ViewHub
+
+    store = typestore()
+    T = store.types
+    hub = ViewHub(foxglove.Context(), render_hz=1000.0)
+    writer = foxglove.open_mcap(tmp_path / "sink.mcap", context=hub.ctx)   # a sink: frames render
+    hub.on_message("/left/rcof/state", RCOF, b"\x00\x01\x00\x00garbage", 1)
+    hdr = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=1, nanosec=0),
+                                   frame_id="left_contact")
+    grid = T["shoe_floor_msgs/msg/GridSpec"](origin_x_m=0.0, origin_y_m=0.0, cell_size_m=0.01,
+                                             nx=3, ny=3)
+    field = T[PRESSURE](header=hdr, valid=True, flags=0, contour_source=0, grid=grid,
+                        pressure_pa=np.zeros(4), in_contact=np.zeros(4, np.uint8),  # 4 cells, not 9
+                        total_force_n=1.0, cop_x_m=0.0, cop_y_m=0.0, contact_length_m=0.1,
+                        heel_scale_n=0.0, toe_scale_n=0.0, heel_mu=0.0, heel_sigma=0.0, toe_mu=0.0,
+                        toe_sigma=0.0, legendre_order=0, section_x_m=np.zeros(0),
+                        legendre_coefficients=np.zeros(0))
+    hub.on_message("/left/pressure/field", PRESSURE, bytes(store.serialize_cdr(field, PRESSURE)), 2)
+    expected = 3                                   # two RcofState, one field
+    if FLOOR in T:
+        msg = T[FLOOR](header=hdr, name="x", mu_static=float("nan"), mu_kinetic=0.1, source="test")
+        hub.on_message("/floor/condition", FLOOR, bytes(store.serialize_cdr(msg, FLOOR)), 3)
+        expected += 1
+    hub.on_message("/left/rcof/state", RCOF, b"\x00\x01\x00\x00more garbage", 4)
+    hub.tick(force=True)
+    writer.close()
+    assert hub.stats["bad_input"] == expected, hub.stats
+    assert hub.stats["frames_out"] == 0
+    err = capsys.readouterr().err
+    assert err.count("/left/rcof/state") == 1 and "counted, dropped" in err
+    assert hub.floor.mu_static is None             # the non-finite COF was not taken
