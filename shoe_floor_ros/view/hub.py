@@ -32,7 +32,9 @@ import foxglove
 from foxglove.messages import Log, RawImage
 
 from shoe_floor_ros.bag.typestore import typestore
+from shoe_floor_ros.core.friction.floors import FloorCondition
 from shoe_floor_ros.core.timebase import sec_nsec_to_ns
+from shoe_floor_ros.msgconv.floor import floor_from_msg
 from shoe_floor_ros.msgconv.friction import ALERT_TYPE_NAMES, friction_maps_from_msg
 from shoe_floor_ros.msgconv.pressure import field_from_msg
 from shoe_floor_ros.topics import strip_foot
@@ -57,6 +59,10 @@ class FloorCof:
     mu_static: float | None = None
     mu_kinetic: float | None = None
     source: str = "none"
+
+    @staticmethod
+    def of(fc: FloorCondition, source: str | None = None) -> FloorCof:
+        return FloorCof(fc.name, fc.mu_static, fc.mu_kinetic, source or fc.source)
 
     def as_json(self) -> dict[str, Any]:
         return {"floor": self.name, "mu_static": self.mu_static, "mu_kinetic": self.mu_kinetic,
@@ -191,10 +197,8 @@ class ViewHub:
                       "cof_source": f.source}
             self._log(rcof_topic(topic), json.dumps(sample).encode(), log_time_ns)
         elif msgtype == FLOOR:
-            mu_s, mu_k = _num(msg.mu_static), _num(msg.mu_kinetic)
-            if mu_s is None or mu_k is None:
-                raise ValueError(f"non-finite COF (mu_static {msg.mu_static}, mu_kinetic {msg.mu_kinetic})")
-            self.set_floor(FloorCof(str(msg.name), mu_s, mu_k, f"{topic} ({msg.source})"), log_time_ns)
+            _, fc = floor_from_msg(msg)          # ValueError for a COF that is not finite > 0
+            self.set_floor(FloorCof.of(fc, f"{topic} ({fc.source})"), log_time_ns)
         elif msgtype == ALERT:
             kind = ALERT_TYPE_NAMES.get(int(msg.type), f"type {msg.type}")
             src = SOURCE_NAMES.get(int(msg.source), f"source {msg.source}")

@@ -11,6 +11,7 @@ in place of any recorded copy.
 from __future__ import annotations
 
 import heapq
+import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -18,6 +19,7 @@ from typing import Any
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.bag.typestore import typestore
+from shoe_floor_ros.core.friction.floors import from_custom_data
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
 from shoe_floor_ros.topics import topic as contract_topic
 from shoe_floor_ros.view.hub import FloorCof
@@ -26,17 +28,15 @@ Item = tuple[int, str, str, bytes]          # log time [ns], topic, msgtype, CDR
 
 
 def floor_from_metadata(custom: dict[str, str], bag: Path) -> FloorCof | None:
-    """The floor recorded in the bag's ``custom_data`` (keys ``floor_name``,
-    ``floor_mu_static``, ``floor_mu_kinetic``), or None."""
+    """The floor recorded in the bag's ``custom_data`` (``floor_name``, ``floor_mu_static``,
+    ``floor_mu_kinetic``), or None; unreadable entries are named on stderr and ignored."""
     try:
-        mu_s = float(custom["floor_mu_static"])
-    except (KeyError, ValueError):
+        fc = from_custom_data(custom, f"{bag.name} metadata")
+    except ValueError as exc:
+        print(f"[view] WARNING: {bag}: {exc}; the floor's COF is not taken from the bag",
+              file=sys.stderr, flush=True)
         return None
-    try:
-        mu_k: float | None = float(custom["floor_mu_kinetic"])
-    except (KeyError, ValueError):
-        mu_k = None
-    return FloorCof(custom.get("floor_name", "unknown"), mu_s, mu_k, f"{bag.name} metadata")
+    return None if fc is None else FloorCof.of(fc)
 
 
 class _Collect(Stage):

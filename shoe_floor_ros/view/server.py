@@ -20,6 +20,7 @@ import foxglove
 from foxglove.websocket import Capability, ChannelView, Client, ServerListener
 
 from shoe_floor_ros.config import ConfigError, load_params_file, node_params
+from shoe_floor_ros.core.friction.floors import condition_of
 from shoe_floor_ros.view.hub import FloorCof, ViewHub
 from shoe_floor_ros.view.render import FieldRenderer, RenderScale
 
@@ -42,15 +43,15 @@ class Listener(ServerListener):
 
 
 def floor_from_params(params_file: str | None, foot: str) -> FloorCof:
-    """The slip predictor's ``mu_static`` / ``mu_dynamic`` of ``foot`` in a params file."""
+    """The floor of ``foot``'s slip predictor (``mu_static`` / ``mu_dynamic``) in a params file."""
     if not params_file:
         return FloorCof()
     p = node_params(load_params_file(params_file), f"/{foot}/slip_predictor")
     try:
-        return FloorCof("params", float(p["mu_static"]), float(p["mu_dynamic"]),
-                        f"{Path(params_file).name} /{foot}/slip_predictor")
+        fc = condition_of("slip_predictor", p, f"{Path(params_file).name} /{foot}/slip_predictor")
     except (KeyError, TypeError, ValueError):
         return FloorCof()
+    return FloorCof.of(fc)
 
 
 def _announce(server: Any, host: str, hub: ViewHub, mode: str, priority: str) -> None:

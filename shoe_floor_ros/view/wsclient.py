@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import base64
 import json
+import re
 import struct
 import sys
 import time
@@ -23,6 +24,7 @@ from typing import Any
 
 SUBPROTOCOL = "foxglove.sdk.v1"
 OP_MESSAGE_DATA = 1
+MAX_RESUBSCRIBE = 1000
 
 
 @dataclass
@@ -81,6 +83,8 @@ class FoxgloveClient:
         self.channels: dict[int, ChannelInfo] = {}
         self._sub_to_channel: dict[int, int] = {}
         self._next_sub = 1
+        self.statuses: list[dict[str, Any]] = []
+        self.resubscribed = 0
 
     def by_topic(self) -> dict[str, ChannelInfo]:
         return {c.topic: c for c in self.channels.values()}
@@ -114,6 +118,8 @@ class FoxgloveClient:
             elif op == "unadvertise":
                 for cid in msg.get("channelIds", []):
                     self.channels.pop(cid, None)
+            elif op == "status":
+                self._status(msg)
             return
         if not frame or frame[0] != OP_MESSAGE_DATA:
             return
@@ -139,8 +145,25 @@ class FoxgloveClient:
                 except Exception as exc:  # noqa: BLE001 - recorded for the caller to assert on
                     c.errors.append(f"{type(exc).__name__}: {exc}")
 
-    def _advertised(self, chans: list[dict[str, Any]]) -> None:
+    def _status(self, msg: dict[str, Any]) -> None:
+        """foxglove-sdk 0.30 can answer a subscription that follows a new channel's ``advertise``
+        at once with "Unknown channel ID: N" (a race inside the server): subscribe again."""
+        self.statuses.append(msg)
+        m = re.fullmatch(r"Unknown channel ID: (\d+)", str(msg.get("message", "")))
+        if m and int(m.group(1)) in self.channels and self.resubscribed < MAX_RESUBSCRIBE:
+            self.resubscribed += 1
+            self._subscribe([int(m.group(1))])
+
+    def _subscribe(self, channel_ids: list[int]) -> None:
         subs = []
+        for cid in channel_ids:
+            sid, self._next_sub = self._next_sub, self._next_sub + 1
+            self._sub_to_channel[sid] = cid
+            subs.append({"id": sid, "channelId": cid})
+        if subs:
+            self.ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+
+    def _advertised(self, chans: list[dict[str, Any]]) -> None:
         for a in chans:
             c = ChannelInfo(int(a["id"]), a["topic"], a["encoding"], a.get("schemaName", ""),
                             a.get("schemaEncoding", ""), a.get("schema", ""))
@@ -150,11 +173,7 @@ class FoxgloveClient:
                 except Exception as exc:  # noqa: BLE001 - recorded for the caller to assert on
                     c.errors.append(f"schema: {type(exc).__name__}: {exc}")
             self.channels[c.id] = c
-            sid, self._next_sub = self._next_sub, self._next_sub + 1
-            self._sub_to_channel[sid] = c.id
-            subs.append({"id": sid, "channelId": c.id})
-        if subs:
-            self.ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+        self._subscribe([int(a["id"]) for a in chans])
 
     def close(self) -> None:
         self.ws.close()
