@@ -37,7 +37,7 @@ from shoe_floor_ros.core.timebase import sec_nsec_to_ns
 from shoe_floor_ros.msgconv.floor import floor_from_msg
 from shoe_floor_ros.msgconv.friction import ALERT_TYPE_NAMES, friction_maps_from_msg
 from shoe_floor_ros.msgconv.pressure import field_from_msg
-from shoe_floor_ros.topics import strip_foot
+from shoe_floor_ros.topics import all_resolved, strip_foot
 from shoe_floor_ros.view import channels as ch
 from shoe_floor_ros.view.render import FieldRenderer
 
@@ -147,6 +147,14 @@ class ViewHub:
             self.channel(ch.EVENTS_TOPIC, lambda: ch.typed_channel(self.ctx, ch.EVENTS_TOPIC, Log))
         if msgtype == FLOOR or msgtype == RCOF:
             self._floor_channel()
+
+    def advertise_events(self, feet: tuple[str, ...]) -> None:
+        """Live mode: the event channels exist from the start (a channel made at its first
+        message would lose that message for every client: the session's first alert)."""
+        for name, t in all_resolved(feet).items():
+            if t.qos == "alert":
+                self.advertise(name, t.msgtype)
+        self.channel(ch.EVENTS_TOPIC, lambda: ch.typed_channel(self.ctx, ch.EVENTS_TOPIC, Log))
 
     def _floor_channel(self) -> foxglove.Channel:
         return self.channel(ch.FLOOR_TOPIC, lambda: ch.json_channel(self.ctx, ch.FLOOR_TOPIC,

@@ -91,6 +91,7 @@ def _serve_live(args: Any, ctx: foxglove.Context, hub: ViewHub, listener: Listen
     signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
     server = _start(args, ctx, listener, [])
     node = ViewNode(hub, tuple(args.feet))
+    hub.advertise_events(tuple(args.feet))
     hub.set_floor(hub.floor)
     _announce(server, args.host, hub, f"live: {len(node.subs)} topics of feet {','.join(args.feet)}",
               args.priority)
