@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import time
 from typing import Any, ClassVar
 
 from rcl_interfaces.msg import ParameterDescriptor
@@ -23,6 +24,7 @@ from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
 
 from shoe_floor_ros.core.friction.floors import FLOOR_PARAMETERS
+from shoe_floor_ros.core.latency import StageStats
 from shoe_floor_ros.processors.base import Processor, resolve_foot
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
 from shoe_floor_ros.ros.floor import FloorPublisher
@@ -32,6 +34,11 @@ from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.topics import topic as contract_topic
 
 LOG_FIRST_MALFORMED = 5
+
+
+def _short(topic: str) -> str:
+    """``ft/total_wrench`` -> ``ft_total_wrench`` (stage names)."""
+    return topic.strip("/").replace("/", "_")
 
 
 class ProcessorNode(Node):
@@ -62,6 +69,15 @@ class ProcessorNode(Node):
         self.pubs: dict[str, Publisher] = {
             t: self.create_publisher(message_class(contract_topic(t).msgtype), t, for_topic(t))
             for t in self.proc.outputs}
+        # per-stage timing (issue 13, /diagnostics stage_<name>_*): dds_hop_<input> = take time -
+        # the writer's source timestamp (a two-argument callback gets rclpy's message info);
+        # conversion_in / _out = decode / encode; compute = the processor's step; input_wait =
+        # the first input taken since the previous output -> the inputs complete (the pressure
+        # synchroniser's and the slip pairer's wait); publish_<output>
+        self.stages = StageStats((*(f"dds_hop_{_short(t)}" for t in self.proc.inputs),
+                                  "conversion_in", "input_wait", "compute", "conversion_out",
+                                  *(f"publish_{_short(t)}" for t in self.proc.outputs)))
+        self._first_taken_ns: int | None = None
         self.subs = [self.create_subscription(
             message_class(contract_topic(t).msgtype), t, functools.partial(self._on_message, t),
             self._qos(t)) for t in self.proc.inputs]
@@ -97,12 +113,32 @@ class ProcessorNode(Node):
         if self.proc.malformed.count <= LOG_FIRST_MALFORMED:
             self.get_logger().warning(f"malformed {topic} message dropped: {exc}")
 
-    def _on_message(self, topic: str, msg: Any) -> None:
+    def _on_message(self, topic: str, msg: Any, info: dict[str, int]) -> None:
+        taken = time.time_ns()
+        st = self.stages
+        st.add_ns(f"dds_hop_{_short(topic)}", taken - info["source_timestamp"])
+        if self._first_taken_ns is None:
+            self._first_taken_ns = taken
         value = self.proc.decode(topic, msg)
+        st.add_ns("conversion_in", time.time_ns() - taken)
+        t1 = time.perf_counter_ns()
         if value is None:
             return
-        for t, out in self.proc.step(topic, value, self._now_ns()):
-            self.pubs[t].publish(self.proc.encode(t, out, self._now_ns()))
+        outputs = self.proc.step(topic, value, self._now_ns())
+        t2 = time.perf_counter_ns()
+        st.add_ns("compute", t2 - t1)
+        if not outputs:
+            return
+        # the first input taken since the previous output waited this long for the others
+        st.add_ns("input_wait", time.time_ns() - self._first_taken_ns - (t2 - t1))
+        self._first_taken_ns = None
+        for t, out in outputs:
+            t3 = time.perf_counter_ns()
+            m = self.proc.encode(t, out, self._now_ns())
+            t4 = time.perf_counter_ns()
+            self.pubs[t].publish(m)
+            st.add_ns("conversion_out", t4 - t3)
+            st.add_ns(f"publish_{_short(t)}", time.perf_counter_ns() - t4)
             line = self.proc.describe(t, out)
             if line:
                 self._print(line)
@@ -121,6 +157,8 @@ class ProcessorNode(Node):
     def _diagnose(self, st: Status) -> None:
         h = self.proc.health()
         for k, v in h.values.items():
+            st.set(k, v)
+        for k, v in self.stages.summary().items():
             st.set(k, v)
         if h.warning:
             st.worst(WARN, h.warning)
