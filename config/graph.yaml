@@ -136,6 +136,7 @@
     min_normal_force_n: 20.0
     rcof_gate_n: 50.0
     unloading_fraction: 0.3       # no new warning / onset once F_z < this x the stance peak
+    fused: true                   # also run the fused wrench detector (SlipAlert SOURCE_FUSED; docs/validation.md)
     sole:
       shore_a: 70.0
       thickness_m: 0.005
@@ -166,6 +167,7 @@
     min_normal_force_n: 20.0
     rcof_gate_n: 50.0
     unloading_fraction: 0.3       # no new warning / onset once F_z < this x the stance peak
+    fused: true                   # also run the fused wrench detector (SlipAlert SOURCE_FUSED; docs/validation.md)
     sole:
       shore_a: 70.0
       thickness_m: 0.005

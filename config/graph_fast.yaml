@@ -84,7 +84,8 @@
       pressure:
         use_vision_contour: true
         estimator: {cell_size_m: 0.005, legendre_order: 5, section_interpolation: linear, legendre_regularisation: 0.0001,
-          tie_peaks: false, fit_sigma: true, sigma_default: 0.4, min_total_force_n: 20.0, edge_of_stance_fraction: 0.05}
+          tie_peaks: false, fit_sigma: true, sigma_mode: frame, sigma_default: 0.4, min_total_force_n: 20.0,
+          edge_of_stance_fraction: 0.05}
         sync: {window_s: 0.004, max_pending: 20, contour_max_age_s: 0.05}
         outline: {length_m: 0.27, heel_width_m: 0.065, ball_width_m: 0.095, flat_foot_from: 0.25, heel_off_from: 0.6}
         stance: {heel_strike_n: 50.0, toe_off_n: 30.0, default_stance_s: 0.65}
@@ -97,6 +98,7 @@
         min_normal_force_n: 20.0
         rcof_gate_n: 50.0
         unloading_fraction: 0.3
+        fused: true
         sole: {shore_a: 70.0, thickness_m: 0.005, youngs_pa: 0.0}
         solver: {relaxation: 1.3, tolerance_n: 1.0e-05, tolerance_rel: 0.0001, max_iterations: 300, ramp_step_n: 5.0,
           substeps: 1, collective: true}
@@ -179,7 +181,8 @@
       pressure:
         use_vision_contour: true
         estimator: {cell_size_m: 0.005, legendre_order: 5, section_interpolation: linear, legendre_regularisation: 0.0001,
-          tie_peaks: false, fit_sigma: true, sigma_default: 0.4, min_total_force_n: 20.0, edge_of_stance_fraction: 0.05}
+          tie_peaks: false, fit_sigma: true, sigma_mode: frame, sigma_default: 0.4, min_total_force_n: 20.0,
+          edge_of_stance_fraction: 0.05}
         sync: {window_s: 0.004, max_pending: 20, contour_max_age_s: 0.05}
         outline: {length_m: 0.27, heel_width_m: 0.065, ball_width_m: 0.095, flat_foot_from: 0.25, heel_off_from: 0.6}
         stance: {heel_strike_n: 50.0, toe_off_n: 30.0, default_stance_s: 0.65}
@@ -192,6 +195,7 @@
         min_normal_force_n: 20.0
         rcof_gate_n: 50.0
         unloading_fraction: 0.3
+        fused: true
         sole: {shore_a: 70.0, thickness_m: 0.005, youngs_pa: 0.0}
         solver: {relaxation: 1.3, tolerance_n: 1.0e-05, tolerance_rel: 0.0001, max_iterations: 300, ramp_step_n: 5.0,
           substeps: 1, collective: true}

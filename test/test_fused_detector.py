@@ -113,3 +113,47 @@ def test_scoring_rules() -> None:
     early = score(ev[:1], [Emitted("onset", 75 * ms)], [0])
     assert early.hits == 1 and early.onset_delay_ms == [-25.0]
     assert score(ev[:1], [Emitted("onset", 65 * ms)], [0]).hits == 0
+
+
+def _slip_processor(**kw):
+    from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+    from shoe_floor_ros.processors.slip import SlipProcessor
+    return SlipProcessor(SlipPredictorConfig(mu_static=0.15, mu_dynamic=0.1, **kw), "left",
+                         live=False)
+
+
+def _feed_processor(proc, rcof: np.ndarray, fz: np.ndarray) -> list:
+    from shoe_floor_ros.core.interfaces import StampedWrench
+    out = []
+    for k, (r, f) in enumerate(zip(rcof, fz)):
+        out += proc.step("ft/total_wrench", StampedWrench(k * DT, -r * f, 0.0, f, 0.0, 0.0, 0.0),
+                         None)
+    return out
+
+
+def test_slip_processor_publishes_the_fused_alerts_on_slip_alerts_as_their_own_source() -> None:
+    from shoe_floor_ros.core.friction.alerts import SOURCE_FUSED
+    from shoe_floor_ros.processors.slip import ALERTS
+    fz = _stance()
+    r = np.concatenate([[0.0], np.full(20, 0.09), np.linspace(0.06, 0.02, fz.size - 21)])
+    proc = _slip_processor()
+    out = _feed_processor(proc, r, fz)       # wrench only: no pressure field, no model frame
+    assert out and all(t == ALERTS and a.source == SOURCE_FUSED for t, a in out)
+    assert ONSET in [a.type for _, a in out] and proc.health().values["fused_alerts"] == len(out)
+    msg = proc.encode(ALERTS, out[0][1], None)
+    assert msg.source == SOURCE_FUSED and msg.evidence_mask == SOURCE_FUSED
+    assert _feed_processor(_slip_processor(fused=False), r, fz) == []
+
+
+def test_a_live_cof_change_reaches_the_fused_detector_and_restarts_its_estimate() -> None:
+    fz = _stance()
+    r = np.concatenate([[0.0], np.full(20, 0.09), np.linspace(0.06, 0.02, fz.size - 21)])
+    proc = _slip_processor()
+    _feed_processor(proc, r, fz)
+    assert proc.fused.counters.learned == 1 and proc.fused.mu_hat != 0.1
+    proc.cfg.mu_static, proc.cfg.mu_dynamic = 1.05, 0.75          # the dry floor, set live
+    proc.reconfigure({"mu_dynamic": (0.1, 0.75)})
+    assert proc.fused.mu_hat == 0.75 and proc.fused.cfg.mu_static == 1.05
+    assert proc.fused.counters.learned == 0
+    # on the dry floor the same forces are far below the cone: no onset
+    assert not [a for _, a in _feed_processor(proc, r, fz) if a.type == ONSET]

@@ -1,6 +1,7 @@
 """On the same bag, the offline pipeline (``shoe-floor analyze``, no DDS) gives what the live
 graph publishes: the bag's sensor topics are replayed into real node processes, their outputs
-recorded by ``shoe-floor record`` and compared message by message with the offline stages'."""
+recorded by ``shoe-floor record`` and compared message by message with the offline stages'
+(the slip alerts of both emitters on ``slip/alerts``: the predictor's and the fused detector's)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import yaml
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.core.friction.alerts import SOURCE_FUSED
 from shoe_floor_ros.core.friction.floors import FLOORS
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
@@ -55,8 +57,12 @@ def _offline(cfg: Path) -> dict[str, list]:
     return cap.got
 
 
-def _key(topic: str, m) -> int:
-    return stamp_to_ns(m.trigger_stamp) if topic.endswith("alerts") else stamp_to_ns(m.header.stamp)
+def _key(topic: str, m) -> tuple[int, ...]:
+    """Alerts by (trigger stamp, source, type): the fused detector and the predictor may alert
+    on the same sample; other topics by stamp."""
+    if topic.endswith("alerts"):
+        return (stamp_to_ns(m.trigger_stamp), int(m.source), int(m.type))
+    return (stamp_to_ns(m.header.stamp),)
 
 
 @pytest.mark.skipif(not BAG.exists(), reason="committed bag missing")
@@ -64,6 +70,8 @@ def test_live_graph_equals_offline(tmp_path: Path, spawn, shoe_floor) -> None:
     cfg = _soap_config(tmp_path)
     want = _offline(cfg)
     assert all(want[t] for t in OUTPUTS), "offline produced nothing on some output"
+    sources = {int(m.source) for m in want["/left/slip/alerts"]}
+    assert SOURCE_FUSED in sources and sources - {SOURCE_FUSED}, sources   # both emitters alert
     nodes = [spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args", "-r", f"__node:={n}",
                    "-r", "__ns:=/left", "--params-file", str(cfg))
              for n in ("pressure_estimator", "slip_predictor", "rcof_monitor")]
@@ -110,7 +118,11 @@ def _assert_same(topic: str, off, live) -> None:
         np.testing.assert_allclose(live.friction_x_n, off.friction_x_n, rtol=1e-7, atol=1e-9)
         np.testing.assert_array_equal(live.stick, off.stick)
     elif topic.endswith("alerts"):
-        assert (off.type, off.source, off.foot) == (live.type, live.source, live.foot)
+        assert (off.type, off.source, off.foot, off.sequence, off.evidence_mask) == (
+            live.type, live.source, live.foot, live.sequence, live.evidence_mask)
+        assert live.rcof == pytest.approx(off.rcof, rel=1e-12)
+        assert live.available_cof == pytest.approx(off.available_cof, rel=1e-12)
+        assert stamp_to_ns(live.decision_stamp) == stamp_to_ns(off.decision_stamp)
     else:
         assert off.valid == live.valid
         assert live.rcof == pytest.approx(off.rcof, rel=1e-12, abs=1e-12)

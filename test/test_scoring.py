@@ -21,14 +21,18 @@ def test_scores_count_hits_misses_and_false_onsets_per_emitter() -> None:
               {"type": "termination", "stamp_s": 1.25},
               {"type": "onset", "stamp_s": 2.0},                        # no slip there: false
               {"type": "onset", "stamp_s": 3.5},                        # after the end: false
-              {"type": "onset", "stamp_s": 3.02, "emitter": "rcof_monitor"}]
-    sp, rm = scores("left", eps, alerts)
+              {"type": "onset", "stamp_s": 3.02, "emitter": "rcof_monitor"},
+              {"type": "onset", "stamp_s": 1.05, "source": "fused"}]         # the fused emitter
+    sp, fu, rm = scores("left", eps, alerts)
+    assert (fu["emitter"], fu["detected"], fu["false_onsets"], fu["onset_delay_ms_max"]) == (
+        "fused", 1, 0, 50.0)
     assert (sp["emitter"], sp["detected"], sp["missed"], sp["false_onsets"]) == ("slip_predictor", 1, 1, 2)
     assert sp["onset_delay_ms_median"] == -100.0 and sp["termination_delay_ms_median"] == 50.0
     assert (rm["detected"], rm["missed"], rm["false_onsets"], rm["onset_delay_ms_max"]) == (1, 1, 0, 20.0)
     rows = episode_rows("left", eps, alerts)
     assert rows[0]["onset_delay_ms"] == -100.0 and rows[0]["rcof_monitor_alert_s"] == ""
     assert rows[1]["onset_alert_s"] == "" and rows[1]["rcof_monitor_delay_ms"] == 20.0
+    assert rows[0]["fused_delay_ms"] == 50.0 and rows[1]["fused_alert_s"] == ""
 
 
 def test_consistency_bench_alerts_quick_default_finds_every_slip_without_false_onsets() -> None:

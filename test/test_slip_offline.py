@@ -15,6 +15,7 @@ from friction_helpers import T0_NS, write_stance_bag
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.analyze import DEFAULT_CONFIG
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.core.friction.alerts import SOURCE_FUSED
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Pipeline
 from shoe_floor_ros.offline.stages.slip import build
@@ -89,8 +90,9 @@ def _analyze(bag: Path, params: dict) -> tuple[list, list]:
     pipe = Pipeline(stages)
     pipe.run_bag(bag, progress=False)
     pipe.finish(None)
+    # the predictor's decision (the fused detector's alerts on the same topic are its own emitter)
     alerts = [a for st in stages if st.name.startswith("slip_") and hasattr(st, "alerts")
-              for a in st.alerts]
+              for a in st.alerts if a.source != SOURCE_FUSED]
     with BagReader(bag) as rd:
         truth = [rd.decode(m) for m in rd.messages(["/left/truth/slip"])]
     return alerts, truth
@@ -120,13 +122,13 @@ def test_consistency_simulated_bags_against_their_scripted_truth() -> None:
     t = np.array([stamp_to_ns(m.header.stamp) for m in truth]) / 1e9
     eps = scoring.episodes(t, np.array([m.global_slip for m in truth]))
     rows = [{"type": a.type, "stamp_s": a.stamp_ns / 1e9} for a in alerts]
-    (sc, _) = scoring.scores("left", eps, rows)
+    sc = scoring.scores("left", eps, rows)[0]
     assert sc["true_episodes"] == 2 and sc["detected"] == 2 and sc["false_onsets"] == 0
     assert sc["onset_delay_ms_max"] <= 20.0
     # seed 001 heel slip: Coulomb sliding at exactly COF_A = mu (demand = capacity up to rounding)
     alerts, truth = _analyze(root / "heel_slip", soap)
     t = np.array([stamp_to_ns(m.header.stamp) for m in truth]) / 1e9
     eps = scoring.episodes(t, np.array([m.global_slip for m in truth]))
-    (sc, _) = scoring.scores("left", eps, [{"type": a.type, "stamp_s": a.stamp_ns / 1e9} for a in alerts])
+    sc = scoring.scores("left", eps, [{"type": a.type, "stamp_s": a.stamp_ns / 1e9} for a in alerts])[0]
     assert sc["detected"] == 1 and sc["false_onsets"] == 0 and sc["onset_delay_ms_max"] <= 20.0
     assert sc["termination_delay_ms_median"] <= 30.0

@@ -67,3 +67,27 @@ def test_bench_detection_tiny_population(tmp_path, capsys) -> None:
               "termination_delay_ms_p95", "partial_lead_ms_p50"):
         assert k in last
     assert last["split"] == "test" and png.stat().st_size > 1000
+
+
+def test_truth_soap_bag_analysed_gives_its_slips_to_the_fused_emitter(tmp_path) -> None:
+    """The committed truth scene (config/scenes/truth_soap.yaml, slips emerging from the brush
+    contact, not scripted) simulated to a bag and analysed at the soap COF: ``alerts.csv`` holds
+    the fused detector's alerts as their own source and ``alert_scores.csv`` scores it as its own
+    emitter: every true slip episode detected, no false onset."""
+    import csv
+    import subprocess
+    import sys
+
+    bag, out = tmp_path / "truth_soap", tmp_path / "an"
+    cli.simulate_to_bag("truth_soap", bag)
+    r = subprocess.run([sys.executable, "-m", "shoe_floor_ros.cli.main", "analyze", str(bag),
+                        "--out", str(out), "--feet", "left", "--floor", "soap",
+                        "--stages", "rcof", "slip", "report", "--no-progress"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    with (out / "alerts.csv").open() as fh:
+        assert "fused" in {a["source"] for a in csv.DictReader(fh) if a["type"] == "onset"}
+    with (out / "alert_scores.csv").open() as fh:
+        fused = next(s for s in csv.DictReader(fh) if s["emitter"] == "fused")
+    assert int(fused["true_episodes"]) >= 1
+    assert fused["detected"] == fused["true_episodes"] and fused["false_onsets"] == "0", fused

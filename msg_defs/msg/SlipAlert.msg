@@ -9,6 +9,7 @@ uint8 TYPE_TERMINATION = 3     # stick region re-formed
 uint8 SOURCE_MODEL = 1         # beam-spring friction model
 uint8 SOURCE_RCOF = 2          # RCOF above available COF
 uint8 SOURCE_VISION = 4        # dot slip field
+uint8 SOURCE_FUSED = 8         # fused wrench detector (RCOF vs online COF + Coulomb signature)
 # source is the evidence that decided; evidence_mask is every source that agreed (bitwise OR)
 
 std_msgs/Header header

@@ -22,7 +22,7 @@ from shoe_floor_ros.ros.runner import run_node
 TYPE_NAMES = {SlipAlert.TYPE_PARTIAL_SLIP: "partial_slip", SlipAlert.TYPE_ONSET: "onset",
               SlipAlert.TYPE_TERMINATION: "termination"}
 SOURCE_NAMES = {SlipAlert.SOURCE_MODEL: "model", SlipAlert.SOURCE_RCOF: "rcof",
-                SlipAlert.SOURCE_VISION: "vision"}
+                SlipAlert.SOURCE_VISION: "vision", SlipAlert.SOURCE_FUSED: "fused"}
 
 
 @dataclass

@@ -6,6 +6,13 @@ the total wrench of the same stamp (it was computed from it, :class:`StampPairer
 dot field's slip fraction is latched for samples near its stamp (:class:`VisionLatch`).
 Outputs: ``friction/field`` (stamp = the input sample's) and ``slip/alerts`` (``trigger_stamp``
 = triggering sample, ``header.stamp`` = publish time live, trigger time offline).
+
+With ``fused`` (default), every total wrench also goes, unpaired and undecimated, through the
+fused wrench detector (:class:`~shoe_floor_ros.core.friction.fused.FusedSlipDetector`, issue 12,
+docs/validation.md); its alerts go out on the same ``slip/alerts`` with ``source`` SOURCE_FUSED
+(its own emitter and sequence). It uses the predictor's configured COF (``mu_static``,
+``mu_dynamic``: live parameters, so ``shoe-floor floor set`` reaches it; a change restarts its
+online COF estimate) and the tuned defaults of :class:`FusedConfig` for everything else.
 """
 
 from __future__ import annotations
@@ -15,6 +22,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from shoe_floor_ros.core.friction.alerts import Alert
+from shoe_floor_ros.core.friction.fused import FusedConfig, FusedSlipDetector
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
 from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.grid import GridField, GridSpec
@@ -65,8 +73,11 @@ class SlipProcessor(Processor):
         self.decoders = {"pressure/field": decode_pressure_field, "ft/total_wrench": decode_wrench,
                          "contact/dots": decode_dots}
         self.outputs = (FIELD, ALERTS)
+        self.fused = (FusedSlipDetector(foot, FusedConfig(cfg.mu_static, cfg.mu_dynamic))
+                      if cfg.fused else None)
         self.frames = 0
         self.alerts = 0
+        self.fused_alerts = 0
         self.compute_s = 0.0
         self.max_compute_s = 0.0
         #: publish time - sample stamp (live): friction field per sample, alert per decision
@@ -75,15 +86,24 @@ class SlipProcessor(Processor):
     def step(self, topic: str, value: Any, now_ns: int | None) -> list[Output]:
         if topic == "pressure/field":
             pairs = self.pairer.add_item(value.stamp_ns, value.value)
+            out: list[Output] = []
         elif topic == "ft/total_wrench":
+            out = self._fused(value)
             pairs = self.pairer.add_wrench(value)
         else:
             self.vision.add(value.stamp_ns, value.value)
             return []
-        out: list[Output] = []
         for stamp, fld, w in pairs:
             out += self._solve(stamp, fld, w)
         return out
+
+    def _fused(self, w: StampedWrench) -> list[Output]:
+        """The fused detector's alerts of one total wrench (none when ``fused`` is off)."""
+        if self.fused is None:
+            return []
+        alerts = self.fused.update(w.stamp_ns, w.fx_n, w.fy_n, w.fz_n)
+        self.fused_alerts += len(alerts)
+        return [(ALERTS, a) for a in alerts]
 
     def _solve(self, stamp: int, fld: GridField | None, w: StampedWrench) -> list[Output]:
         vis = self.vision.at(stamp)
@@ -100,6 +120,8 @@ class SlipProcessor(Processor):
 
     def reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
         self.core.reconfigure()
+        if self.fused is not None:
+            self.fused.reconfigure(self.cfg.mu_static, self.cfg.mu_dynamic)
 
     def encode(self, topic: str, out: Any, now_ns: int | None) -> Any:
         if topic == FIELD:
@@ -130,6 +152,11 @@ class SlipProcessor(Processor):
                         ms_per_frame=1e3 * self.compute_s / max(self.frames, 1),
                         max_ms_per_frame=1e3 * self.max_compute_s,
                         sliding=self.core.machine.sliding)
+        if self.fused is not None:
+            fc = self.fused.counters
+            h.values.update(fused_alerts=self.fused_alerts, fused_sliding=self.fused.sliding,
+                            fused_mu_hat=self.fused.mu_hat, fused_learned=fc.learned,
+                            fused_bad_input=fc.bad_input)
         for k, v in self.latency.summary().items():
             h.values[f"field_{k}"] = v
         for k, v in self.alert_latency.summary().items():

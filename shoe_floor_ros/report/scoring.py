@@ -5,8 +5,9 @@ episode when stamped from ``ONSET_LEAD_S`` before its start to its end (an early
 a late one must still come while the foot slides); a termination alert belongs to it from its
 start to ``TERMINATION_LAG_S`` after its end. An onset matching no episode is a false onset: the
 figure an assistive device cares about as much as the delay, since each one is a needless
-reaction. Each alert emitter (the slip predictor's fused alert, the RCOF monitor's threshold
-alert) is scored separately.
+reaction. Each alert emitter (the slip predictor's model decision, the fused wrench detector's
+alerts on the same topic with ``source`` fused, the RCOF monitor's threshold alert) is scored
+separately.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 
 ONSET_LEAD_S = 0.2
 TERMINATION_LAG_S = 0.3
-EMITTERS = ("slip_predictor", "rcof_monitor")
+EMITTERS = ("slip_predictor", "fused", "rcof_monitor")
 
 
 @dataclass(frozen=True)
@@ -36,14 +37,20 @@ def episodes(t_s: np.ndarray, global_slip: np.ndarray) -> list[Episode]:
     return [Episode(float(t_s[a]), float(t_s[b])) for a, b in zip(starts, ends, strict=True)]
 
 
+def emitter_of(a: dict[str, Any]) -> str:
+    """The emitter of an alert row: its ``emitter`` if given, ``fused`` for the fused detector's
+    alerts on ``slip/alerts``, else the slip predictor."""
+    return str(a.get("emitter") or ("fused" if a.get("source") == "fused" else "slip_predictor"))
+
+
 def _onsets(alerts: Sequence[dict[str, Any]], emitter: str) -> list[float]:
     return sorted(float(a["stamp_s"]) for a in alerts
-                  if a["type"] == "onset" and a.get("emitter", "slip_predictor") == emitter)
+                  if a["type"] == "onset" and emitter_of(a) == emitter)
 
 
 def _terminations(alerts: Sequence[dict[str, Any]], emitter: str) -> list[float]:
     return sorted(float(a["stamp_s"]) for a in alerts
-                  if a["type"] == "termination" and a.get("emitter", "slip_predictor") == emitter)
+                  if a["type"] == "termination" and emitter_of(a) == emitter)
 
 
 def _delay_ms(t: float | None, ref: float) -> float | str:
@@ -55,23 +62,26 @@ def episode_rows(foot: str, eps: Sequence[Episode], alerts: Sequence[dict[str, A
     """One row per true episode: the first matching alerts of each emitter and their delays."""
     rows = []
     on_sp, term_sp = _onsets(alerts, "slip_predictor"), _terminations(alerts, "slip_predictor")
-    on_rm = _onsets(alerts, "rcof_monitor")
+    on_rm, on_fu = _onsets(alerts, "rcof_monitor"), _onsets(alerts, "fused")
     for e in eps:
         on = next((t for t in on_sp if e.start_s - ONSET_LEAD_S <= t <= e.end_s), None)
         term = next((t for t in term_sp if e.start_s <= t <= e.end_s + TERMINATION_LAG_S), None)
         rm = next((t for t in on_rm if e.start_s - ONSET_LEAD_S <= t <= e.end_s), None)
+        fu = next((t for t in on_fu if e.start_s - ONSET_LEAD_S <= t <= e.end_s), None)
         rows.append({"foot": foot, "truth_slip_start_s": e.start_s, "truth_slip_end_s": e.end_s,
                      "onset_alert_s": "" if on is None else on, "onset_delay_ms": _delay_ms(on, e.start_s),
                      "termination_alert_s": "" if term is None else term,
                      "termination_delay_ms": _delay_ms(term, e.end_s),
                      "rcof_monitor_alert_s": "" if rm is None else rm,
-                     "rcof_monitor_delay_ms": _delay_ms(rm, e.start_s)})
+                     "rcof_monitor_delay_ms": _delay_ms(rm, e.start_s),
+                     "fused_alert_s": "" if fu is None else fu,
+                     "fused_delay_ms": _delay_ms(fu, e.start_s)})
     return rows
 
 
 EPISODE_COLUMNS = ("foot", "truth_slip_start_s", "truth_slip_end_s", "onset_alert_s", "onset_delay_ms",
                    "termination_alert_s", "termination_delay_ms", "rcof_monitor_alert_s",
-                   "rcof_monitor_delay_ms")
+                   "rcof_monitor_delay_ms", "fused_alert_s", "fused_delay_ms")
 SCORE_COLUMNS = ("foot", "emitter", "true_episodes", "detected", "missed", "false_onsets",
                  "onset_delay_ms_median", "onset_delay_ms_max", "termination_delay_ms_median")
 

@@ -39,7 +39,9 @@ TERMINATION = "termination"
 SOURCE_MODEL = 1
 SOURCE_RCOF = 2
 SOURCE_VISION = 4
-SOURCE_NAMES = {SOURCE_MODEL: "model", SOURCE_RCOF: "rcof", SOURCE_VISION: "vision"}
+SOURCE_FUSED = 8      # core.friction.fused: the fused wrench detector (its own emitter)
+SOURCE_NAMES = {SOURCE_MODEL: "model", SOURCE_RCOF: "rcof", SOURCE_VISION: "vision",
+                SOURCE_FUSED: "fused"}
 _PRIORITY = (SOURCE_MODEL, SOURCE_VISION, SOURCE_RCOF)
 
 STICK = "stick"

@@ -33,6 +33,7 @@ Bad input (non-finite, out-of-order stamps) is counted and dropped; no alert car
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -40,7 +41,7 @@ from dataclasses import dataclass, field
 from shoe_floor_ros.core.friction.alerts import (
     ONSET,
     PARTIAL_SLIP,
-    SOURCE_RCOF,
+    SOURCE_FUSED,
     TERMINATION,
     Alert,
 )
@@ -120,6 +121,15 @@ class FusedSlipDetector:
         self._unloading = UnloadingGate(self.cfg.unloading_fraction)
         self._reset_stance()
 
+    def reconfigure(self, mu_static: float, mu_kinetic: float) -> None:
+        """A new configured COF (a live floor change): the estimate restarts from it, since what
+        was learned belongs to the previous floor."""
+        cfg = dataclasses.replace(self.cfg, mu_static=mu_static, mu_kinetic=mu_kinetic)
+        if (cfg.mu_static, cfg.mu_kinetic) != (self.cfg.mu_static, self.cfg.mu_kinetic):
+            self.cfg = cfg
+            self.mu_hat = cfg.mu_kinetic
+            self.counters.learned = 0
+
     def _reset_stance(self) -> None:
         self.sliding = False
         self._partial = False
@@ -165,7 +175,7 @@ class FusedSlipDetector:
     def _alert(self, kind: str, first: tuple[int, float], decided_ns: int, mask: int,
                slip_fraction: float) -> Alert:
         self.sequence += 1
-        return Alert(kind, first[0], self.foot, SOURCE_RCOF, mask, first[1], True,
+        return Alert(kind, first[0], self.foot, SOURCE_FUSED, mask, first[1], True,
                      float(self.mu_hat), slip_fraction, 1.0, self.sequence, decided_ns)
 
     def _finish_slide(self) -> None:
@@ -190,7 +200,7 @@ class FusedSlipDetector:
         out: list[Alert] = []
         if fz_n < c.gate_n:
             if self.sliding:
-                out.append(self._alert(TERMINATION, (stamp_ns, 0.0), stamp_ns, SOURCE_RCOF, 0.0))
+                out.append(self._alert(TERMINATION, (stamp_ns, 0.0), stamp_ns, SOURCE_FUSED, 0.0))
                 self._finish_slide()
             self._reset_stance()
             return out
@@ -211,7 +221,7 @@ class FusedSlipDetector:
                 if self._term_run >= c.term_debounce and self._term_first is not None:
                     self._slide_r = self._slide_r[:-self._term_run]
                     out.append(self._alert(TERMINATION, self._term_first, stamp_ns,
-                                           SOURCE_RCOF, 0.0))
+                                           SOURCE_FUSED, 0.0))
                     self._finish_slide()
                     self.sliding = False
                     self._term_run = 0
@@ -225,7 +235,7 @@ class FusedSlipDetector:
                 self._run_first = (stamp_ns, r)
             self._run += 1
             if self._run >= c.debounce and self._run_first is not None:
-                out.append(self._alert(ONSET, self._run_first, stamp_ns, SOURCE_RCOF, 1.0))
+                out.append(self._alert(ONSET, self._run_first, stamp_ns, SOURCE_FUSED, 1.0))
                 self.sliding = True
                 self._slide_r = [w[0] for w in self._win]
                 self._run = 0
@@ -235,7 +245,7 @@ class FusedSlipDetector:
             self._run = 0
         if not self._partial and not unloading and r >= c.partial_ratio * self.mu_hat:
             self._partial = True
-            out.append(self._alert(PARTIAL_SLIP, (stamp_ns, r), stamp_ns, SOURCE_RCOF, 0.0))
+            out.append(self._alert(PARTIAL_SLIP, (stamp_ns, r), stamp_ns, SOURCE_FUSED, 0.0))
         elif self._partial and r < 0.8 * c.partial_ratio * self.mu_hat:
             self._partial = False
         return out

@@ -55,6 +55,7 @@ class SlipPredictorConfig:
     min_normal_force_n: float = 20.0   # below: no contact, the model is not run
     rcof_gate_n: float = 50.0
     unloading_fraction: float = 0.3    # no new warning / onset below this x stance peak F_z (0 = off)
+    fused: bool = True                 # also run core.friction.fused on every wrench (SOURCE_FUSED)
     pair_tolerance_s: float = 0.006    # pressure field <-> wrench stamp matching
     sole: SoleConfig = field(default_factory=SoleConfig)
     solver: FrictionSolverConfig = field(default_factory=FrictionSolverConfig)

@@ -7,7 +7,8 @@ Consumes ``/<foot>/pressure/field`` (from the pressure stage as a field, or a ba
 offline). Writes:
 
 - ``alerts.csv``: every slip alert of every foot, in order (``ALERT_COLUMNS``; ``stamp_s`` = the
-  triggering sample's stamp, ``type`` in partial_slip / onset / termination);
+  triggering sample's stamp, ``type`` in partial_slip / onset / termination, ``source`` model /
+  rcof / vision for the predictor's decision, ``fused`` for the fused wrench detector's);
 - ``friction_<foot>.csv``: one row per solved frame (``FRAME_COLUMNS``).
 
 Parameters: the ``/<foot>/slip_predictor`` entry of the params file.
@@ -20,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from shoe_floor_ros.config import config_from_dict, node_params
-from shoe_floor_ros.core.friction.alerts import Alert
+from shoe_floor_ros.core.friction.alerts import SOURCE_NAMES, Alert
 from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
 from shoe_floor_ros.offline.processor_stage import ProcessorStage
@@ -40,7 +41,7 @@ def predictor_config(params: dict[str, dict[str, Any]], foot: str) -> SlipPredic
 
 
 def _evidence_names(mask: int) -> str:
-    return "+".join(n for b, n in ((1, "model"), (2, "rcof"), (4, "vision")) if mask & b)
+    return "+".join(n for b, n in sorted(SOURCE_NAMES.items()) if mask & b)
 
 
 def alert_record(a: Alert) -> dict[str, Any]:
