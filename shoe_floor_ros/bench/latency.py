@@ -354,6 +354,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
                          "runs them (launcher background_nodes; 0 = same priority as the rest)")
     ap.add_argument("--camera-cpus", default="0",
                     help="CPUs the camera pipeline is pinned to (launcher background_cpus; '' = any)")
+    ap.add_argument("--with-viewer", type=int, default=0, metavar="PAIRS",
+                    help="comparison mode: PAIRS x (a run of the first of --configs without, then "
+                         "with shoe-floor view and a client subscribed to everything); bench/_viewer.py")
     args = ap.parse_args(argv)
     # a DDS domain of its own (unless one is set): another graph on the machine must not answer
     # the probe (its alerts, its camera diagnostics)
@@ -364,6 +367,13 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     cpus = tuple(int(c) for c in args.camera_cpus.split(",") if c.strip())
     mode = {"single_process": args.single_process, "group_models": args.group_models,
             "camera_nice": args.camera_nice, "fused": fused, "camera_cpus": cpus}
+    if args.with_viewer:
+        from shoe_floor_ros.bench._viewer import compare
+
+        label, rate, camera = wanted[0]
+        return compare(lambda: run_once(rate, args.duration_s, camera, args.bag,
+                                        idle_s=args.idle_s, **mode),
+                       args.with_viewer, f"{label}, graph {args.graph}")
     results = {}
     for label, rate, camera in wanted:
         runs = [run_once(rate, args.duration_s, camera, args.bag, idle_s=args.idle_s, **mode)
