@@ -33,10 +33,10 @@ def _parse(lines: list[str]) -> list[tuple[str, str, int, float, float]]:
     return out
 
 
-def _offline(bag: Path) -> list[tuple[str, int]]:
+def _offline(bag: Path) -> list[tuple[str, int, str]]:
     stages = build({"/left/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}, ["left"])
     Pipeline(stages).run_bag(bag, progress=False)
-    return [(a.type, a.stamp_ns) for a in stages[0].alerts]
+    return [(a.type, a.stamp_ns, a.source_name) for a in stages[0].alerts]
 
 
 def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> None:
@@ -46,7 +46,10 @@ def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> N
     # the match may be lost: swing samples only)
     t0 = time.time_ns() - 1_000_000_000
     samples = write_stance_bag(bag, "delayed_slip", cell_size_m=0.006, t0_ns=t0, lead_in_s=0.5)
-    want = _offline(bag)
+    every = _offline(bag)
+    # the predictor's decision; the fused detector's alerts (source fused) share the topic
+    want = [(k, s) for k, s, src in every if src != "fused"]
+    fused = [(k, s) for k, s, src in every if src == "fused"]
     assert [k for k, _ in want][:3] == ["partial_slip", "onset", "termination"]
     node = spawn(*NODE)
     listener = spawn(*LISTENER)
@@ -55,9 +58,12 @@ def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> N
     node.wait_for("ready")
     rec.wait_for("subscribed /left/friction/field")
     player = spawn(*shoe_floor, "replay", str(bag), "--rate", "0.5", "--wait-subscribers", "1")
-    listener.wait_for("[alert] left", count=len(want), timeout_s=60)
-    got = _parse(listener.lines)
+    listener.wait_for("[alert] left", count=len(every), timeout_s=60)
+    got_all = _parse(listener.lines)
+    got = [g for g in got_all if g[1] != "fused"]
     assert [g[0] for g in got] == [k for k, _ in want]               # live == offline
+    got_fused = sorted((g[0], round(g[3] * 1e6)) for g in got_all if g[1] == "fused")
+    assert got_fused == sorted((k, round(s / 1e3)) for k, s in fused)
     assert all(abs(g[3] - s / 1e9) < 2e-6 for g, (_k, s) in zip(got, want, strict=True))
     onset = next(g for g in got if g[0] == "onset")
     assert onset[1] == "model" and 0.055 <= onset[3] - t0 / 1e9 <= 0.085   # paper: ~70 ms
@@ -66,8 +72,8 @@ def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> N
     assert player.wait(60) == 0, player.output
     # an assistive device that joins late still gets every alert (transient local, depth 1000)
     late = spawn(*LISTENER)
-    late.wait_for("[alert] left", count=len(want))
-    assert [g[2] for g in _parse(late.lines)] == [g[2] for g in got]
+    late.wait_for("[alert] left", count=len(every))
+    assert [g[2] for g in _parse(late.lines) if g[1] != "fused"] == [g[2] for g in got]
     assert rec.wait(60) == 0, rec.output
     with BagReader(rec_bag) as rd:
         fields = [rd.decode(m) for m in rd.messages(["/left/friction/field"])]
