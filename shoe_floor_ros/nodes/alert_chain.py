@@ -84,7 +84,11 @@ class AlertChainConfig:
     psecr: PsecrReaderConfig = field(default_factory=PsecrReaderConfig)
     chain: ChainConfig = field(default_factory=ChainConfig)
     rt_priority: int = 20              # SCHED_FIFO priority of the reader thread (0 = normal)
-    rt_cpus: tuple[int, ...] = (-1,)   # CPUs of the reader thread (-1 = any)
+    rt_cpus: tuple[int, ...] = (-1,)   # CPUs of the reader and executor threads (-1 = any)
+    # the executor thread (camera inputs, parameters, /diagnostics) under SCHED_FIFO too, below
+    # the reader: holding the GIL it then cannot be preempted by other processes while the
+    # reader waits for it (0 = normal scheduling)
+    executor_rt_priority: int = 1
     diagnostics_period_s: float = 1.0
 
 
@@ -148,13 +152,17 @@ class AlertChain(Node):
         sys.setswitchinterval(GIL_SWITCH_S)
         self._stop = threading.Event()
         self._started = threading.Event()
+        # this (the executor's) thread, then the reader thread it starts
+        self.executor_scheduling = set_thread_realtime(self.cfg.executor_rt_priority,
+                                                       self.cfg.rt_cpus, self.get_logger())
         self._thread = threading.Thread(target=self._run, name="alert_chain", daemon=True)
         self._thread.start()
         self._started.wait(5.0)
         print(f"[alert_chain] {self.get_fully_qualified_name()} foot={foot} ft on "
               f"{self.ft_ep.address[0]}:{self.ft_ep.port}, psecr on {self.psecr_ep.address[0]}:"
               f"{self.psecr_ep.port}, model_rate_hz={self.cfg.chain.model_rate_hz:g}, "
-              f"reader thread: {self.scheduling}", flush=True)
+              f"reader thread: {self.scheduling}; executor thread: {self.executor_scheduling}",
+              flush=True)
 
     # --- executor thread: camera inputs, live parameters ----------------------------------------
     def _reconfigure(self, changed: dict) -> None:
@@ -281,6 +289,7 @@ class AlertChain(Node):
         st.set("decimated_frames", self.core.decimated)
         st.set("alerts", self.alerts)
         st.set("scheduling", self.scheduling)
+        st.set("executor_scheduling", self.executor_scheduling)
         for stage_stats in (self.stages, self.core.stages):
             for k, v in stage_stats.summary().items():
                 st.set(k, v)
