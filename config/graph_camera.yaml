@@ -37,6 +37,7 @@
   ros__parameters:
     foot: "left"
     frame_rate_hz: 112.0
+    frame_decimation: 1         # process 1 frame in N (explicit; /diagnostics decimated_frames)
     markers_rate_hz: 15.0
     use_camera_info: true
     camera:

@@ -179,3 +179,21 @@ def test_flooded_frame_rejected() -> None:
 def test_malformed_image_raises_clear_error(bad: np.ndarray) -> None:
     with pytest.raises(ValueError, match="image"):
         VisionPipeline().process(bad, 1)
+
+
+def test_explicit_frame_decimation_is_counted_not_missed() -> None:
+    """frame_decimation = 2 (issue 13): every other frame processed, the skipped ones reported as
+    decimated, not as missing; a frame that never arrived is still counted missing."""
+    from shoe_floor_ros.core.interfaces import Stamped
+    from shoe_floor_ros.core.vision.pipeline import ContourExtractorConfig
+    from shoe_floor_ros.processors.vision import RAW, VisionProcessor
+
+    proc = VisionProcessor(ContourExtractorConfig(frame_decimation=2), "left", live=False)
+    img = np.zeros((proc.pipe.camera.height_px, proc.pipe.camera.width_px), np.uint8)
+    stamps = [k * DT_NS for k in range(8) if k != 5]         # frame 5 never arrives
+    outs = [proc.step(RAW, Stamped(s, img), None) for s in stamps]
+    assert [bool(o) for o in outs] == [True, False, True, False, True, False, True]
+    h = proc.health().values
+    assert (h["frames"], h["decimated_frames"], h["missing_frames_by_stamp"]) == (4, 3, 1)
+    with pytest.raises(ValueError, match="frame_decimation"):
+        VisionProcessor(ContourExtractorConfig(frame_decimation=0), "left", live=False)

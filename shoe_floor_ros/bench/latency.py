@@ -33,7 +33,8 @@ Latencies (host clock, docs/topics.md "Clocks"):
   separate graph: rcof_monitor's publish - stamp).
 - **loss** = 1 - rcof states published / triggers the emulator sent (every trigger is one total
   wrench, hence one RCOF state).
-- **camera frames processed** = contour_extractor's frames / (frames + frames missed by stamp).
+- **camera frames processed** = contour_extractor's frames / the frames due: (frames + frames
+  missed by stamp + frames skipped by the explicit ``--camera-decimation`` N) / N.
 - **CPU per node** = user+system time of each process over the run / wall time (100 % = one core).
 
 Last stdout line: JSON with ``alert_arrival_p50_ms_100hz``, ``alert_arrival_p99_ms_100hz``,
@@ -76,19 +77,22 @@ ROWS = (("alert", "alert published, sample"), ("alert_arrival", "alert published
         ("rcof", "rcof received, sample"), ("rcof_arrival", "rcof received, arrival"))
 
 
-CAMERA_COUNTERS = ("frames", "missing_frames_by_stamp")   # contour_extractor's /diagnostics
+# contour_extractor's /diagnostics
+CAMERA_COUNTERS = ("frames", "missing_frames_by_stamp", "decimated_frames")
 
 
 def _camera_missed(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> float:
-    """Share of camera frames the contour extractor missed while the probe listened (its
-    counters' change between the first and the last report; nan without the camera)."""
+    """Share of the camera frames due for processing (after the explicit ``frame_decimation``)
+    that the contour extractor did not process while the probe listened (its counters' change
+    between the first and the last report; nan without the camera)."""
     series = [v for _, d in diags for name, v in d.items()
               if "contour_extractor" in name and all(k in v for k in CAMERA_COUNTERS)]
     if len(series) < 2:
         return float("nan")
-    done = series[-1]["frames"] - series[0]["frames"]
-    missed = series[-1]["missing_frames_by_stamp"] - series[0]["missing_frames_by_stamp"]
-    return missed / (done + missed) if done + missed > 0 else float("nan")
+    a, b = series[0], series[-1]
+    done, missed, skipped = (b[k] - a[k] for k in CAMERA_COUNTERS)
+    due = (done + missed + skipped) / max(b.get("frame_decimation", 1.0), 1.0)
+    return 1.0 - done / due if due > 0 else float("nan")
 
 
 def _latency_values(m: Any) -> dict[str, dict[str, float]]:
@@ -96,7 +100,8 @@ def _latency_values(m: Any) -> dict[str, dict[str, float]]:
     out = {}
     for st in m.status:
         vals = {kv.key: float(kv.value) for kv in st.values
-                if "latency" in kv.key or kv.key.startswith("stage_") or kv.key in CAMERA_COUNTERS}
+                if "latency" in kv.key or kv.key.startswith("stage_") or kv.key in CAMERA_COUNTERS
+                or kv.key == "frame_decimation"}
         if vals:
             out[st.name] = vals
     return out
@@ -117,7 +122,8 @@ def idle_probe(seconds: float, fifo: int = 0) -> dict[str, Any]:
 def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
              foot: str = "left", single_process: bool = False,
              group_models: bool = False, camera_nice: int = 0, fused: bool = False,
-             camera_cpus: tuple[int, ...] = (), idle_s: float = 3.0) -> dict[str, Any]:
+             camera_cpus: tuple[int, ...] = (), idle_s: float = 3.0,
+             camera_decimation: int = 1) -> dict[str, Any]:
     idle_before = idle_probe(idle_s)
     idle_fifo = idle_probe(idle_s, fifo=20)
     import rclpy
@@ -148,7 +154,8 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
                                                            single_process=single_process,
                                                            group_models=group_models,
                                                            camera_nice=camera_nice, fused=fused,
-                                                           camera_cpus=camera_cpus) as g:
+                                                           camera_cpus=camera_cpus,
+                                                           camera_decimation=camera_decimation) as g:
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
@@ -354,6 +361,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
                          "runs them (launcher background_nodes; 0 = same priority as the rest)")
     ap.add_argument("--camera-cpus", default="0",
                     help="CPUs the camera pipeline is pinned to (launcher background_cpus; '' = any)")
+    ap.add_argument("--camera-decimation", type=int, default=1, metavar="N",
+                    help="contour_extractor frame_decimation: process 1 camera frame in N "
+                         "(explicit, reported; 'camera frames processed' is then of the due ones)")
     args = ap.parse_args(argv)
     # a DDS domain of its own (unless one is set): another graph on the machine must not answer
     # the probe (its alerts, its camera diagnostics)
@@ -363,7 +373,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     fused = args.graph == "fast"
     cpus = tuple(int(c) for c in args.camera_cpus.split(",") if c.strip())
     mode = {"single_process": args.single_process, "group_models": args.group_models,
-            "camera_nice": args.camera_nice, "fused": fused, "camera_cpus": cpus}
+            "camera_nice": args.camera_nice, "fused": fused, "camera_cpus": cpus,
+            "camera_decimation": args.camera_decimation}
     results = {}
     for label, rate, camera in wanted:
         runs = [run_once(rate, args.duration_s, camera, args.bag, idle_s=args.idle_s, **mode)
@@ -372,7 +383,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     print(f"machine: {os.cpu_count()} cores; ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}; graph {args.graph} "
           f"({'fused alert_chain' if fused else 'one process per node'}); {args.runs} run(s) x "
           f"{args.duration_s:g} s per configuration; camera 112 fps 1024x1024 at nice "
-          f"+{args.camera_nice} on cpus {list(cpus) or 'any'}")
+          f"+{args.camera_nice} on cpus {list(cpus) or 'any'}, decimation 1 in {args.camera_decimation}")
     print("'sample' = from the sample's stamp (scheduled trigger time); 'arrival' = from the "
           "datagram's kernel receive time at the driver")
     for label, s in results.items():
@@ -403,6 +414,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         "alert_arrival_p99_ms_100hz": r3(a["alert_arrival"][99]) if a else None,
         "alert_arrival_p99_ms_100hz_camera": r3(c["alert_arrival"][99]) if c else None,
         "camera_frames_processed": r3(c["camera_frames_processed"]) if c else None,
+        "camera_decimation": args.camera_decimation,
         "loss_1khz": r3(k["loss"]) if k else None,
         "rcof_p99_ms_1khz": r3(k["rcof_arrival_node_p99_ms"] if fused else k["rcof_state_node_p99_ms"])
         if k else None,

@@ -62,6 +62,9 @@ class VisionProcessor(Processor):
         self.outputs = (CONTOUR, DOTS, MARKERS) if live else (CONTOUR, DOTS)
         self.contact_frame = f"{foot}_contact"
         self.frames = self.invalid = self.gaps = self.rescaled = self.info_ignored = 0
+        self.arrived = self.decimated = 0
+        if cfg.frame_decimation < 1:
+            raise ValueError(f"frame_decimation must be >= 1, got {cfg.frame_decimation}")
         self.process_s = 0.0
         self._last_stamp_ns: int | None = None
         self._last_marker = 0.0
@@ -92,6 +95,16 @@ class VisionProcessor(Processor):
             self._use_camera(value)
             return []
         frame: Stamped[np.ndarray] = value
+        # frames that never arrived, by stamp gaps (decimated ones did arrive)
+        if self._last_stamp_ns is not None and self.cfg.frame_rate_hz > 0:
+            gap = (frame.stamp_ns - self._last_stamp_ns) * 1e-9 * self.cfg.frame_rate_hz
+            if gap > 1.5:
+                self.gaps += round(gap) - 1
+        self._last_stamp_ns = frame.stamp_ns
+        self.arrived += 1
+        if (self.arrived - 1) % self.cfg.frame_decimation:   # explicit decimation (reported)
+            self.decimated += 1
+            return []
         try:
             res = self.pipe.process(frame.value, frame.stamp_ns)
         except DECODE_ERRORS as exc:       # an image the pipeline cannot take: malformed
@@ -99,11 +112,6 @@ class VisionProcessor(Processor):
             return []
         self.frames += 1
         self.process_s += res.process_s
-        if self._last_stamp_ns is not None and self.cfg.frame_rate_hz > 0:
-            gap = (frame.stamp_ns - self._last_stamp_ns) * 1e-9 * self.cfg.frame_rate_hz
-            if gap > 1.5:
-                self.gaps += round(gap) - 1
-        self._last_stamp_ns = frame.stamp_ns
         if not res.valid:
             self.invalid += 1
         out: list[Output] = [(CONTOUR, res), (DOTS, res)]
@@ -142,6 +150,8 @@ class VisionProcessor(Processor):
     def health(self) -> Health:
         h = Health({"frames": self.frames, "dropped_malformed": self.malformed.count,
                     "invalid_frames": self.invalid, "missing_frames_by_stamp": self.gaps,
+                    "decimated_frames": self.decimated,
+                    "frame_decimation": self.cfg.frame_decimation,
                     "mean_process_ms": self.mean_process_ms()})
         if self.malformed.count:
             h.warning = (f"{self.malformed.count} malformed messages dropped, last: "

@@ -54,7 +54,7 @@ class LiveGraph:
                  extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG,
                  single_process: bool = False, group_models: bool = False,
                  camera_nice: int = 0, fused: bool = False,
-                 camera_cpus: tuple[int, ...] = ()) -> None:
+                 camera_cpus: tuple[int, ...] = (), camera_decimation: int = 1) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
@@ -84,6 +84,7 @@ class LiveGraph:
                           for t in PIPELINE]
         if camera:
             entry("/camera_source").update(source="synthetic:56", rate_hz=112.0, loop=True)
+            entry(f"/{foot}/contour_extractor").update(frame_decimation=camera_decimation)
             self.nodes += [NodeSpec("camera_source", "/", "camera_source"),
                            NodeSpec("contour_extractor", f"/{foot}", "contour_extractor")]
         self.nodes += list(extra_nodes)
