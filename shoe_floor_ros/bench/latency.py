@@ -364,6 +364,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     ap.add_argument("--camera-decimation", type=int, default=1, metavar="N",
                     help="contour_extractor frame_decimation: process 1 camera frame in N "
                          "(explicit, reported; 'camera frames processed' is then of the due ones)")
+    ap.add_argument("--with-viewer", type=int, default=0, metavar="PAIRS",
+                    help="comparison mode: PAIRS x (a run of the first of --configs without, then "
+                         "with shoe-floor view and a client subscribed to everything); bench/_viewer.py")
     args = ap.parse_args(argv)
     # a DDS domain of its own (unless one is set): another graph on the machine must not answer
     # the probe (its alerts, its camera diagnostics)
@@ -375,6 +378,13 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     mode = {"single_process": args.single_process, "group_models": args.group_models,
             "camera_nice": args.camera_nice, "fused": fused, "camera_cpus": cpus,
             "camera_decimation": args.camera_decimation}
+    if args.with_viewer:
+        from shoe_floor_ros.bench._viewer import compare
+
+        label, rate, camera = wanted[0]
+        return compare(lambda: run_once(rate, args.duration_s, camera, args.bag,
+                                        idle_s=args.idle_s, **mode),
+                       args.with_viewer, f"{label}, graph {args.graph}")
     results = {}
     for label, rate, camera in wanted:
         runs = [run_once(rate, args.duration_s, camera, args.bag, idle_s=args.idle_s, **mode)
