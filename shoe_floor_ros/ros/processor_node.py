@@ -71,7 +71,8 @@ class ProcessorNode(Node):
             for t in self.proc.outputs}
         # per-stage timing (issue 13, /diagnostics stage_<name>_*): dds_hop_<input> = take time -
         # the writer's source timestamp (a two-argument callback gets rclpy's message info);
-        # conversion_in / _out = decode / encode; compute = the processor's step; input_wait =
+        # conversion_in / _out = decode / encode; compute = a processor step that produced
+        # outputs (the model run: pressure estimate, friction solve, RCOF); input_wait =
         # the first input taken since the previous output -> the inputs complete (the pressure
         # synchroniser's and the slip pairer's wait); publish_<output>
         self.stages = StageStats((*(f"dds_hop_{_short(t)}" for t in self.proc.inputs),
@@ -126,9 +127,9 @@ class ProcessorNode(Node):
             return
         outputs = self.proc.step(topic, value, self._now_ns())
         t2 = time.perf_counter_ns()
-        st.add_ns("compute", t2 - t1)
-        if not outputs:
+        if not outputs:      # filed, waiting for its partners: no model run to time
             return
+        st.add_ns("compute", t2 - t1)
         # the first input taken since the previous output waited this long for the others
         st.add_ns("input_wait", time.time_ns() - self._first_taken_ns - (t2 - t1))
         self._first_taken_ns = None
