@@ -84,7 +84,8 @@
       pressure:
         use_vision_contour: true
         estimator: {cell_size_m: 0.005, legendre_order: 5, section_interpolation: linear, legendre_regularisation: 0.0001,
-          tie_peaks: false, fit_sigma: true, sigma_default: 0.4, min_total_force_n: 20.0, edge_of_stance_fraction: 0.05}
+          tie_peaks: false, fit_sigma: true, sigma_mode: frame, sigma_default: 0.4, min_total_force_n: 20.0,
+          edge_of_stance_fraction: 0.05}
         sync: {window_s: 0.004, max_pending: 20, contour_max_age_s: 0.05}
         outline: {length_m: 0.27, heel_width_m: 0.065, ball_width_m: 0.095, flat_foot_from: 0.25, heel_off_from: 0.6}
         stance: {heel_strike_n: 50.0, toe_off_n: 30.0, default_stance_s: 0.65}
@@ -179,7 +180,8 @@
       pressure:
         use_vision_contour: true
         estimator: {cell_size_m: 0.005, legendre_order: 5, section_interpolation: linear, legendre_regularisation: 0.0001,
-          tie_peaks: false, fit_sigma: true, sigma_default: 0.4, min_total_force_n: 20.0, edge_of_stance_fraction: 0.05}
+          tie_peaks: false, fit_sigma: true, sigma_mode: frame, sigma_default: 0.4, min_total_force_n: 20.0,
+          edge_of_stance_fraction: 0.05}
         sync: {window_s: 0.004, max_pending: 20, contour_max_age_s: 0.05}
         outline: {length_m: 0.27, heel_width_m: 0.065, ball_width_m: 0.095, flat_foot_from: 0.25, heel_off_from: 0.6}
         stance: {heel_strike_n: 50.0, toe_off_n: 30.0, default_stance_s: 0.65}
