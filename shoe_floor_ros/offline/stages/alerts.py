@@ -4,7 +4,8 @@ Consumes ``/<foot>/slip/alerts`` (slip predictor) and ``/<foot>/rcof/alerts`` (R
 emitted by the earlier stages (or recorded in the bag when those stages do not run), so the RCOF
 monitor's alerts are there also when no pressure field exists (an imported force-plate trial).
 Columns ``ALERT_COLUMNS``, the same for both emitters: ``stamp_s`` = the triggering sample's
-stamp (s), ``emitter``, ``source`` = the deciding evidence, ``evidence`` = every agreeing one.
+stamp (s), ``emitter`` (slip_predictor, fused, rcof_monitor), ``source`` = the deciding
+evidence, ``evidence`` = every agreeing one.
 """
 
 from __future__ import annotations
@@ -24,14 +25,17 @@ EMITTERS = {"slip/alerts": "slip_predictor", "rcof/alerts": "rcof_monitor"}
 
 
 def _evidence_names(mask: int) -> str:
-    return "+".join(n for b, n in SOURCE_NAMES.items() if mask & b)
+    return "+".join(n for b, n in sorted(SOURCE_NAMES.items()) if mask & b)
 
 
 def alert_row(msg: Any, foot: str, emitter: str) -> dict[str, Any]:
     """One ``alerts.csv`` row of a SlipAlert message (either emitter's: the same columns)."""
+    source = SOURCE_NAMES.get(int(msg.source), str(msg.source))
+    if source == "fused":           # the fused wrench detector's alerts share slip/alerts
+        emitter = "fused"
     return {"stamp_s": f"{stamp_to_ns(msg.trigger_stamp) / 1e9:.6f}",
             "type": ALERT_TYPE_NAMES.get(int(msg.type), str(msg.type)), "emitter": emitter,
-            "source": SOURCE_NAMES.get(int(msg.source), str(msg.source)), "foot": foot,
+            "source": source, "foot": foot,
             "evidence": _evidence_names(int(msg.evidence_mask)), "rcof": f"{float(msg.rcof):.4f}",
             "rcof_valid": int(bool(msg.rcof_valid)), "available_cof": f"{float(msg.available_cof):.4g}",
             "slip_fraction": f"{float(msg.slip_fraction):.4f}",

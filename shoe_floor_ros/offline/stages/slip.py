@@ -6,7 +6,8 @@ Consumes ``/<foot>/pressure/field`` (from the pressure stage as a field, or a ba
 ``/<foot>/friction/field`` and ``/<foot>/slip/alerts`` (alert header.stamp = trigger stamp
 offline). Writes ``friction_<foot>.csv``: one row per solved frame (``FRAME_COLUMNS``).
 (``alerts.csv``, every emitter's alerts, is written by :mod:`shoe_floor_ros.offline.stages.alerts`
-from the ``slip/alerts`` this stage emits.)
+from the ``slip/alerts`` this stage emits: the predictor's decision, ``source`` model / rcof /
+vision, and the fused wrench detector's, ``source`` fused.)
 
 Parameters: the ``/<foot>/slip_predictor`` entry of the params file.
 """
