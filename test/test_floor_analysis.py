@@ -52,7 +52,8 @@ def test_analyze_uses_the_bags_floor_and_says_so(tmp_path: Path) -> None:
     assert all(s["verdict"] == "detected all 1 true slip(s)" for s in scores)
     alerts = _csv(out / "alerts.csv")
     assert list(alerts[0]) == list(ALERT_COLUMNS)
-    assert {a["emitter"] for a in alerts if a["type"] == "onset"} == {"slip_predictor", "rcof_monitor"}
+    assert {a["emitter"] for a in alerts if a["type"] == "onset"} == {"slip_predictor", "fused",
+                                                                      "rcof_monitor"}
     assert {a["available_cof"] for a in alerts} == {"0.1"}          # one COF: the detector's
     # report tables: seconds since the first sample, never epoch stamps
     assert "1.7e+09" not in html and "since the recording&#x27;s first sample" in html
@@ -94,10 +95,11 @@ def test_force_plate_trial_alerts_csv_holds_the_rcof_monitors_alerts(tmp_path: P
     assert res.returncode == 0, res.stderr
     assert "it has none" in res.stdout                        # an imported trial carries no floor
     alerts = _csv(out / "alerts.csv")
-    assert len(alerts) >= 5 and {a["emitter"] for a in alerts} == {"rcof_monitor"}
-    assert {a["source"] for a in alerts} == {"rcof"}
+    rcof = [a for a in alerts if a["emitter"] == "rcof_monitor"]     # the slip model needs a
+    assert len(rcof) >= 5 and {a["source"] for a in rcof} == {"rcof"}  # pressure field: no rows
+    assert {a["emitter"] for a in alerts} <= {"rcof_monitor", "fused"}
     counts = _summary(res.stdout)["rcof"]
-    assert len(alerts) == sum(counts[f]["alerts"] for f in ("left", "right"))
+    assert len(rcof) == sum(counts[f]["alerts"] for f in ("left", "right"))
     html = (out / "report.html").read_text()
     header = re.search(r"alerts \(alerts.csv, every emitter\).*?<tr>(.*?)</tr>", html, re.S)
     assert header is not None

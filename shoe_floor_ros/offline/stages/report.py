@@ -37,7 +37,7 @@ S = TypeVar("S", bound=Stage)
 
 #: absolute stamps [s] in CSV rows; the report's tables show them relative to the first sample
 TIME_COLUMNS = ("stamp_s", "heel_strike_s", "toe_off_s", "truth_slip_start_s", "truth_slip_end_s",
-                "onset_alert_s", "termination_alert_s", "rcof_monitor_alert_s")
+                "onset_alert_s", "termination_alert_s", "rcof_monitor_alert_s", "fused_alert_s")
 
 
 def relative_times(rows: list[dict[str, Any]], t0_s: float) -> list[dict[str, Any]]:
