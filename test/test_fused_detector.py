@@ -157,3 +157,34 @@ def test_a_live_cof_change_reaches_the_fused_detector_and_restarts_its_estimate(
     assert proc.fused.counters.learned == 0
     # on the dry floor the same forces are far below the cone: no onset
     assert not [a for _, a in _feed_processor(proc, r, fz) if a.type == ONSET]
+
+
+def test_logistic_gate_rejects_what_its_weights_score_low_and_keeps_the_rest() -> None:
+    from shoe_floor_ros.core.friction.fused import FEATURES
+    fz = _stance()
+    r = np.concatenate([[0.0], np.full(20, 0.09), np.linspace(0.06, 0.02, fz.size - 21)])
+    base = FusedConfig(mu_static=0.15, mu_kinetic=0.1, margin=0.2, gate=())
+    seen: list[list[float]] = []
+    det = FusedSlipDetector(cfg=base)
+    det.on_candidate = lambda ns, x: seen.append(x)
+    assert any(a.type == ONSET for a in _feed(det, r, fz)) and seen
+    assert all(len(x) == len(FEATURES) and all(math.isfinite(v) for v in x) for x in seen)
+    n = len(FEATURES) + 1
+    reject = FusedConfig(mu_static=0.15, mu_kinetic=0.1, margin=0.2, gate=(-10.0,) + (0.0,) * (n - 1))
+    accept = FusedConfig(mu_static=0.15, mu_kinetic=0.1, margin=0.2, gate=(10.0,) + (0.0,) * (n - 1))
+    assert not any(a.type == ONSET for a in _feed(FusedSlipDetector(cfg=reject), r, fz))
+    assert any(a.type == ONSET for a in _feed(FusedSlipDetector(cfg=accept), r, fz))
+    with pytest.raises(ValueError, match="gate"):
+        FusedConfig(gate=(1.0, 2.0))
+    with pytest.raises(ValueError, match="gate_threshold"):
+        FusedConfig(gate_threshold=1.0)
+
+
+def test_fit_logistic_separates_a_separable_sample() -> None:
+    from shoe_floor_ros.bench.detection import fit_logistic
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(400, 3)) * [1.0, 5.0, 0.1] + [0.0, 10.0, 1.0]
+    y = (x[:, 0] + 0.2 * (x[:, 1] - 10.0) > 0).astype(float)
+    w = fit_logistic(x, y, l2=0.01)
+    pred = (w[0] + x @ w[1:]) > 0
+    assert np.mean(pred == y.astype(bool)) > 0.97

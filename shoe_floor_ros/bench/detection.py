@@ -13,7 +13,9 @@ the test split. Emitters, all at 100 Hz from the noisy total wrench:
   truth's own pressure field (an upper bound on what the estimator allows; ``--no-model`` skips
   it, it is the slow one);
 - ``fused``: core.friction.fused (RCOF with a margin against an online COF estimate + Coulomb
-  signature + debounce); ablation rows drop one piece each;
+  signature + debounce + a logistic gate over the candidate's features, fit on the tuning split
+  after the knobs and kept only if the tuning split's objective improves); ablation rows drop
+  one piece each (``fused -gate``: the tuned knobs without the gate);
 - vision: n/a (no camera in the population; the camera path is in the consistency scenes).
 
 Degradation: recall / false onsets per COF-mismatch bin (configured / true - 1) and with the
@@ -210,6 +212,84 @@ def tune(tuning: list[SimTrial], base: FusedConfig, grid: dict[str, tuple[Any, .
     return best_t[1], n + len(TERM_GRID)
 
 
+# --- logistic gate ---------------------------------------------------------------------------
+
+GATE_THRESHOLDS = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
+GATE_ROUNDS = 2
+GATE_L2 = 1.0
+
+
+def _candidates(st: SimTrial, cfg: FusedConfig) -> tuple[list[list[float]], list[int]]:
+    """Every onset candidate of one trial (features) and whether an alert there would hit a
+    true onset (decided within [onset - 30 ms, onset + 100 ms], the scoring window)."""
+    c = dataclasses.replace(cfg, mu_static=st.trial.configured_mu_static,
+                            mu_kinetic=st.trial.configured_mu_kinetic)
+    det = FusedSlipDetector("left", c)
+    xs: list[list[float]] = []
+    ts: list[int] = []
+
+    def keep(ns: int, x: list[float]) -> None:
+        xs.append(x)
+        ts.append(ns)
+
+    det.on_candidate = keep
+    w = st.signals.wrench
+    for k, ns in enumerate(st.signals.stamp_ns):
+        det.update(int(ns), float(w[k, 0]), float(w[k, 1]), float(w[k, 2]))
+    on = np.array([e.onset_ns for e in st.events], dtype=np.int64)
+    ys = [int(bool(np.any((on >= t - 100_000_000) & (on <= t + 30_000_000)))) for t in ts]
+    return xs, ys
+
+
+def fit_logistic(x: np.ndarray, y: np.ndarray, l2: float = GATE_L2) -> np.ndarray:
+    """L2-regularised logistic regression (scipy L-BFGS on standardised features), returned
+    as raw-feature weights (bias first)."""
+    from scipy.optimize import minimize
+    from scipy.special import expit
+
+    mu, sd = x.mean(axis=0), x.std(axis=0)
+    sd[sd < 1e-9] = 1.0
+    z = np.c_[np.ones(len(x)), (x - mu) / sd]
+
+    def loss(w: np.ndarray) -> tuple[float, np.ndarray]:
+        p = expit(z @ w)
+        eps = 1e-12
+        f = -np.mean(y * np.log(p + eps) + (1 - y) * np.log(1 - p + eps)) + l2 * np.sum(w[1:] ** 2) / len(x)
+        g = z.T @ (p - y) / len(x)
+        g[1:] += 2 * l2 * w[1:] / len(x)
+        return float(f), g
+
+    w = minimize(loss, np.zeros(z.shape[1]), jac=True, method="L-BFGS-B").x
+    raw = w[1:] / sd
+    return np.r_[w[0] - np.sum(raw * mu), raw]
+
+
+def fit_gate(tuning: list[SimTrial], cfg: FusedConfig) -> tuple[FusedConfig, dict[str, Any]]:
+    """The logistic gate on the tuning split: candidates of the current detector (gated by the
+    previous round's fit, so the rejected candidates' successors are seen too), a fit, then the
+    threshold by :func:`_key`. Kept only if the tuning split's key improves on no gate."""
+    base_key = _key(score_all(tuning, functools.partial(_fused_with, cfg)))
+    xs: list[list[float]] = []
+    ys: list[int] = []
+    cur = cfg
+    best: tuple[tuple[float, ...], FusedConfig] = (base_key, cfg)
+    for _ in range(GATE_ROUNDS):
+        for st in tuning:
+            x, y = _candidates(st, cur)
+            xs += x
+            ys += y
+        w = fit_logistic(np.asarray(xs, dtype=float), np.asarray(ys, dtype=float))
+        for thr in GATE_THRESHOLDS:
+            cand = dataclasses.replace(cfg, gate=tuple(float(v) for v in w), gate_threshold=thr)
+            k = _key(score_all(tuning, functools.partial(_fused_with, cand)))
+            if k > best[0]:
+                best = (k, cand)
+        cur = dataclasses.replace(cfg, gate=tuple(float(v) for v in w), gate_threshold=0.5)
+    info = {"candidates": len(ys), "positive": int(sum(ys)), "kept": best[1] is not cfg,
+            "tuning_key_no_gate": base_key, "tuning_key": best[0]}
+    return best[1], info
+
+
 # --- main ------------------------------------------------------------------------------------
 
 def _fmt(v: float, nd: int = 1) -> str:
@@ -270,6 +350,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench detection"
     ap.add_argument("--no-model", action="store_true", help="skip the (slow) model emitter")
     ap.add_argument("--plot", default="detection.png", help="PNG path ('' = none)")
     ap.add_argument("--small-grid", action="store_true", help="a tiny tuning grid (tests)")
+    ap.add_argument("--no-gate", action="store_true", help="skip fitting the logistic gate")
     a = ap.parse_args(argv)
     if a.trials < 2 or a.stances < 1:
         ap.error("need --trials >= 2 and --stances >= 1")
@@ -293,12 +374,24 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench detection"
     print(f"test split: stances per floor {floors}; slip events by phase {phases}")
     t1 = time.perf_counter()
     grid = ({"margin": (0.2, 0.3), "flat_tol": (0.06, 0.12)} if a.small_grid else GRID)
-    cfg, n_cfg = tune(tuning, FusedConfig(), grid, 1 if a.small_grid else PASSES)
+    cfg, n_cfg = tune(tuning, FusedConfig(gate=()), grid, 1 if a.small_grid else PASSES)
     t_tune = time.perf_counter() - t1
-    knobs = {k: getattr(cfg, k) for k in (*GRID, "term_drop")}
+    knobs: dict[str, Any] = {k: getattr(cfg, k) for k in (*GRID, "term_drop")}
     print(f"tuned on the tuning split ({n_cfg} configurations, {t_tune:.1f} s): {knobs}")
+    ungated = cfg
+    if not a.no_gate:
+        t3 = time.perf_counter()
+        cfg, gi = fit_gate(tuning, cfg)
+        knobs.update(gate=[round(v, 4) for v in cfg.gate], gate_threshold=cfg.gate_threshold)
+        print(f"logistic gate on the tuning split ({gi['candidates']} candidates, "
+              f"{gi['positive']} hits, {time.perf_counter() - t3:.1f} s): "
+              f"{'kept' if gi['kept'] else 'not kept (no gain on the tuning split)'}; "
+              f"threshold {cfg.gate_threshold:g}; tuning key {gi['tuning_key_no_gate']} -> "
+              f"{gi['tuning_key']}")
     rows: dict[str, Score] = {}
     rows["fused"] = score_all(test, lambda st: run_fused(st, cfg))
+    if cfg.gate:
+        rows["fused -gate"] = score_all(test, lambda st: run_fused(st, ungated))
     rows["fused -coulomb"] = score_all(test, lambda st: run_fused(
         st, dataclasses.replace(cfg, use_coulomb=False)))
     rows["fused -online COF"] = score_all(test, lambda st: run_fused(

@@ -18,7 +18,11 @@ Per foot, one sample at a time (``update(stamp_ns, fx, fy, fz)``, shoe frame, gr
   sample from at least the margin below mu_hat (in early stance only while F_z still rises: a
   held foot's RCOF falls there anyway; later it rises towards push-off, so a fall is a break);
 - onset: ``rcof`` and (``coulomb`` or ``drop``) on ``debounce`` consecutive samples, loaded (not
-  unloading at toe-off, :class:`~shoe_floor_ros.core.rcof.rcof.UnloadingGate`);
+  unloading at toe-off, :class:`~shoe_floor_ros.core.rcof.rcof.UnloadingGate`), and passed by the
+  logistic ``gate`` when one is set: p = sigmoid(w . features) >= ``gate_threshold`` over the
+  candidate's :data:`FEATURES` (the window's shape and the stance's context: time since contact,
+  F_z against the stance's peak, RCOF against the stance's earlier maximum). The weights are a
+  small logistic regression fit on the tuning split's candidates (scipy, bench detection);
 - termination: the foot re-sticks when the shear leaves the sliding cone: RCOF below
   ``(1 - term_drop)`` x the slide's own median RCOF (no configured COF needed) on
   ``term_debounce`` samples, or contact ends;
@@ -36,6 +40,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from shoe_floor_ros.core.friction.alerts import (
@@ -46,6 +51,17 @@ from shoe_floor_ros.core.friction.alerts import (
     Alert,
 )
 from shoe_floor_ros.core.rcof.rcof import UnloadingGate
+
+#: the evidence features of an onset candidate (the logistic gate's inputs): RCOF / mu_hat, the
+#: window's relative RCOF slope and bend, relative F_z change and signed F_z slope, early stance,
+#: time since contact [s], F_z / the stance's peak so far, RCOF / the stance's earlier max, the
+#: coulomb and drop evidence, whether mu_hat was learned
+FEATURES = ("r_mu", "slope", "bend", "fz_change", "fz_slope", "early", "t_contact_s",
+            "fz_peak", "r_max", "coulomb", "drop", "learned")
+
+#: the gate ``shoe-floor bench detection`` fit on the tuning split (2026-12-14, weights to 4 decimals)
+TUNED_GATE = (-0.4286, -0.3304, 5.3467, 5.0493, -2.8657, 0.4458, -0.4589, -1.1252, 1.8103, 2.085,
+              0.2624, -0.2624, 0.408)
 
 
 @dataclass
@@ -74,6 +90,10 @@ class FusedConfig:
     learn_rate: float = 0.7
     learn_min_samples: int = 4
     unloading_fraction: float = 0.3
+    #: logistic gate over the candidate's evidence features (:data:`FEATURES`): bias first, then
+    #: one weight per feature; () = off. Fit on the tuning split by ``shoe-floor bench detection``
+    gate: tuple[float, ...] = TUNED_GATE
+    gate_threshold: float = 0.7
 
     def __post_init__(self) -> None:
         for name in ("mu_static", "mu_kinetic"):
@@ -96,6 +116,13 @@ class FusedConfig:
         if not (math.isfinite(self.partial_ratio) and self.partial_ratio > 0):
             raise ValueError(f"partial_ratio must be > 0, got {self.partial_ratio!r}")
         UnloadingGate(self.unloading_fraction)
+        self.gate = tuple(float(w) for w in self.gate)
+        if self.gate and (len(self.gate) != len(FEATURES) + 1
+                          or not all(math.isfinite(w) for w in self.gate)):
+            raise ValueError(f"gate needs {len(FEATURES) + 1} finite weights (bias + {FEATURES}), "
+                             f"got {len(self.gate)}")
+        if not (math.isfinite(self.gate_threshold) and 0.0 < self.gate_threshold < 1.0):
+            raise ValueError(f"gate_threshold must be in (0, 1), got {self.gate_threshold!r}")
 
 
 @dataclass
@@ -116,6 +143,8 @@ class FusedSlipDetector:
         self.mu_hat = self.cfg.mu_kinetic
         self.counters = FusedCounters()
         self.sequence = 0
+        #: called with (stamp_ns, features) at every onset candidate (gate fitting)
+        self.on_candidate: Callable[[int, list[float]], None] | None = None
         self._last_ns: int | None = None
         self._win: deque[tuple[float, float]] = deque(maxlen=max(2, self.cfg.window))
         self._unloading = UnloadingGate(self.cfg.unloading_fraction)
@@ -141,6 +170,8 @@ class FusedSlipDetector:
         self._win.clear()
         self._unloading.reset()
         self._contact_ns: int | None = None
+        self._fz_peak = 0.0
+        self._r_max = 0.0
 
     def evidence(self, r: float, fz: float, early: bool) -> tuple[bool, bool, bool]:
         """(rcof, coulomb, drop) evidence of the current window (``r``, ``fz`` appended)."""
@@ -171,6 +202,28 @@ class FusedSlipDetector:
         # towards push-off; a sliding one stays at mu_k (rising with speed on a lubricated floor)
         e_c = (-c.flat_tol <= slope <= c.rise_tol) if early else abs(slope) <= c.flat_tol
         return e_r, e_c, e_d
+
+    def features(self, r: float, fz: float, stamp_ns: int, early: bool, e_c: bool,
+                 e_d: bool) -> list[float]:
+        """The candidate's :data:`FEATURES` (``r``, ``fz`` already in the window)."""
+        rs = [w[0] for w in self._win][-self.cfg.window:]
+        fs = [w[1] for w in self._win][-self.cfg.window:]
+        m = max(sum(rs) / len(rs), 1e-9)
+        fm = max(sum(fs) / len(fs), 1e-9)
+        n = len(rs)
+        bend = max((abs(rs[i] - (rs[0] + (rs[-1] - rs[0]) * i / (n - 1))) for i in range(1, n - 1)),
+                   default=0.0) / m
+        t_c = (stamp_ns - (self._contact_ns or stamp_ns)) * 1e-9
+        return [r / self.mu_hat, (rs[-1] - rs[0]) / m, bend, (max(fs) - min(fs)) / fm,
+                (fs[-1] - fs[0]) / fm, float(early), t_c, fz / max(self._fz_peak, 1e-9),
+                r / self._r_max if self._r_max > 0 else 1.0, float(e_c), float(e_d),
+                float(self.counters.learned > 0)]
+
+    def gate_p(self, x: list[float]) -> float:
+        """Logistic gate probability of a candidate with features ``x``."""
+        w = self.cfg.gate
+        z = w[0] + sum(wi * xi for wi, xi in zip(w[1:], x, strict=True))
+        return 1.0 / (1.0 + math.exp(-max(-50.0, min(50.0, z))))
 
     def _alert(self, kind: str, first: tuple[int, float], decided_ns: int, mask: int,
                slip_fraction: float) -> Alert:
@@ -230,7 +283,16 @@ class FusedSlipDetector:
                 self._term_run = 0
             return out
         e_r, e_c, e_d = self.evidence(r, fz_n, early)
-        if e_r and (e_c or e_d) and not unloading:
+        cand = e_r and (e_c or e_d) and not unloading
+        if cand and (c.gate or self.on_candidate is not None):
+            x = self.features(r, fz_n, stamp_ns, early, e_c, e_d)
+            if self.on_candidate is not None:
+                self.on_candidate(stamp_ns, x)
+            if c.gate:
+                cand = self.gate_p(x) >= c.gate_threshold
+        self._fz_peak = max(self._fz_peak, fz_n)
+        self._r_max = max(self._r_max, r)
+        if cand:
             if self._run == 0:
                 self._run_first = (stamp_ns, r)
             self._run += 1
