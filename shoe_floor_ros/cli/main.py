@@ -20,6 +20,7 @@ SUBCOMMANDS = {
     "emulate": "emulate",
     "demo": "demo",
     "make-bags": "make_bags",
+    "study": "study",
 }
 
 
