@@ -7,7 +7,6 @@ from __future__ import annotations
 import csv
 import json
 import os
-import shutil
 import signal
 import sys
 import time
@@ -15,11 +14,14 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
-import yaml
 
+from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.bag.writer import BagWriter
 from shoe_floor_ros.cli.main import main as cli
+from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.gaitdata.location import gait_data_dir
-from shoe_floor_ros.study.inputs import discover
+from shoe_floor_ros.study.inputs import config_hash, discover, input_hash
+from shoe_floor_ros.study.manifest import Manifest
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = ROOT / "bags"
@@ -33,12 +35,13 @@ def _rows(path: Path) -> list[dict[str, str]]:
 
 
 def _bag_with(tmp: Path, src: str, name: str, custom: dict[str, str]) -> Path:
-    """A copy of a committed bag whose metadata.yaml carries ``custom``."""
+    """A copy of a committed bag, every message, with ``custom`` as its metadata custom_data."""
     dst = tmp / name
-    shutil.copytree(BAGS / src, dst)
-    meta = yaml.safe_load((dst / "metadata.yaml").read_text())
-    meta["rosbag2_bagfile_information"]["custom_data"] = custom
-    (dst / "metadata.yaml").write_text(yaml.safe_dump(meta))
+    with BagReader(BAGS / src) as r, BagWriter(dst, custom_data=custom) as w:
+        for topic, msgtype in r.topics.items():
+            w.add_topic(topic, msgtype)
+        for m in r.messages():
+            w.write_raw(m.topic, m.log_time_ns, m.rawdata)
     return dst
 
 
@@ -49,7 +52,7 @@ def test_discover_ids_kinds_and_errors(tmp_path: Path) -> None:
         (tmp_path / d / "walk.csv").write_text("x")
     (tmp_path / "a" / "notes.txt").write_text("ignored")
     bag = _bag_with(tmp_path / "a", "heel_slip", "bag1", {})
-    trials = discover([tmp_path, bag / "heel_slip.mcap"])
+    trials = discover([tmp_path, next(bag.glob("*.mcap"))])
     assert sorted(t.trial_id for t in trials) == ["a__walk.csv", "b__walk.csv", "bag1"]
     assert {t.kind for t in trials} == {"csv", "bag"}
     with pytest.raises(ValueError, match="no such file"):
@@ -63,7 +66,7 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     inputs = tmp_path / "in"
     inputs.mkdir()
     _bag_with(inputs, "heel_slip", "s01_heel_slip",
-              {"subject": "S01", "trial": "t1", "floor_name": "soap", "floor_mu_static": "0.1",
+              {"subject": "S01", "trial": "t1", "floor_name": "soap_tile", "floor_mu_static": "0.1",
                "floor_mu_kinetic": "0.1"})
     _bag_with(inputs, "worn_sole_dry", "s02_worn_dry", {"subject": "S02", "trial": "t1"})
     corrupt = inputs / "corrupt.c3d"
@@ -71,7 +74,7 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     out = tmp_path / "study"
     args = ["study", str(inputs), str(GAIT / "csv" / "opensim_subject01_walk1.csv"),
             str(GAIT / "raw" / "btk_c3dorg_sample01_Eb015pr.c3d"), "--out", str(out),
-            "--workers", "2", "--no-progress"]
+            "--workers", "2", "--floor", "soap", "--no-progress"]
     assert cli(args) == 1                   # one trial failed: said so in the exit code
     text = capsys.readouterr().out
     summary = json.loads(text.strip().splitlines()[-1])
@@ -86,14 +89,16 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     assert bad["status"] == "failed" and "corrupt.c3d" in bad["error"]
     assert all(r["status"] == "ok" and int(r["full_steps"]) > 0 for r in trials.values()), trials
     # groups: the bag's custom_data, else the file name / unknown
-    assert (trials["s01_heel_slip"]["subject"], trials["s01_heel_slip"]["floor_name"]) == ("S01", "soap")
-    assert (trials["s02_worn_dry"]["subject"], trials["s02_worn_dry"]["floor_name"]) == ("S02", "unknown")
+    s01, s02 = trials["s01_heel_slip"], trials["s02_worn_dry"]
+    assert (s01["subject"], s01["trial"], s01["floor_name"], s01["floor_mu_static"]) == (
+        "S01", "t1", "soap_tile", "0.1")
+    assert (s02["subject"], s02["trial"], s02["floor_name"]) == ("S02", "t1", "soap")  # --floor
     lab = trials["opensim_subject01_walk1.csv"]
     assert (lab["subject"], lab["trial"], lab["floor_name"]) == ("unknown", "opensim_subject01_walk1.csv",
-                                                                 "unknown")
+                                                                 "soap")
     # the simulated slip on soap is a slip: counted and scored against its ground truth
-    assert int(trials["s01_heel_slip"]["slip_onsets"]) >= 1
-    assert int(trials["s01_heel_slip"]["truth_episodes"]) >= 1
+    assert int(s01["slip_onsets"]) >= 1 and int(s01["rcof_alerts"]) >= 1
+    assert int(s01["true_episodes"]) >= 1 and int(s01["detected"]) >= 1
 
     steps = _rows(out / "steps.csv")
     assert {s["trial_id"] for s in steps} == set(trials)
@@ -102,7 +107,8 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
         assert pq.read_table(out / f"{stem}.parquet").num_rows == len(_rows(out / f"{stem}.csv"))
     assert pq.read_table(out / "steps.parquet").schema.field("peak_rcof_weight_acceptance").type == "double"
     conds = {r["floor_name"]: r for r in _rows(out / "conditions.csv")}
-    assert set(conds) == {"soap", "unknown"} and conds["unknown"]["failed"] == "1"
+    assert set(conds) == {"soap", "soap_tile"} and conds["soap"]["failed"] == "1"
+    assert conds["soap_tile"]["trials"] == "1" and int(conds["soap"]["slip_onsets"]) >= 1
     html = (out / "report.html").read_text()
     for fig in ("peak_rcof_by_condition.png", "slips_by_condition.png", "alert_scores_by_condition.png"):
         assert fig in html and (out / fig).stat().st_size > 5000
@@ -116,11 +122,13 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     again = {r["trial_id"]: r for r in _rows(out / "trials.csv")}
     assert again["s01_heel_slip"]["cached"] == "True"
     assert again["s01_heel_slip"]["peak_rcof_max"] == trials["s01_heel_slip"]["peak_rcof_max"]
-    # another config is another analysis
-    corrupt.unlink()
-    assert cli([*args, "--floor", "dry"]) == 0
-    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert (summary["skipped"], summary["analysed"], summary["failed"]) == (0, 4, 0)
+    # what decides a skip: the same input hash and config hash (another floor is another config)
+    manifest, trial = Manifest(out), discover([inputs / "s01_heel_slip"])[0]
+    params = load_params_file(ROOT / "config" / "graph.yaml")
+    same, dry = (config_hash(params, f, ("left", "right")) for f in ("soap", "dry"))
+    assert manifest.done(trial.trial_id, input_hash(trial), same) is not None
+    assert manifest.done(trial.trial_id, input_hash(trial), dry) is None
+    assert manifest.done(trial.trial_id, "0" * 64, same) is None
 
 
 def test_worker_killed_mid_run_study_completes(tmp_path: Path, spawn) -> None:

@@ -2,15 +2,16 @@
 1 and of 2 worker processes (the ratio), and the per-trial cost of the scheduler against a plain
 loop, all in one run.
 
-Every pass analyses the same trials (default: the committed bags) from scratch (``force``: no
-manifest hit) with :func:`shoe_floor_ros.study.run.run_study`, i.e. with everything a study does
+Every pass (best of ``--repeat``) analyses the same trials (default: the committed bags) from
+scratch (``force``: no manifest hit) with :func:`shoe_floor_ros.study.run.run_study`, i.e. with everything a study does
 per trial (input hash, task, result transfer, manifest write). Baseline: a plain loop calling the
 task function (:func:`~shoe_floor_ros.study.run.run_trial`) in this process, one trial after the
 other. Warm-up, not timed: one trial in this process before the loop and one on each worker
 after the cluster has started (imports, numba caches); the cluster's start-up is reported apart.
 
 - overhead per trial = (wall of 1 worker - wall of the loop) / trials: what the scheduler,
-  serialisation and the study's bookkeeping add to each trial;
+  serialisation and the study's bookkeeping add to each trial (on a busy machine this difference
+  is within the noise of the trials' own time: compare with the round trip below);
 - scheduler round trip: wall per no-op task of ``--noop`` tasks through the same 1-worker client.
 
 This machine is shared (2 cores for several engineers at once): the load average before and after
@@ -52,7 +53,7 @@ def _loop(trials: list[Trial], out: Path, params: dict[str, dict[str, Any]]) -> 
 
 
 def _cluster_pass(workers: int, trials: list[Trial], out: Path, params: dict[str, dict[str, Any]],
-                  noop: int) -> dict[str, float]:
+                  noop: int, repeat: int) -> dict[str, float]:
     t0 = time.perf_counter()
     with open_client(None, workers) as client:
         start_s = time.perf_counter() - t0
@@ -60,19 +61,21 @@ def _cluster_pass(workers: int, trials: list[Trial], out: Path, params: dict[str
         warm = [client.submit(run_trial, str(trials[0].path), str(out / f"warm{k}"), params, None,
                               FEET, workers=[a], pure=False) for k, a in enumerate(addrs)]
         client.gather(warm)
-        t1 = time.perf_counter()
-        outcomes = run_study(client, trials, out / "study", params, None, FEET, force=True,
-                             progress=False)
-        wall = time.perf_counter() - t1
-        bad = [o for o in outcomes if o.status != "ok"]
-        if bad:
-            raise RuntimeError(f"{bad[0].trial.trial_id}: {bad[0].error}")
+        walls = []
+        for _ in range(repeat):
+            t1 = time.perf_counter()
+            outcomes = run_study(client, trials, out / "study", params, None, FEET, force=True,
+                                 progress=False)
+            walls.append(time.perf_counter() - t1)
+            bad = [o for o in outcomes if o.status != "ok"]
+            if bad:
+                raise RuntimeError(f"{bad[0].trial.trial_id}: {bad[0].error}")
         rt = float("nan")
         if noop:
             t2 = time.perf_counter()
             client.gather(client.map(_noop, range(noop), pure=False))
             rt = (time.perf_counter() - t2) / noop
-    return {"start_s": start_s, "wall_s": wall, "noop_s": rt}
+    return {"start_s": start_s, "wall_s": min(walls), "noop_s": rt}
 
 
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench study") -> int:
@@ -82,6 +85,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench study") ->
                     help="trials (default: the committed bags)")
     ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
     ap.add_argument("--noop", type=int, default=200, help="no-op tasks for the scheduler round trip")
+    ap.add_argument("--repeat", type=int, default=2, help="timed passes per configuration (best kept)")
     args = ap.parse_args(argv)
 
     params = load_params_file(args.config)
@@ -91,9 +95,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench study") ->
     tmp = Path(tempfile.mkdtemp(prefix="bench-study-"))
     try:
         run_trial(str(trials[0].path), str(tmp / "warm"), params, None, FEET)
-        loop_s = _loop(trials, tmp / "loop", params)
-        one = _cluster_pass(1, trials, tmp / "w1", params, args.noop)
-        two = _cluster_pass(2, trials, tmp / "w2", params, 0)
+        loop_s = min(_loop(trials, tmp / "loop", params) for _ in range(args.repeat))
+        one = _cluster_pass(1, trials, tmp / "w1", params, args.noop, args.repeat)
+        two = _cluster_pass(2, trials, tmp / "w2", params, 0, args.repeat)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     load1 = os.getloadavg()

@@ -18,8 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 LAB_SUFFIXES = (".c3d", ".mot", ".sto", ".csv")
 FEET = ("left", "right")
 
@@ -60,14 +58,7 @@ def bag_custom_data(bag: str | Path) -> dict[str, str]:
     from shoe_floor_ros.bag.reader import BagReader
 
     with BagReader(bag) as reader:
-        got = getattr(reader, "custom_data", None)
-    if got is not None:
-        return {str(k): str(v) for k, v in dict(got).items()}
-    meta = Path(bag) / "metadata.yaml"
-    if not meta.is_file():
-        return {}
-    info = (yaml.safe_load(meta.read_text()) or {}).get("rosbag2_bagfile_information", {}) or {}
-    return {str(k): str(v) for k, v in (info.get("custom_data") or {}).items()}
+        return dict(reader.custom_data)
 
 
 def _stages(params: dict[str, dict[str, Any]], feet: tuple[str, ...]) -> list[Any]:

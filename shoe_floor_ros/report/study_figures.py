@@ -19,29 +19,29 @@ def peak_rcof_by_condition(path: Path, peaks: dict[str, dict[str, list[float]]],
     """Box plot of the steps' peak RCOF per condition; points per step coloured by subject;
     the condition's available COF (floor COF the analysis used) as a dashed segment."""
     conds = list(peaks)
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.6 * len(conds) + 2), 4.5))
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.6 * len(conds) + 3), 4.5))
     data = [np.concatenate([np.asarray(v, float) for v in peaks[c].values()] or [np.zeros(0)])
             for c in conds]
     ax.boxplot(data, positions=range(len(conds)), widths=0.5, showfliers=False)
     subjects = sorted({s for c in conds for s in peaks[c]})
     rng = np.random.default_rng(0)
-    for k, c in enumerate(conds):
-        for s, vals in peaks[c].items():
+    for j, s in enumerate(subjects):
+        for k, c in enumerate(conds):
+            vals = peaks[c].get(s, [])
             x = k + rng.uniform(-0.18, 0.18, len(vals))
-            colour = SUBJECT_COLOURS(subjects.index(s) % 10)
-            label = s if s not in ax.get_legend_handles_labels()[1] else None
-            ax.plot(x, vals, "o", ms=3.5, alpha=0.7, color=colour, label=label)
+            ax.plot(x, vals, "o", ms=3.5, alpha=0.7, color=SUBJECT_COLOURS(j % 10),
+                    label=s if vals and s not in ax.get_legend_handles_labels()[1] else None)
+    for k, c in enumerate(conds):
         if c in available_cof:
             ax.plot([k - 0.35, k + 0.35], [available_cof[c]] * 2, "k--", lw=1.2,
                     label="available COF" if "available COF" not in ax.get_legend_handles_labels()[1]
                     else None)
-        ax.text(k, ax.get_ylim()[0], f"n={len(data[k])}", ha="center", va="bottom", fontsize=8)
-    ax.set_xticks(range(len(conds)), conds)
+    ax.set_xticks(range(len(conds)), [f"{c}\n(n = {len(d)} steps)" for c, d in zip(conds, data, strict=True)])
     ax.set_xlabel("condition (floor)")
     ax.set_ylabel("peak RCOF, weight acceptance")
-    ax.set_title("peak RCOF per step (full steps), by condition; colour = subject")
+    ax.set_title("peak RCOF of each full step")
     if subjects:
-        ax.legend(fontsize=7, ncol=2, title="subject", title_fontsize=7)
+        ax.legend(fontsize=7, title="subject", title_fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
     return _save(fig, path)
 
 
@@ -61,6 +61,7 @@ def slips_by_condition(path: Path, rows: Sequence[dict[str, Any]]) -> str:
             ax.text(b.get_x() + b.get_width() / 2, b.get_height(), str(r[key]), ha="center",
                     va="bottom", fontsize=8)
     ax.set_xticks(x, conds)
+    ax.set_ylim(bottom=0)
     ax.set_xlabel("condition (floor)")
     ax.set_ylabel("per 100 full steps")
     ax.set_title("slips per condition (count above each bar)")

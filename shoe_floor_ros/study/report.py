@@ -18,6 +18,8 @@ from shoe_floor_ros.report import study_figures
 from shoe_floor_ros.report.html import Section, write_report
 from shoe_floor_ros.study.tables import PEAK
 
+CONDITION_TABLE_COLUMNS = ("floor_name", "trials", "failed", "subjects", "full_steps", "peak_rcof_median",
+                           "peak_rcof_q1", "peak_rcof_q3", "slip_onsets", "rcof_alerts")
 TRIAL_TABLE_COLUMNS = ("trial_id", "status", "cached", "subject", "trial", "floor_name", "full_steps",
                        "peak_rcof_median", "peak_rcof_max", "slip_onsets", "rcof_alerts", "elapsed_s")
 
@@ -35,6 +37,11 @@ def _available_cof(steps: Sequence[dict[str, Any]], trials: Sequence[dict[str, A
         if vals:
             out[cond] = float(np.median(vals))
     return out
+
+
+def _shown(rows: Sequence[dict[str, Any]], columns: Sequence[str] | None = None) -> list[dict[str, Any]]:
+    """Rows for an HTML table: the chosen columns, an absent value as an empty cell."""
+    return [{c: ("" if r.get(c) is None else r.get(c)) for c in (columns or list(r))} for r in rows]
 
 
 def _is_number(v: Any) -> bool:
@@ -68,7 +75,8 @@ def write_study_report(out_dir: Path, trials: Sequence[dict[str, Any]], steps: S
         sections.append(Section("Peak RCOF per condition",
                                 "Peak RCOF of weight acceptance of every full step (partial steps at "
                                 "a recording's edges excluded), per floor condition.", [fig],
-                                [("per condition", list(conditions))]))
+                                [("per condition (all columns: conditions.csv)",
+                                  _shown(conditions, CONDITION_TABLE_COLUMNS))]))
     if conditions:
         sections.append(Section("Slips per condition",
                                 "Slip onsets of the slip predictor (alerts.csv of each trial) and "
@@ -82,11 +90,11 @@ def write_study_report(out_dir: Path, trials: Sequence[dict[str, Any]], steps: S
                                 "rules: docs/study.md, shoe_floor_ros/report/scoring.py).",
                                 [study_figures.alert_scores_by_condition(
                                     out_dir / "alert_scores_by_condition.png", scores)],
-                                [("alert scores", list(scores))]))
-    sections.append(Section("Subjects", tables=[("per subject and condition", list(subjects))]))
+                                [("alert scores", _shown(scores))]))
+    sections.append(Section("Subjects", tables=[("per subject and condition", _shown(subjects))]))
+    trial_table = _shown(trials, TRIAL_TABLE_COLUMNS)
     sections.append(Section("Trials", "Each trial's own report: trials/<trial_id>/report.html.",
-                            tables=[("trials", [{c: t.get(c) for c in TRIAL_TABLE_COLUMNS}
-                                                for t in trials])]))
+                            tables=[("trials (all columns: trials.csv)", trial_table)]))
     intro = (f"{len(trials)} trials: {ok} analysed, {len(failed)} failed. Tables: trials.csv, "
              "steps.csv, conditions.csv, subjects.csv, alert_scores.csv (and .parquet of each).")
     return write_report(out_dir / "report.html", "shoe_floor_ros study", intro, sections)
