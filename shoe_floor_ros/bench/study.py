@@ -3,8 +3,8 @@
 loop, all in one run.
 
 Every pass (best of ``--repeat``) analyses the same trials (default: the committed bags) from
-scratch (``force``: no manifest hit) with :func:`shoe_floor_ros.study.run.run_study`, i.e. with everything a study does
-per trial (input hash, task, result transfer, manifest write). Baseline: a plain loop calling the
+scratch (``force``: no manifest hit) with :func:`shoe_floor_ros.study.run.run_study`, i.e. with
+everything a study does per trial (input hash, task, result transfer, manifest write). Baseline: a plain loop calling the
 task function (:func:`~shoe_floor_ros.study.run.run_trial`) in this process, one trial after the
 other. Warm-up, not timed: one trial in this process before the loop and one on each worker
 after the cluster has started (imports, numba caches); the cluster's start-up is reported apart.
