@@ -68,13 +68,15 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     _bag_with(inputs, "heel_slip", "s01_heel_slip",
               {"subject": "S01", "trial": "t1", "floor_name": "soap_tile", "floor_mu_static": "0.1",
                "floor_mu_kinetic": "0.1"})
-    _bag_with(inputs, "worn_sole_dry", "s02_worn_dry", {"subject": "S02", "trial": "t1"})
+    _bag_with(inputs, "worn_sole_dry", "s02_worn_dry",
+              {"subject": "S02", "trial": "t1", "floor_name": "soap", "floor_mu_static": "0.1",
+               "floor_mu_kinetic": "0.1"})
     corrupt = inputs / "corrupt.c3d"
     corrupt.write_bytes(b"\x02\x50" + os.urandom(4000))
     out = tmp_path / "study"
     args = ["study", str(inputs), str(GAIT / "csv" / "opensim_subject01_walk1.csv"),
             str(GAIT / "raw" / "btk_c3dorg_sample01_Eb015pr.c3d"), "--out", str(out),
-            "--workers", "2", "--floor", "soap", "--no-progress"]
+            "--workers", "2", "--no-progress"]
     assert cli(args) == 1                   # one trial failed: said so in the exit code
     text = capsys.readouterr().out
     summary = json.loads(text.strip().splitlines()[-1])
@@ -92,11 +94,11 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     s01, s02 = trials["s01_heel_slip"], trials["s02_worn_dry"]
     assert (s01["subject"], s01["trial"], s01["floor_name"], s01["floor_mu_static"]) == (
         "S01", "t1", "soap_tile", "0.1")
-    assert (s02["subject"], s02["trial"], s02["floor_name"]) == ("S02", "t1", "soap")  # --floor
+    assert (s02["subject"], s02["trial"], s02["floor_name"]) == ("S02", "t1", "soap")
     lab = trials["opensim_subject01_walk1.csv"]
     assert (lab["subject"], lab["trial"], lab["floor_name"]) == ("unknown", "opensim_subject01_walk1.csv",
-                                                                 "soap")
-    # the simulated slip on soap is a slip: counted and scored against its ground truth
+                                                                 "unknown")
+    # analysed with the bag's floor (soap COF): the simulated slip is a slip, counted and scored
     assert int(s01["slip_onsets"]) >= 1 and int(s01["rcof_alerts"]) >= 1
     assert int(s01["true_episodes"]) >= 1 and int(s01["detected"]) >= 1
 
@@ -107,8 +109,9 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
         assert pq.read_table(out / f"{stem}.parquet").num_rows == len(_rows(out / f"{stem}.csv"))
     assert pq.read_table(out / "steps.parquet").schema.field("peak_rcof_weight_acceptance").type == "double"
     conds = {r["floor_name"]: r for r in _rows(out / "conditions.csv")}
-    assert set(conds) == {"soap", "soap_tile"} and conds["soap"]["failed"] == "1"
+    assert set(conds) == {"soap", "soap_tile", "unknown"} and conds["unknown"]["failed"] == "1"
     assert conds["soap_tile"]["trials"] == "1" and int(conds["soap"]["slip_onsets"]) >= 1
+    assert (conds["unknown"]["trials"], conds["unknown"]["slip_onsets"]) == ("3", "0")  # params COF
     html = (out / "report.html").read_text()
     for fig in ("peak_rcof_by_condition.png", "slips_by_condition.png", "alert_scores_by_condition.png"):
         assert fig in html and (out / fig).stat().st_size > 5000
@@ -125,7 +128,7 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     # what decides a skip: the same input hash and config hash (another floor is another config)
     manifest, trial = Manifest(out), discover([inputs / "s01_heel_slip"])[0]
     params = load_params_file(ROOT / "config" / "graph.yaml")
-    same, dry = (config_hash(params, f, ("left", "right")) for f in ("soap", "dry"))
+    same, dry = (config_hash(params, f, ("left", "right")) for f in (None, "dry"))
     assert manifest.done(trial.trial_id, input_hash(trial), same) is not None
     assert manifest.done(trial.trial_id, input_hash(trial), dry) is None
     assert manifest.done(trial.trial_id, "0" * 64, same) is None

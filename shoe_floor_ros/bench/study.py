@@ -4,10 +4,11 @@ loop, all in one run.
 
 Every pass (best of ``--repeat``) analyses the same trials (default: the committed bags) from
 scratch (``force``: no manifest hit) with :func:`shoe_floor_ros.study.run.run_study`, i.e. with
-everything a study does per trial (input hash, task, result transfer, manifest write). Baseline: a plain loop calling the
-task function (:func:`~shoe_floor_ros.study.run.run_trial`) in this process, one trial after the
-other. Warm-up, not timed: one trial in this process before the loop and one on each worker
-after the cluster has started (imports, numba caches); the cluster's start-up is reported apart.
+everything a study does per trial (input hash, task, result transfer, manifest write).
+Baseline: a plain loop calling the task function (:func:`~shoe_floor_ros.study.run.run_trial`)
+in this process, one trial after the other. Warm-up, not timed: one trial in this process
+before the loop and one on each worker after the cluster has started (imports, numba caches);
+the cluster's start-up is reported apart.
 
 - overhead per trial = (wall of 1 worker - wall of the loop) / trials: what the scheduler,
   serialisation and the study's bookkeeping add to each trial (on a busy machine this difference

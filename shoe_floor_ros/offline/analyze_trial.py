@@ -37,7 +37,8 @@ class TrialResult:
     alerts: list[dict[str, Any]] = field(default_factory=list)        # alerts.csv rows
     alert_scores: list[dict[str, Any]] = field(default_factory=list)  # alert_scores.csv rows
     rcof_alerts: dict[str, int] = field(default_factory=dict)         # foot -> RCOF monitor alerts
-    notes: list[str] = field(default_factory=list)                    # importer notes
+    floor: dict[str, Any] = field(default_factory=dict)   # the floor analysed with ({}: params file)
+    notes: list[str] = field(default_factory=list)        # importer / floor notes
 
 
 def input_kind(path: str | Path) -> str:
@@ -67,16 +68,18 @@ def _stages(params: dict[str, dict[str, Any]], feet: tuple[str, ...]) -> list[An
     return build_stages(params, list(feet))
 
 
-def _with_floor(params: dict[str, dict[str, Any]], floor: str | None,
-                feet: tuple[str, ...]) -> dict[str, dict[str, Any]]:
-    if not floor:
-        return params
-    from shoe_floor_ros.core.friction.floors import floor_overrides
+def _floor(floor: str | None, custom: dict[str, str], notes: list[str]) -> Any:
+    """The floor condition to analyse with: ``floor`` if given, else the bag's (custom_data),
+    else None (the params file's COF). A bag's unreadable floor entries are noted and ignored."""
+    from shoe_floor_ros.core.friction.floors import from_custom_data, named_floor
 
-    out = dict(params)
-    for fqn, values in floor_overrides(floor, feet).items():
-        out[fqn] = {**out.get(fqn, {}), **values}
-    return out
+    if floor:
+        return named_floor(floor, "--floor")
+    try:
+        return from_custom_data(custom)
+    except ValueError as exc:
+        notes.append(f"bag floor condition ignored ({exc}); the params file's COF used")
+        return None
 
 
 def _read_rows(path: Path) -> list[dict[str, Any]]:
@@ -102,7 +105,9 @@ def analyze_trial(input_path: str | Path, out_dir: str | Path,
     """Analyse one trial into ``out_dir``; raises (BagError, GaitImportError, ...) on bad input.
 
     ``config``: a loaded params file (:func:`shoe_floor_ros.config.load_params_file`);
-    ``floor``: ``dry`` / ``soap`` overrides the available COF as ``analyze --floor`` does.
+    ``floor``: ``dry`` / ``soap`` sets the available COF as ``analyze --floor`` does; without it
+    a bag's floor condition (``custom_data`` ``floor_name``, ``floor_mu_static``,
+    ``floor_mu_kinetic``) does, else the params file's values stand.
     """
     from shoe_floor_ros.offline.pipeline import Pipeline
 
@@ -127,7 +132,11 @@ def analyze_trial(input_path: str | Path, out_dir: str | Path,
             bag = Path(tmp) / "bag"
             write_bag(rec, bag)
             custom = {}
-        pipe = Pipeline(_stages(_with_floor(config, floor, feet), feet))
+        fc = _floor(floor, custom, notes)
+        params = dict(config)
+        for fqn, values in (fc.overrides(feet) if fc is not None else {}).items():
+            params[fqn] = {**params.get(fqn, {}), **values}
+        pipe = Pipeline(_stages(params, feet))
         n = pipe.run_bag(bag, progress=False)
         summary = pipe.finish(out)
     finally:
@@ -140,4 +149,6 @@ def analyze_trial(input_path: str | Path, out_dir: str | Path,
         steps=_read_rows(out / "steps.csv"), alerts=_read_rows(out / "alerts.csv"),
         alert_scores=_read_rows(out / "alert_scores.csv"),
         rcof_alerts={f: int(rcof[f].get("alerts", 0)) for f in feet if isinstance(rcof.get(f), dict)},
+        floor={} if fc is None else {"name": fc.name, "mu_static": fc.mu_static,
+                                      "mu_kinetic": fc.mu_kinetic, "source": fc.source},
         notes=notes)

@@ -3,7 +3,8 @@
 Grouping keys come from the bag's ``metadata.yaml`` ``custom_data`` (``subject``, ``trial``,
 ``floor_name``, ``floor_mu_static``, ``floor_mu_kinetic``, written by ``record --trial/--subject``
 and the floor tools). Absent keys fall back: ``trial`` = the trial id (the bag's or file's name),
-``subject`` = ``unknown``, ``floor_name`` = the study's ``--floor`` if given, else ``unknown``.
+``subject`` = ``unknown``, ``floor_name`` = the floor the trial was analysed with (``--floor``),
+else ``unknown``. ``floor_mu_*`` = the COF the analysis used (``--floor`` over the bag's).
 The *condition* of a trial is its ``floor_name``.
 
 Peak RCOF of a step = ``peak_rcof_weight_acceptance`` (seed 002: the weight-acceptance peak is
@@ -36,11 +37,13 @@ PEAK = "peak_rcof_weight_acceptance"
 
 
 def groups(o: Outcome, floor: str | None) -> dict[str, str]:
-    cd = (o.result or {}).get("custom_data") or {}
+    res = o.result or {}
+    cd = res.get("custom_data") or {}
+    used = res.get("floor") or {}
     return {"subject": cd.get("subject") or "unknown", "trial": cd.get("trial") or o.trial.trial_id,
-            "floor_name": cd.get("floor_name") or floor or "unknown",
-            "floor_mu_static": cd.get("floor_mu_static", ""),
-            "floor_mu_kinetic": cd.get("floor_mu_kinetic", "")}
+            "floor_name": cd.get("floor_name") or used.get("name") or floor or "unknown",
+            "floor_mu_static": str(used.get("mu_static", cd.get("floor_mu_static", ""))),
+            "floor_mu_kinetic": str(used.get("mu_kinetic", cd.get("floor_mu_kinetic", "")))}
 
 
 def _peaks(steps: Sequence[dict[str, Any]]) -> list[float]:
