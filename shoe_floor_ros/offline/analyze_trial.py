@@ -63,7 +63,7 @@ def bag_custom_data(bag: str | Path) -> dict[str, str]:
 
 
 def _stages(params: dict[str, dict[str, Any]], feet: tuple[str, ...]) -> list[Any]:
-    from shoe_floor_ros.cli.analyze import build_stages
+    from shoe_floor_ros.offline.stages import build_stages
 
     return build_stages(params, list(feet))
 
