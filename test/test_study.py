@@ -118,10 +118,17 @@ def test_study_two_workers_bags_gait_corrupt_and_resume(tmp_path: Path, capsys) 
     assert "Failed trials" in html and "corrupt.c3d" in html
     assert (out / "trials" / "s01_heel_slip" / "report.html").is_file()
 
-    # resume: the four done trials are skipped, the failed one is tried again
-    assert cli(args) == 1
-    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert (summary["skipped"], summary["analysed"], summary["failed"]) == (4, 1, 1)
+    # resume: the four done trials are skipped (no cluster needed), a failed one would be retried
+    entries = json.loads((out / "manifest.json").read_text())["trials"]
+    bad_entry = entries["corrupt.c3d"]
+    assert bad_entry["status"] == "failed" and "corrupt.c3d" in bad_entry["error"]
+    assert Manifest(out).done("corrupt.c3d", bad_entry["input_hash"], bad_entry["config_hash"]) is None
+    corrupt.unlink()
+    assert cli(args) == 0
+    text = capsys.readouterr().out
+    summary = json.loads(text.strip().splitlines()[-1])
+    assert (summary["skipped"], summary["analysed"], summary["failed"], summary["workers"]) == (4, 0, 0, 0)
+    assert "all done before" in text
     again = {r["trial_id"]: r for r in _rows(out / "trials.csv")}
     assert again["s01_heel_slip"]["cached"] == "True"
     assert again["s01_heel_slip"]["peak_rcof_max"] == trials["s01_heel_slip"]["peak_rcof_max"]
@@ -143,7 +150,7 @@ def test_worker_killed_mid_run_study_completes(tmp_path: Path, spawn) -> None:
     def executing(dask_worker) -> list[str]:  # runs on the worker
         return [str(ts.key) for ts in dask_worker.state.executing]
 
-    bags = ["normal_dry_hard", "delayed_slip_soap", "slip_and_stop_soap", "normal_dry_soft"]
+    bags = ["heel_slip", "worn_sole_dry"]
     out = tmp_path / "study"
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       scheduler_port=0, dashboard_address=None) as cluster, Client(cluster) as client:

@@ -59,7 +59,7 @@ def write_outputs(out_dir: Path, outcomes: list[Any], floor: str | None) -> dict
 def run(args: argparse.Namespace) -> int:
     from shoe_floor_ros.config import load_params_file
     from shoe_floor_ros.study.inputs import discover
-    from shoe_floor_ros.study.run import open_client, run_study
+    from shoe_floor_ros.study.run import open_client, plan_study, run_study
 
     out = Path(args.out)
     params = load_params_file(args.config) if args.config else {}
@@ -73,11 +73,18 @@ def run(args: argparse.Namespace) -> int:
         print("shoe-floor study: error: no bag or lab file under the inputs", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    with open_client(args.scheduler, args.workers) as client:
-        n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
-        print(f"study: {len(trials)} trials on {n_workers} Dask workers ({client.scheduler.address})")
-        outcomes = run_study(client, trials, out, params, args.floor, feet, force=args.force,
-                             progress=not args.no_progress)
+    plan = plan_study(trials, out, params, args.floor, feet, force=args.force)
+    n_workers = 0
+    if not plan.todo:       # everything done before: tables and report from the stored results
+        print(f"study: {len(trials)} trials, all done before with the same inputs and config")
+        outcomes = run_study(None, trials, out, params, args.floor, feet, plan=plan)
+    else:
+        with open_client(args.scheduler, args.workers) as client:
+            n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+            print(f"study: {len(trials)} trials ({len(plan.cached)} done before) on {n_workers} Dask "
+                  f"workers ({client.scheduler.address})")
+            outcomes = run_study(client, trials, out, params, args.floor, feet, plan=plan,
+                                 progress=not args.no_progress)
     wall = time.perf_counter() - t0
     got = write_outputs(out, outcomes, args.floor)
     failed = [o for o in outcomes if o.status != "ok"]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 import os
 import socket
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
@@ -85,33 +85,48 @@ def hashes(trials: list[Trial], threads: int = 4) -> list[str]:
         return list(pool.map(input_hash, trials))
 
 
-def run_study(client: Any, trials: list[Trial], out_dir: Path, config: dict[str, dict[str, Any]],
-              floor: str | None, feet: tuple[str, ...], force: bool = False,
-              progress: bool = True, on_submitted: Callable[[int], None] | None = None
-              ) -> list[Outcome]:
-    """Analyse every trial not already done (manifest), return all outcomes in ``trials`` order."""
-    from dask.distributed import as_completed
-    from tqdm import tqdm
+@dataclass
+class Plan:
+    """What a study has to do: the trials done before (skipped) and the ones to analyse."""
 
+    manifest: Manifest
+    config_hash: str
+    cached: dict[str, Outcome]
+    todo: list[tuple[Trial, str]]           # (trial, input hash)
+
+
+def plan_study(trials: list[Trial], out_dir: Path, config: dict[str, dict[str, Any]],
+               floor: str | None, feet: tuple[str, ...], force: bool = False) -> Plan:
     manifest = Manifest(out_dir)
     chash = config_hash(config, floor, feet)
-    outcomes: dict[str, Outcome] = {}
+    cached: dict[str, Outcome] = {}
     todo: list[tuple[Trial, str]] = []
     for t, ihash in zip(trials, hashes(trials), strict=True):
         prev = None if force else manifest.done(t.trial_id, ihash, chash)
         if prev is not None:
-            outcomes[t.trial_id] = Outcome(t, "ok", "", True, prev)
+            cached[t.trial_id] = Outcome(t, "ok", "", True, prev)
         else:
             todo.append((t, ihash))
+    return Plan(manifest, chash, cached, todo)
+
+
+def run_study(client: Any, trials: list[Trial], out_dir: Path, config: dict[str, dict[str, Any]],
+              floor: str | None, feet: tuple[str, ...], force: bool = False,
+              progress: bool = True, plan: Plan | None = None) -> list[Outcome]:
+    """Analyse every trial not already done (manifest), return all outcomes in ``trials`` order.
+    ``client`` may be None when ``plan`` has nothing to do."""
+    from dask.distributed import as_completed
+    from tqdm import tqdm
+
+    plan = plan or plan_study(trials, out_dir, config, floor, feet, force)
+    manifest, chash, outcomes = plan.manifest, plan.config_hash, dict(plan.cached)
     futures = {}
-    for t, ihash in todo:
+    for t, ihash in plan.todo:
         fut = client.submit(run_trial, str(t.path), str(out_dir / "trials" / t.trial_id), config,
                             floor, feet, key=f"trial-{t.trial_id}-{ihash[:12]}-{chash[:8]}", pure=False)
         futures[fut] = (t, ihash)
-    if on_submitted is not None:
-        on_submitted(len(futures))
     bar = tqdm(total=len(futures), desc="study", unit="trial", disable=not progress)
-    for fut in as_completed(list(futures)):
+    for fut in as_completed(list(futures)) if futures else ():
         t, ihash = futures[fut]
         if fut.status == "error":       # the task itself failed: its workers kept dying
             exc = fut.exception()
