@@ -23,6 +23,7 @@ SUBCOMMANDS = {
     "make-bags": "make_bags",
     "floor": "floor",
     "study": "study",
+    "view": "view",
 }
 
 
