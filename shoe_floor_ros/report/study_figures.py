@@ -46,19 +46,20 @@ def peak_rcof_by_condition(path: Path, peaks: dict[str, dict[str, list[float]]],
 
 
 def slips_by_condition(path: Path, rows: Sequence[dict[str, Any]]) -> str:
-    """Slip onsets (slip predictor) and RCOF-monitor alerts per 100 full steps, per condition;
+    """Slip onsets (slip predictor, fused detector) and RCOF-monitor alerts per 100 full steps,
+    per condition;
     the absolute counts above the bars."""
     conds = [r["floor_name"] for r in rows]
     fig, ax = plt.subplots(figsize=(max(5.0, 1.6 * len(conds) + 2), 3.8))
     x = np.arange(len(conds))
-    for off, (key, rate, label, colour) in zip((-0.2, 0.2), (
-            ("slip_onsets", "slip_onsets_per_100_steps", "slip onsets (slip predictor)", "#d55e00"),
-            ("rcof_alerts", "rcof_alerts_per_100_steps", "RCOF monitor alerts", "#0072b2")),
-            strict=True):
-        h = [r[rate] or 0.0 for r in rows]
-        bars = ax.bar(x + off, h, width=0.4, color=colour, label=label)
+    series = (("slip_onsets", "slip_onsets_per_100_steps", "slip onsets (slip predictor)", "#d55e00"),
+              ("fused_onsets", "fused_onsets_per_100_steps", "onsets (fused detector)", "#cc79a7"),
+              ("rcof_alerts", "rcof_alerts_per_100_steps", "RCOF monitor alerts", "#0072b2"))
+    for off, (key, rate, label, colour) in zip((-0.27, 0.0, 0.27), series, strict=True):
+        h = [r.get(rate) or 0.0 for r in rows]
+        bars = ax.bar(x + off, h, width=0.27, color=colour, label=label)
         for b, r in zip(bars, rows, strict=True):
-            ax.text(b.get_x() + b.get_width() / 2, b.get_height(), str(r[key]), ha="center",
+            ax.text(b.get_x() + b.get_width() / 2, b.get_height(), str(r.get(key, 0)), ha="center",
                     va="bottom", fontsize=8)
     ax.set_xticks(x, conds)
     ax.set_ylim(bottom=0)

@@ -19,9 +19,10 @@ from shoe_floor_ros.report.html import Section, write_report
 from shoe_floor_ros.study.tables import PEAK
 
 CONDITION_TABLE_COLUMNS = ("floor_name", "trials", "failed", "subjects", "full_steps", "peak_rcof_median",
-                           "peak_rcof_q1", "peak_rcof_q3", "slip_onsets", "rcof_alerts")
+                           "peak_rcof_q1", "peak_rcof_q3", "slip_onsets", "fused_onsets", "rcof_alerts")
 TRIAL_TABLE_COLUMNS = ("trial_id", "status", "cached", "subject", "trial", "floor_name", "full_steps",
-                       "peak_rcof_median", "peak_rcof_max", "slip_onsets", "rcof_alerts", "elapsed_s")
+                       "peak_rcof_median", "peak_rcof_max", "slip_onsets", "fused_onsets", "rcof_alerts",
+                       "elapsed_s")
 
 
 def _available_cof(steps: Sequence[dict[str, Any]], trials: Sequence[dict[str, Any]]) -> dict[str, float]:
@@ -79,8 +80,9 @@ def write_study_report(out_dir: Path, trials: Sequence[dict[str, Any]], steps: S
                                   _shown(conditions, CONDITION_TABLE_COLUMNS))]))
     if conditions:
         sections.append(Section("Slips per condition",
-                                "Slip onsets of the slip predictor (alerts.csv of each trial) and "
-                                "threshold alerts of the RCOF monitor, per 100 full steps.",
+                                "Slip onsets of the slip predictor and of the fused wrench detector "
+                                "(alerts.csv of each trial) and threshold alerts of the RCOF "
+                                "monitor, per 100 full steps.",
                                 [study_figures.slips_by_condition(out_dir / "slips_by_condition.png",
                                                                   conditions)]))
     if scores:

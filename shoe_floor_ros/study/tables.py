@@ -7,6 +7,10 @@ and the floor tools). Absent keys fall back: ``trial`` = the trial id (the bag's
 else ``unknown``. ``floor_mu_*`` = the COF the analysis used (``--floor`` over the bag's).
 The *condition* of a trial is its ``floor_name``.
 
+Slip onsets, partial slips, terminations: the slip predictor's alerts (``alerts.csv``);
+``fused_onsets``: the fused wrench detector's onsets (same file, source ``fused``); ``rcof_alerts``:
+the RCOF monitor's threshold alerts.
+
 Peak RCOF of a step = ``peak_rcof_weight_acceptance`` (seed 002: the weight-acceptance peak is
 the friction demand that predicts slips), full steps only (``partial`` = 0: a step cut by the
 recording's start or end has no trustworthy peak).
@@ -22,17 +26,19 @@ from typing import Any
 
 import numpy as np
 
+from shoe_floor_ros.report.scoring import emitter_of
 from shoe_floor_ros.study.run import Outcome
 
 GROUP_KEYS = ("subject", "trial", "floor_name", "floor_mu_static", "floor_mu_kinetic")
 TRIAL_COLUMNS = ("trial_id", "input", "kind", "status", "error", "cached", "subject", "trial",
                  "floor_name", "floor_mu_static", "floor_mu_kinetic", "messages", "steps",
                  "full_steps", "peak_rcof_median", "peak_rcof_max", "slip_onsets", "partial_slips",
-                 "slip_terminations", "rcof_alerts", "true_episodes", "detected", "missed",
+                 "slip_terminations", "fused_onsets", "rcof_alerts", "true_episodes", "detected", "missed",
                  "false_onsets", "elapsed_s")
 CONDITION_COLUMNS = ("floor_name", "trials", "failed", "subjects", "full_steps", "peak_rcof_median",
                      "peak_rcof_q1", "peak_rcof_q3", "peak_rcof_max", "slip_onsets",
-                     "slip_onsets_per_100_steps", "rcof_alerts", "rcof_alerts_per_100_steps")
+                     "slip_onsets_per_100_steps", "fused_onsets", "fused_onsets_per_100_steps",
+                     "rcof_alerts", "rcof_alerts_per_100_steps")
 PEAK = "peak_rcof_weight_acceptance"
 
 
@@ -75,9 +81,12 @@ def trial_rows(outcomes: Sequence[Outcome], floor: str | None) -> list[dict[str,
                      "full_steps": len(peaks) if res else None,
                      "peak_rcof_median": float(np.median(peaks)) if peaks else None,
                      "peak_rcof_max": max(peaks) if peaks else None,
-                     **{c: sum(1 for a in alerts if a.get("type") == t) if res else None
-                        for c, t in (("slip_onsets", "onset"), ("partial_slips", "partial_slip"),
-                                     ("slip_terminations", "termination"))},
+                     **{c: sum(1 for a in alerts if a.get("type") == t and emitter_of(a) == e)
+                        if res else None
+                        for c, t, e in (("slip_onsets", "onset", "slip_predictor"),
+                                        ("partial_slips", "partial_slip", "slip_predictor"),
+                                        ("slip_terminations", "termination", "slip_predictor"),
+                                        ("fused_onsets", "onset", "fused"))},
                      "rcof_alerts": sum(res.get("rcof_alerts", {}).values()) if res else None,
                      **{k: (scores.get(k) if truth else None)
                         for k in ("true_episodes", "detected", "missed", "false_onsets")},
@@ -104,6 +113,7 @@ def condition_rows(trials: Sequence[dict[str, Any]], steps: Sequence[dict[str, A
         n_full = int(sum(t["full_steps"] or 0 for t in ok))
         onsets = int(sum(t["slip_onsets"] or 0 for t in ok))
         rcof = int(sum(t["rcof_alerts"] or 0 for t in ok))
+        fused = int(sum(t["fused_onsets"] or 0 for t in ok))
         q = np.percentile(peaks, [25, 50, 75]) if peaks.size else [None] * 3
         out.append({"floor_name": cond, "trials": len(ts), "failed": len(ts) - len(ok),
                     "subjects": len({t["subject"] for t in ts}), "full_steps": n_full,
@@ -111,6 +121,8 @@ def condition_rows(trials: Sequence[dict[str, Any]], steps: Sequence[dict[str, A
                     "peak_rcof_max": _f(peaks.max()) if peaks.size else None,
                     "slip_onsets": onsets,
                     "slip_onsets_per_100_steps": round(100 * onsets / n_full, 2) if n_full else None,
+                    "fused_onsets": fused,
+                    "fused_onsets_per_100_steps": round(100 * fused / n_full, 2) if n_full else None,
                     "rcof_alerts": rcof,
                     "rcof_alerts_per_100_steps": round(100 * rcof / n_full, 2) if n_full else None})
     return out
