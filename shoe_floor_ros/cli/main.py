@@ -22,6 +22,7 @@ SUBCOMMANDS = {
     "demo": "demo",
     "make-bags": "make_bags",
     "floor": "floor",
+    "study": "study",
     "view": "view",
 }
 
