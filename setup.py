@@ -25,6 +25,8 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml") + glob("config/*.xml")),
         (f"share/{PACKAGE}/config/scenes", glob("config/scenes/*.yaml")),
+        # the example bags (shoe_floor_ros.resources.bags_dir): analyze / bench work installed
+        *[(f"share/{PACKAGE}/{d}", sorted(glob(f"{d}/*"))) for d in sorted(glob("bags/*"))],
     ],
     install_requires=["setuptools"],
     zip_safe=False,

@@ -14,15 +14,9 @@
     background_nodes: ["/camera_source", "/left/contour_extractor"]
     background_nice: 10
 
-/camera_source:
+# the camera model, written once for both nodes ("/**": every node of this graph)
+/**:
   ros__parameters:
-    source: "synthetic"
-    rate_hz: 112.0
-    loop: true
-    max_frames: 0
-    wait_subscribers: 0
-    exposure_latency_s: 0.0
-    frame_id: "camera_optical"
     camera:
       width_px: 1024
       height_px: 1024
@@ -33,21 +27,22 @@
       distortion: [0.0025, 0.0, 0.0, 0.0, 0.0]
       scale_m_per_px: 0.0003
 
+/camera_source:
+  ros__parameters:
+    source: "synthetic"
+    rate_hz: 112.0
+    loop: true
+    max_frames: 0
+    wait_subscribers: 0
+    exposure_latency_s: 0.0
+    frame_id: "camera_optical"
+
 /left/contour_extractor:
   ros__parameters:
     foot: "left"
     frame_rate_hz: 112.0
     markers_rate_hz: 15.0
     use_camera_info: true
-    camera:
-      width_px: 1024
-      height_px: 1024
-      fx_px: 2000.0
-      fy_px: 2000.0
-      cx_px: 511.5
-      cy_px: 511.5
-      distortion: [0.0025, 0.0, 0.0, 0.0, 0.0]
-      scale_m_per_px: 0.0003
     vision:
       use_roi: true
       roi_margin_px: 60

@@ -16,10 +16,11 @@ from shoe_floor_ros.core.friction.floors import FLOORS
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
 from shoe_floor_ros.offline.stages import build_stages
+from shoe_floor_ros.resources import bags_dir, config_file
 
 ROOT = Path(__file__).resolve().parents[1]
-BAG = ROOT / "bags" / "delayed_slip_soap"
-CONFIG = ROOT / "config" / "graph.yaml"
+BAG = bags_dir() / "delayed_slip_soap"
+CONFIG = config_file("graph.yaml")
 INPUTS = ["/left/ft/forefoot/wrench", "/left/ft/hindfoot/wrench", "/left/ft/total_wrench",
           "/left/psecr/readings"]
 OUTPUTS = ["/left/pressure/field", "/left/friction/field", "/left/slip/alerts", "/left/rcof/state"]
@@ -40,9 +41,9 @@ class Capture(Stage):
 def _soap_config(tmp_path: Path) -> Path:
     """The default graph's parameters with the soap floor's COF (the bag is on soap)."""
     params = yaml.safe_load(CONFIG.read_text())
-    params["/left/slip_predictor"]["ros__parameters"].update(FLOORS["soap"])
+    params["/left/slip_predictor"] = {"ros__parameters": dict(FLOORS["soap"])}  # after /*/...
     path = tmp_path / "soap.yaml"
-    path.write_text(yaml.safe_dump(params))
+    path.write_text(yaml.safe_dump(params, sort_keys=False))
     return path
 
 

@@ -13,7 +13,7 @@ from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.main import main as cli
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
-from shoe_floor_ros.gaitdata.location import gait_data_dir
+from shoe_floor_ros.resources import gait_data_dir
 
 RAW = gait_data_dir() / "raw" / "btk_PiG_Motion3_FF.c3d"
 ACOF = 0.3   # low enough that both left stances exceed it: alerts are exercised

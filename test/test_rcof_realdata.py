@@ -14,7 +14,7 @@ import pytest
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.main import main as cli
-from shoe_floor_ros.gaitdata.location import gait_data_dir
+from shoe_floor_ros.resources import gait_data_dir
 
 DATA = gait_data_dir()
 pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason="shared gait data not present")

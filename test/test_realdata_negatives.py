@@ -15,7 +15,7 @@ from shoe_floor_ros.core.friction.floors import FLOORS
 from shoe_floor_ros.core.friction.fused import FusedConfig, FusedSlipDetector
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.gaitdata import importer
-from shoe_floor_ros.gaitdata.location import gait_data_dir
+from shoe_floor_ros.resources import gait_data_dir
 
 DATA = gait_data_dir()
 pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason="shared gait data not present")

@@ -13,13 +13,14 @@ import yaml
 from friction_helpers import T0_NS, write_stance_bag
 
 from shoe_floor_ros.bag.reader import BagReader
-from shoe_floor_ros.cli.analyze import DEFAULT_CONFIG
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.offline.pipeline import Pipeline
 from shoe_floor_ros.offline.stages.slip import build
 from shoe_floor_ros.report import scoring
+from shoe_floor_ros.resources import bags_dir, config_file
 
+DEFAULT_CONFIG = config_file("graph.yaml")
 SOAP = {"/left/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}
 
 
@@ -33,8 +34,8 @@ def test_analyze_writes_alerts_csv(tmp_path: Path) -> None:
     write_stance_bag(bag, "delayed_slip")
     cfg = tmp_path / "params.yaml"
     graph = yaml.safe_load(DEFAULT_CONFIG.read_text())
-    graph["/left/slip_predictor"]["ros__parameters"].update(mu_static=0.1, mu_dynamic=0.1)
-    cfg.write_text(yaml.safe_dump(graph))
+    graph["/left/slip_predictor"] = {"ros__parameters": {"mu_static": 0.1, "mu_dynamic": 0.1}}
+    cfg.write_text(yaml.safe_dump(graph, sort_keys=False))
     out = tmp_path / "out"
     r = subprocess.run([sys.executable, "-m", "shoe_floor_ros.cli.main", "analyze", str(bag),
                         "--out", str(out), "--config", str(cfg), "--stages", "slip",
@@ -98,7 +99,7 @@ def _analyze(bag: Path, params: dict) -> tuple[list, list]:
 
 def test_consistency_simulated_bags_against_their_scripted_truth() -> None:
     """The simulator's committed bags through pressure + slip stages (issue 8's scenes)."""
-    root = DEFAULT_CONFIG.parents[1] / "bags"
+    root = bags_dir()
     dry = load_params_file(DEFAULT_CONFIG)
     alerts, truth = _analyze(root / "normal_dry_hard", dry)
     assert not any(t.global_slip for t in truth)

@@ -75,12 +75,13 @@ def _truth(bag: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _run(bag: Path, overrides: dict[str, Any]) -> tuple[list[Any], float]:
-    from shoe_floor_ros.cli.analyze import DEFAULT_CONFIG, build_stages
     from shoe_floor_ros.config import load_params_file
     from shoe_floor_ros.core.friction.floors import floor_overrides
     from shoe_floor_ros.offline.pipeline import Pipeline
+    from shoe_floor_ros.offline.stages import build_stages
+    from shoe_floor_ros.resources import config_file
 
-    params = load_params_file(DEFAULT_CONFIG)
+    params = load_params_file(config_file("graph.yaml"))
     fqn = "/left/slip_predictor"
     params[fqn] = {**params[fqn], **floor_overrides("soap", ["left"])[fqn], **overrides}
     stages = build_stages(params, ["left"], ["pressure", "slip"])

@@ -47,10 +47,10 @@ from typing import Any
 import numpy as np
 
 from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.resources import bags_dir
 from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
 
-ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_BAG = ROOT / "bags" / "delayed_slip_soap"
+DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
 
 
 def pct(a: list[float], q: float) -> float:
@@ -204,7 +204,7 @@ def _node(run: dict, node: str, key: str) -> float:
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bag", type=Path, default=DEFAULT_BAG)
+    ap.add_argument("--bag", type=Path, default=None, help=f"bag (default: bags/{DEFAULT_BAG})")
     ap.add_argument("--duration-100hz", type=float, default=12.0, help="seconds streamed at 100 Hz")
     ap.add_argument("--duration-1khz", type=float, default=6.0, help="seconds streamed at 1 kHz")
     ap.add_argument("--no-camera", action="store_true", help="without the 112 fps camera stream")
@@ -216,6 +216,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
                     help="camera_source and contour_extractor niced, as config/graph_camera.yaml "
                          "runs them (launcher background_nodes; 0 = same priority as the rest)")
     args = ap.parse_args(argv)
+    args.bag = args.bag or bags_dir() / DEFAULT_BAG
     camera = not args.no_camera
     mode = {"single_process": args.single_process, "group_models": args.group_models,
             "camera_nice": args.camera_nice}

@@ -22,7 +22,7 @@ import numpy as np
 
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.rcof.offline import analyze_record
-from shoe_floor_ros.gaitdata.location import gait_data_dir
+from shoe_floor_ros.resources import gait_data_dir
 
 DATA = gait_data_dir() / "raw" / "opensim_rajagopal_grf_walk.mot"
 TARGET_X = 1000.0

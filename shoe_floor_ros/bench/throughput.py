@@ -23,10 +23,9 @@ from typing import Any
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline
+from shoe_floor_ros.resources import bags_dir, config_file
 
-ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_BAG = ROOT / "bags" / "delayed_slip_soap"
-DEFAULT_CONFIG = ROOT / "config" / "graph.yaml"
+DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
 CAMERA_TOPICS = ("/camera/image_raw", "/camera/image_compressed")
 
 
@@ -51,10 +50,13 @@ def _time_pass(stages_fn, envs: list[Envelope], camera: bool) -> float:
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bag", type=Path, default=DEFAULT_BAG, help="bag (with camera frames)")
-    ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    ap.add_argument("--bag", type=Path, default=None,
+                    help=f"bag with camera frames (default: bags/{DEFAULT_BAG})")
+    ap.add_argument("--config", type=Path, default=None, help="params file (default: config/graph.yaml)")
     ap.add_argument("--repeat", type=int, default=3, help="timed passes per configuration")
     args = ap.parse_args(argv)
+    args.bag = args.bag or bags_dir() / DEFAULT_BAG
+    args.config = args.config or config_file("graph.yaml")
 
     from shoe_floor_ros.offline.stages import build_stages
 

@@ -8,15 +8,15 @@ from pathlib import Path
 
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.offline.stages import build_stages
-
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "graph.yaml"
+from shoe_floor_ros.resources import config_file
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("analyze", help="run the core pipeline over a bag offline, write CSVs/report")
     p.add_argument("bag")
     p.add_argument("--out", default=None, help="output directory (CSV files, report.html)")
-    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="params file (thresholds, models)")
+    p.add_argument("--config", default=None,
+                   help="params file (thresholds, models; default: the installed config/graph.yaml)")
     p.add_argument("--feet", nargs="*", default=["left", "right"])
     p.add_argument("--floor", choices=["dry", "soap"], default=None,
                    help="floor condition: sets the available COF of the slip and RCOF models")
@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from shoe_floor_ros.offline.pipeline import Pipeline
 
-    params = load_params_file(args.config) if args.config else {}
+    params = load_params_file(args.config or config_file("graph.yaml"))
     if args.floor:
         from shoe_floor_ros.core.friction.floors import floor_overrides
 

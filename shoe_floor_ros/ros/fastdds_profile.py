@@ -9,20 +9,20 @@ images at 112 Hz; 16 MiB segments lose none).
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
+
+from shoe_floor_ros.resources import config_file
 
 ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
 FILE_NAME = "fastdds_shm.xml"
 
 
 def profile_path() -> Path | None:
-    """config/fastdds_shm.xml of a source checkout, else the installed share/ copy."""
-    for cand in (Path(__file__).resolve().parents[2] / "config" / FILE_NAME,
-                 Path(sys.prefix) / "share" / "shoe_floor_ros" / "config" / FILE_NAME):
-        if cand.is_file():
-            return cand
-    return None
+    """The installed (else the checkout's) ``config/fastdds_shm.xml``, or None."""
+    try:
+        return config_file(FILE_NAME)
+    except FileNotFoundError:
+        return None
 
 
 def ensure_profile() -> str | None:

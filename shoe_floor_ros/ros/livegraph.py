@@ -14,6 +14,7 @@ from typing import Any
 import yaml
 
 from shoe_floor_ros.core.friction.floors import floor_overrides
+from shoe_floor_ros.resources import config_file
 from shoe_floor_ros.ros.launcher import (
     NodeSpec,
     Supervisor,
@@ -23,8 +24,6 @@ from shoe_floor_ros.ros.launcher import (
     wait_for_nodes,
 )
 
-ROOT = Path(__file__).resolve().parents[2]
-BASE_CONFIG = ROOT / "config" / "graph.yaml"
 PIPELINE = ("ft_driver", "psecr_reader", "pressure_estimator", "slip_predictor", "rcof_monitor")
 MODELS = ("pressure_estimator", "slip_predictor")
 
@@ -50,13 +49,15 @@ class LiveGraph:
     """Nodes of one foot (+ optional camera) from the default params, on free loopback ports."""
 
     def __init__(self, workdir: Path, foot: str = "left", floor: str = "soap", camera: bool = False,
-                 extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path = BASE_CONFIG,
+                 extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path | None = None,
                  single_process: bool = False, group_models: bool = False,
                  camera_nice: int = 0) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
-        params: dict[str, Any] = yaml.safe_load(base_config.read_text())
+        base = base_config or config_file("graph.yaml")
+        # per-node entries are appended after the file's wildcard ones: they win (live and offline)
+        params: dict[str, Any] = yaml.safe_load(base.read_text())
         params.pop("/shoe_floor_graph", None)
 
         def entry(fqn: str) -> dict[str, Any]:

@@ -11,9 +11,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from shoe_floor_ros.resources import bags_dir
 from shoe_floor_ros.sim.cli import simulate_to_bag
 
-BAGS_DIR = Path(__file__).resolve().parents[2] / "bags"
 #: committed bag name -> scene name (config/scenes/<scene>.yaml)
 BAGS: dict[str, str] = {
     "normal_dry_hard": "normal_dry_hard",
@@ -23,6 +23,13 @@ BAGS: dict[str, str] = {
     "heel_slip": "heel_slip",
     "worn_sole_dry": "worn_sole_dry",
 }
+
+
+def _default_out() -> Path:
+    try:
+        return bags_dir()
+    except FileNotFoundError:
+        return Path("bags")
 
 
 def bag_files(d: Path) -> list[Path]:
@@ -37,7 +44,8 @@ def same_bag(a: Path, b: Path) -> bool:
 def main(argv: list[str] | None = None, prog: str = "shoe-floor make-bags") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__)
     ap.add_argument("names", nargs="*", help=f"bags to make (default all: {', '.join(BAGS)})")
-    ap.add_argument("--out", default=str(BAGS_DIR), help="directory of the bags (default bags/)")
+    ap.add_argument("--out", default=None,
+                    help="directory of the bags (default: the package's bags/)")
     ap.add_argument("--check", action="store_true", help="compare with the bags in --out instead")
     a = ap.parse_args(argv)
     names = a.names or list(BAGS)
@@ -45,7 +53,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor make-bags") -> i
         if n not in BAGS:
             print(f"{prog}: error: unknown bag {n!r} (known: {', '.join(BAGS)})", file=sys.stderr)
             return 2
-    out = Path(a.out)
+    out = Path(a.out) if a.out else _default_out()
     out.mkdir(parents=True, exist_ok=True)
     bad = 0
     with tempfile.TemporaryDirectory() as tmp:

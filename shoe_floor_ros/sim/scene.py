@@ -36,12 +36,12 @@ from typing import Any
 import yaml
 
 from shoe_floor_ros.core.friction.floors import TABLE_1_COF
+from shoe_floor_ros.resources import scenes_dir
 from shoe_floor_ros.topics import FEET
 
 GAIT_KINDS = ("normal", "delayed_slip", "slip_and_stop", "heel_slip", "contact_truth")
 SENSOR_EFFECTS = ("ft", "psecr", "camera")
 DEFAULT_EPOCH_NS = 1_700_000_000_000_000_000
-SCENES_DIR = Path(__file__).resolve().parents[2] / "config" / "scenes"
 
 
 class SceneError(ValueError):
@@ -251,10 +251,11 @@ def resolve_scene_path(name_or_path: str | Path) -> Path:
     p = Path(name_or_path)
     if p.is_file():
         return p
-    cand = SCENES_DIR / f"{name_or_path}.yaml"
+    scenes = scenes_dir()
+    cand = scenes / f"{name_or_path}.yaml"
     if cand.is_file():
         return cand
-    known = sorted(q.stem for q in SCENES_DIR.glob("*.yaml")) if SCENES_DIR.is_dir() else []
+    known = sorted(q.stem for q in scenes.glob("*.yaml"))
     raise SceneError(f"scene {str(name_or_path)!r} not found (not a file; known scenes: "
                      f"{', '.join(known) or 'none'})")
 

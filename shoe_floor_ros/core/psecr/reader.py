@@ -21,6 +21,7 @@ from shoe_floor_ros.core.psecr.calibration import (
     PsecrCalibration,
 )
 from shoe_floor_ros.core.psecr.layout import PsecrLayout, default_layout, load_layout
+from shoe_floor_ros.resources import resource
 
 
 @dataclass
@@ -58,7 +59,7 @@ class PsecrReaderConfig:
         else:
             path = Path(self.layout_file)
             if not path.is_absolute() and not path.exists():
-                path = Path(__file__).resolve().parents[3] / path
+                path = resource(self.layout_file)   # "config/psecr_layout.yaml": the installed one
             lay = load_layout(path, self.foot)
         if lay.n_units != self.n_units:
             raise ValueError(f"layout has {lay.n_units} units, n_units is {self.n_units}")
