@@ -1,4 +1,4 @@
-"""Beam-spring friction core (seed 000 Sec. 3.2, Algorithm 1): guarantees and hard cases."""
+"""Beam-spring friction core (SFI Sec. 3.2, Algorithm 1): guarantees and hard cases."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def _net(length=0.10, width=0.07, c=0.008, fz=300.0, heel=0.9, material=HARD_SOL
 
 
 def _check_guarantees(res, tol_rel=1e-4):
-    """models.md Sec. 3: balance, friction cone, slipping beams on the cone, finite."""
+    """MODELS Sec. 3: balance, friction cone, slipping beams on the cone, finite."""
     cap = res.mu * res.network.fz_n
     fn = np.hypot(res.friction_x_n, res.friction_y_n)
     for a in (res.friction_x_n, res.friction_y_n, res.deflection_x_m, res.deflection_y_m):
@@ -49,7 +49,7 @@ def _check_guarantees(res, tol_rel=1e-4):
 
 
 def test_gent_shore_a_and_bending_stiffness():
-    # models.md Sec. 5: E[MPa] = 0.0981 (56 + 7.62 S) / (0.138 (254 - 2.54 S))
+    # MODELS Sec. 5: E[MPa] = 0.0981 (56 + 7.62 S) / (0.138 (254 - 2.54 S))
     assert shore_a_to_youngs_pa(70) == pytest.approx(0.0981 * (56 + 533.4) / (0.138 * 76.2) * 1e6)
     assert 5.0e6 < HARD_SOLE.youngs_pa < 6.0e6
     assert 1.0e6 < SOFT_SOLE.youngs_pa < 1.3e6
@@ -289,7 +289,7 @@ def test_predictor_gives_no_onset_at_toe_off_unloading() -> None:
     ("backend", "fortran", "backend"),
 ])
 def test_solver_config_rejects_bad_options_at_construction(field, value, needle) -> None:
-    """Issue 12 item 7: these checks once sat after a ``return`` and never ran
+    """These checks once sat after a ``return`` and never ran
     (``max_iterations=0`` reported "converged" after no sweep, ``ramp_step_n=0`` divided by zero
     in the ramp)."""
     with pytest.raises(ValueError, match=needle):

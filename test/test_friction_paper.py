@@ -1,4 +1,4 @@
-"""Seed 000 Sec. 4 qualitative results reproduced on synthetic gaits (models.md Sec. 3).
+"""SFI Sec. 4 qualitative results reproduced on synthetic gaits (MODELS Sec. 3).
 Every test here is a consistency check: the synthetic gaits are built to have the paper's
 features (validation against independent truth: test/test_truth_*.py, docs/validation.md).
 
@@ -28,7 +28,7 @@ def _t(alert):
     return (alert.stamp_ns - T0) / 1e9
 
 
-#: dry floor, seed 000 Table 1; soap: the paper compares RCOF with mu_SoapDyn = 0.1 at the slip
+#: dry floor, SFI Table 1; soap: the paper compares RCOF with mu_SoapDyn = 0.1 at the slip
 #: (Sec. 4.2), so the soap scenes use 0.1 as the available COF (docs/friction.md).
 DRY = (1.05, 0.75)
 SOAP = (0.1, 0.1)

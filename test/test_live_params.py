@@ -1,4 +1,4 @@
-"""Live parameters (issue 14 item 3): real slip_predictor / rcof_monitor processes on an isolated
+"""Live parameters: real slip_predictor / rcof_monitor processes on an isolated
 DDS domain, changed through the standard parameter services (``SetParameters``, what ``ros2 param
 set`` calls): a read-only parameter and an invalid value are refused with the reason, a valid
 floor change is applied, logged and published on ``/floor/condition``."""

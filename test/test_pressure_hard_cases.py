@@ -1,4 +1,4 @@
-"""Hard cases of the pressure estimator (issue 4, item 5), one named test each. The field never
+"""Hard cases of the pressure estimator, one named test each. The field never
 holds NaN/Inf; bad frames are flagged and carry zeros, and the built message carries no NaN."""
 
 from __future__ import annotations

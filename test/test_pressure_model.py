@@ -1,4 +1,4 @@
-"""Pressure model pieces (seed 000 Sec. 3.1): contact frame branches, log-normal, Legendre fit,
+"""Pressure model pieces (SFI Sec. 3.1): contact frame branches, log-normal, Legendre fit,
 forward model, and the numba fit residuals against their NumPy reference."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Validation (issue 4, item 4; seed 000 Fig. 8 pattern): from a known synthetic field the
+"""Validation (SFI Fig. 8 pattern): from a known synthetic field the
 estimator recovers the total force (rel. error <= 1e-9), the COP within a few mm and the peak
 locations within one cell at S = 12 % (single heel peak), 46 % (double heel/toe peak) and 92 %
 (single toe peak)."""

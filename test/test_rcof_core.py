@@ -275,7 +275,7 @@ def test_slip_probability_model() -> None:
     p1, p2 = slip_probability(0.20, 0.25), slip_probability(0.21, 0.25)
     assert (p2 / (1 - p2)) / (p1 / (1 - p1)) == pytest.approx(1.7)   # odds ratio per 0.01 RCOF
     assert slip_probability(0.25, 0.88) < 1e-12                          # normal walking, clean floor
-    assert slip_probability(0.25, 0.17) > 0.98                           # WD-40 (seed 001 ACOF)
+    assert slip_probability(0.25, 0.17) > 0.98                           # WD-40 (MOS ACOF)
     for r in (-1e300, 1e300, float("nan"), float("inf")):
         assert 0.0 <= slip_probability(r, 0.5) <= 1.0
 

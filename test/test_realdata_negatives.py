@@ -1,4 +1,4 @@
-"""Real walking as negatives (issue 12 item 5): the third-party trials in shared/data/gait (no
+"""Real walking as negatives: the third-party trials in shared/data/gait (no
 slips: clean lab floors) analysed at the dry COF give zero onsets, and the RCOF monitor's alerts
 fire exactly where the measured RCOF exceeds a configured COF (a sweep of that COF)."""
 

@@ -102,7 +102,7 @@ def test_psecr_raw_round_trips_through_reader_calibration() -> None:
 
 
 def test_emulator_series_reads_committed_bags() -> None:
-    """The device emulators (issue 3) can stream every committed bag's F/T and PSECR data."""
+    """The device emulators can stream every committed bag's F/T and PSECR data."""
     from shoe_floor_ros.emulators import _series
 
     for name in make_bags.BAGS:

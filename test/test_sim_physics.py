@@ -1,5 +1,5 @@
-"""Simulator physics: GRF / slip gaits (seed 000 Sec. 4), contact patch, sensor split, seed 001
-contact law stability and heel-slip trends, seed 002 Archard wear with its cap."""
+"""Simulator physics: GRF / slip gaits (SFI Sec. 4), contact patch, sensor split, MOS
+contact law stability and heel-slip trends, WEAR Archard wear with its cap."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def test_normal_walking_rcof_below_dry_static_cof() -> None:
     k = _run().products["left"]["kinematics"]
     gate = k.grf_n[:, 2] > 50
     rc = _rcof(k)[gate]
-    assert 0.15 < rc[k.stance_fraction[gate] < 0.3].max() < 0.3      # seed 001: 0.246 +- 0.014
+    assert 0.15 < rc[k.stance_fraction[gate] < 0.3].max() < 0.3      # MOS: 0.246 +- 0.014
     assert rc.max() < 1.05 and not k.global_slip.any()
     bw = 80 * 9.81
     fz = k.grf_n[:, 2]
@@ -50,7 +50,7 @@ def test_consistency_delayed_slip_reference_behaviour() -> None:
     assert abs(k.t_s[idx[0]] - hs - 0.070) <= 0.011                  # onset 70 ms after HS
     assert abs(k.stance_fraction[idx[-1]] - 0.45) <= 0.02             # ends at 45 % of stance
     r = _rcof(k)
-    # sliding: RCOF = mu_soap_dyn at the onset, up to 0.13 at the peak slide speed (seed 000 Sec. 4)
+    # sliding: RCOF = mu_soap_dyn at the onset, up to 0.13 at the peak slide speed (SFI Sec. 4)
     assert r[idx[0]] == pytest.approx(0.1, rel=1e-9) and 0.125 < r[idx].max() <= 0.13 + 1e-9
     assert (r[idx] >= 0.1 - 1e-9).all()
     # outside the slip the demand stays inside the floor's COF: the slip is where the truth says
@@ -105,10 +105,10 @@ def test_consistency_soft_sole_deforms_more_than_hard() -> None:
                        ("soft", {"thickness_m": 0.010, "shore_a": 30})):
         fr = _run(sole=sole, effects=["pressure", "friction"]).products["left"]["friction"]
         d[name] = max(r.max_deflection_m() for r in fr.results if r is not None)
-    assert d["soft"] > 10 * d["hard"]                                  # seed 000 Sec. 4
+    assert d["soft"] > 10 * d["hard"]                                  # SFI Sec. 4
 
 
-# ---------------------------------------------------------------- seed 001 contact law
+# ---------------------------------------------------------------- MOS contact law
 def test_contact_law_is_unilateral_never_pulls() -> None:
     y = np.linspace(-0.01, 0.01, 201)
     for law in (HEEL, TOE):
@@ -145,7 +145,7 @@ def test_heel_numba_matches_python_reference() -> None:
 
 
 def test_seed001_calibration_points() -> None:
-    """Calibrated to seed 001 (docs/simulator.md): tolerance 5 % / 0.005 COF."""
+    """Calibrated to MOS (docs/simulator.md): tolerance 5 % / 0.005 COF."""
     assert heel_displacement_400ms_m(0.1, 1.81) == pytest.approx(0.08, rel=0.05)
     assert slip_boundary_cof(1.61) == pytest.approx(0.1625, abs=0.005)
 
@@ -162,7 +162,7 @@ def test_seed001_trends() -> None:
     assert slip_boundary_cof(1.3) < slip_boundary_cof(1.61) < slip_boundary_cof(1.81)
 
 
-# ---------------------------------------------------------------- seed 002 wear
+# ---------------------------------------------------------------- WEAR wear
 def test_archard_volume_and_cap() -> None:
     p = WearParams(sliding_distance_m=5000.0)
     r = simulate_wear(p)

@@ -98,7 +98,7 @@ def _analyze(bag: Path, params: dict) -> tuple[list, list]:
 
 
 def test_consistency_simulated_bags_against_their_scripted_truth() -> None:
-    """The simulator's committed bags through pressure + slip stages (issue 8's scenes)."""
+    """The simulator's committed bags through pressure + slip stages (the simulator's scenes)."""
     root = bags_dir()
     dry = load_params_file(DEFAULT_CONFIG)
     alerts, truth = _analyze(root / "normal_dry_hard", dry)
@@ -124,7 +124,7 @@ def test_consistency_simulated_bags_against_their_scripted_truth() -> None:
     (sc, _) = scoring.scores("left", eps, rows)
     assert sc["true_episodes"] == 2 and sc["detected"] == 2 and sc["false_onsets"] == 0
     assert sc["onset_delay_ms_max"] <= 20.0
-    # seed 001 heel slip: Coulomb sliding at exactly COF_A = mu (demand = capacity up to rounding)
+    # MOS heel slip: Coulomb sliding at exactly COF_A = mu (demand = capacity up to rounding)
     alerts, truth = _analyze(root / "heel_slip", soap)
     t = np.array([stamp_to_ns(m.header.stamp) for m in truth]) / 1e9
     eps = scoring.episodes(t, np.array([m.global_slip for m in truth]))

@@ -1,4 +1,4 @@
-"""Vision core against the synthetic renderer's ground truth (seed 000 Sec. 2, issue 7 item 4).
+"""Vision core against the synthetic renderer's ground truth (SFI Sec. 2).
 
 Real OpenCV on real rendered images: contour IoU, dot centroid error, identification at the hard
 (0.1 mm) and soft (1 mm) soles' deformation magnitudes, stick/slip labels, lens distortion.
@@ -159,7 +159,7 @@ def test_lens_distortion_is_removed() -> None:
 
 
 def test_default_distortion_matches_paper_lens_error() -> None:
-    """Seed 000 Sec. 2: lens distortion error about 0.07 mm over the 350 mm field."""
+    """SFI Sec. 2: lens distortion error about 0.07 mm over the 350 mm field."""
     cam = CameraModel()
     xy = np.array([[0.15, 0.15], [-0.15, 0.1], [0.0, -0.15]])
     ideal = xy / cam.scale_m_per_px + [cam.cx_px, cam.cy_px]

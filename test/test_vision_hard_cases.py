@@ -1,4 +1,4 @@
-"""Vision hard cases, each a named test (issue 7 item 5), on real rendered images."""
+"""Vision hard cases, each a named test, on real rendered images."""
 
 from __future__ import annotations
 

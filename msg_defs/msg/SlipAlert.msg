@@ -1,4 +1,5 @@
-# Slip alert for assistive devices. Published on reliable, keep-all-history QoS.
+# Slip alert for assistive devices. Published on the alert QoS: reliable, transient local, keep-last
+# 1000 (shoe_floor_ros.ros.qos.ALERT_DEPTH), so a late-joining or briefly busy subscriber loses none.
 # header.stamp = publish time; trigger_stamp = stamp of the sample that triggered it (host clock):
 # the first sample of the evidence; decision_stamp = the sample that completed the debounce, i.e.
 # the one whose arrival made the alert (header.stamp - decision_stamp = processing latency).

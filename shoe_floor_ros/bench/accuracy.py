@@ -1,5 +1,5 @@
 """``shoe-floor bench accuracy``: every model's accuracy-vs-time sweep in one table and one plot,
-and the recommended operating point for a 100 Hz and a 1 kHz sample budget (issue 9).
+and the recommended operating point for a 100 Hz and a 1 kHz sample budget.
 
 Rows come from the models' own benchmarks, run here on reduced sizes (same code paths):
 

@@ -1,5 +1,5 @@
 """``shoe-floor bench detection``: slip alerts scored against the independent truth model
-(issue 12 items 2-3; docs/validation.md).
+(docs/validation.md).
 
 Population: ``--trials`` trials x ``--stances`` stances of :mod:`shoe_floor_ros.sim.truth`
 (default 64 x 4 = 256 stances), split by trial seed into tuning (even) and test (odd). Every knob

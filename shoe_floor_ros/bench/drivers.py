@@ -11,7 +11,7 @@ DDS), and a plain rclpy WrenchStamped publisher process to this process (DDS, no
 driver's share of the latency is its excess over the latter.
 The receiving process runs with its cyclic garbage collector paused during the measurement (its
 own GC pauses are a consumer's, not the driver's); the driver runs exactly as configured.
-Issue 3 target: zero loss, p99 <= 1 ms at 1 kHz x 2 sensors. Last stdout line: JSON.
+Target: zero loss, p99 <= 1 ms at 1 kHz x 2 sensors. Last stdout line: JSON.
 """
 
 from __future__ import annotations

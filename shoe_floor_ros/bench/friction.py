@@ -1,6 +1,6 @@
-"""``shoe-floor bench friction``: accuracy vs time of the beam-spring friction model (issue 5).
+"""``shoe-floor bench friction``: accuracy vs time of the beam-spring friction model.
 
-Seed 000 Sec. 3.2 / Algorithm 1 on a synthetic full-contact footprint (0.24 m x 0.09 m,
+SFI Sec. 3.2 / Algorithm 1 on a synthetic full-contact footprint (0.24 m x 0.09 m,
 heel + toe log-normal load, 700 N; :mod:`shoe_floor_ros.core.friction.synthetic`), mu = 0.5.
 Sweeps (each against a converged reference computed in the same run):
 

@@ -1,4 +1,4 @@
-"""``shoe-floor bench latency``: the whole graph live on this machine (issue 9).
+"""``shoe-floor bench latency``: the whole graph live on this machine.
 
 Emulators stream the delayed-slip bag over UDP (shoe protocol, both F/T sensors, and PSECR) ->
 ft_driver, psecr_reader -> pressure_estimator -> slip_predictor, rcof_monitor; with the camera on,

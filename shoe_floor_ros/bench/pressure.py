@@ -1,6 +1,6 @@
-"""``shoe-floor bench pressure``: accuracy vs time of the normal-load estimator (seed 000 Sec. 3.1).
+"""``shoe-floor bench pressure``: accuracy vs time of the normal-load estimator (SFI Sec. 3.1).
 
-Cases: a stance of synthetic frames (``--frames``, S = 4 % .. 96 %, seed 000 Fig. 8 pattern:
+Cases: a stance of synthetic frames (``--frames``, S = 4 % .. 96 %, SFI Fig. 8 pattern:
 heel peak, heel + toe, toe peak) from the forward model on a fine 1 mm reference grid, PSECR
 readings sampled at the 32 units with ``--noise`` relative noise, total wrench and heel/toe split
 from the reference field. The estimator (one warm-started instance per configuration, as live)

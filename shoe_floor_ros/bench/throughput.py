@@ -1,5 +1,5 @@
 """``shoe-floor bench throughput``: offline analysis speed as x real time, with and without the
-camera (issue 9).
+camera.
 
 The whole offline pipeline (``shoe-floor analyze`` stages: RCOF, pressure, friction/slip, and the
 vision stage on ``/camera/image_compressed`` when the camera is on) runs over a bag repeated

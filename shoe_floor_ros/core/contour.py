@@ -1,4 +1,4 @@
-"""Contact contour polygons in the contact frame B (seed 000 Sec. 3.1).
+"""Contact contour polygons in the contact frame B (SFI Sec. 3.1).
 
 Frame B: origin at the rear tip C1 of the contact patch, x forward through the front tip C2
 (x = l_s), y left. The polygon is closed implicitly (last vertex joins the first), counter-

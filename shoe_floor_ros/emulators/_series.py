@@ -53,7 +53,7 @@ def _g(s: np.ndarray, mu: float, sig: float) -> np.ndarray:
 def synthetic_gait(duration_s: float = 11.0, dt_s: float = 0.001, cycle_s: float = 1.1,
                    stance_s: float = 0.65, weight_n: float = 700.0, foot: str = "left",
                    cfg: FtDriverConfig | None = None) -> tuple[Series, Series]:
-    """A walking gait (seed 000 Sec. 5 normal walking): double-hump normal force, braking then
+    """A walking gait (SFI Sec. 5 normal walking): double-hump normal force, braking then
     propulsive shear (F_x < 0 after heel strike), COP rolling heel -> toe. Returns the F/T series
     (sensor frames, poses from ``cfg``) and the PSECR unit-force series (layout of ``foot``)."""
     cfg = cfg or FtDriverConfig(foot=foot)

@@ -129,7 +129,7 @@ def truncate(data: bytes, rng: random.Random) -> bytes:
 class Pacer:
     """Trigger k is due at start + k / rate; ``wait`` sleeps until then (never drifts).
 
-    The shoe triggers all its sensors together (seed 000 Sec. 2). Emulators in separate processes
+    The shoe triggers all its sensors together (SFI Sec. 2). Emulators in separate processes
     share that trigger by starting on the same host-clock grid: the start is the next multiple of
     100 ms (``CLOCK_REALTIME``) at least ``lead_s`` ahead, so for every rate whose period divides
     100 ms (100 Hz, 200 Hz, 500 Hz, 1 kHz, ...) an F/T and a PSECR emulator send their triggers at

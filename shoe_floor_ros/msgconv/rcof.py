@@ -18,7 +18,7 @@ from shoe_floor_ros.core.rcof.steps import StepSummaryData
 from shoe_floor_ros.msgconv.common import finite_or_zero, header_msg, time_msg
 
 PHASE_SWING, PHASE_STANCE = 0, 1
-TYPE_ONSET = 2      # SlipAlert.TYPE_ONSET: RCOF above ACOF = global slip predicted (seed 000 Sec. 4)
+TYPE_ONSET = 2      # SlipAlert.TYPE_ONSET: RCOF above ACOF = global slip predicted (SFI Sec. 4)
 SOURCE_RCOF = 2     # SlipAlert.SOURCE_RCOF
 
 

@@ -1,6 +1,6 @@
 """camera_source: floor camera frames -> ``/camera/image_raw`` (mono8) + latched ``camera_info``.
 
-Seed 000 Sec. 2: 1024x1024 px at 112 fps under the transparent floor, 0.3 mm/px. Sources
+SFI Sec. 2: 1024x1024 px at 112 fps under the transparent floor, 0.3 mm/px. Sources
 (``source``): a device index (``"0"``: ``cv2.VideoCapture(0)``), a video file, a folder of
 images (sorted by name, decoded once into memory), or ``synthetic[:N]`` (N frames of a stance
 phase from the synthetic renderer, default 56, for demos without a camera). File, folder and

@@ -1,6 +1,6 @@
 """contour_extractor: ``/camera/image_raw`` -> contact contour, dot field and markers of a foot.
 
-The rclpy face of :class:`~shoe_floor_ros.processors.vision.VisionProcessor` (seed 000 Sec. 2,
+The rclpy face of :class:`~shoe_floor_ros.processors.vision.VisionProcessor` (SFI Sec. 2,
 Figs. 2(d), 6, 10; generic adapter: :class:`~shoe_floor_ros.ros.processor_node.ProcessorNode`).
 Publishes, relative to the node's namespace (the foot, e.g. ``/left``):
 

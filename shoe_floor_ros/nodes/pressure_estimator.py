@@ -1,4 +1,4 @@
-"""pressure_estimator: normal-load distribution f_n(x, y) per PSECR sample (seed 000 Sec. 3.1).
+"""pressure_estimator: normal-load distribution f_n(x, y) per PSECR sample (SFI Sec. 3.1).
 
 The rclpy face of :class:`~shoe_floor_ros.processors.pressure.PressureProcessor` (generic
 adapter: :class:`~shoe_floor_ros.ros.processor_node.ProcessorNode`). Subscribes in its foot

@@ -2,7 +2,7 @@
 
 Every frame is published (the socket is drained at each wake-up by a reader thread blocking in
 ``select``). Per unit: calibrated force [N] (0 where flagged), raw value, STATUS_* flags
-(saturated, dead), position in ``shoe_<foot>`` and transverse section (seed 000 Sec. 3.1).
+(saturated, dead), position in ``shoe_<foot>`` and transverse section (SFI Sec. 3.1).
 ``header.stamp`` = frame time on the host clock (device clock mapped online), ``receive_stamp`` =
 arrival. /diagnostics: rate, lost, malformed counts, clock offset, saturated / dead units; ERROR at
 once when the stream stops. The transport is :class:`shoe_floor_ros.io.udp.DatagramSource`; a

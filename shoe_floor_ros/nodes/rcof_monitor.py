@@ -1,6 +1,6 @@
 """rcof_monitor: gated RCOF, heel strike / toe-off, stance %, step summaries and RCOF alerts.
 
-The rclpy face of :class:`~shoe_floor_ros.processors.rcof.RcofProcessor` (seed 000 Sec. 1, 4;
+The rclpy face of :class:`~shoe_floor_ros.processors.rcof.RcofProcessor` (SFI Sec. 1, 4;
 generic adapter: :class:`~shoe_floor_ros.ros.processor_node.ProcessorNode`). Subscribes
 ``ft/total_wrench`` (WrenchStamped, shoe frame, force on the shoe, F_z up; a deeper local queue
 of 200 samples) in its foot namespace; publishes per sample ``rcof/state`` (stamp = input stamp),

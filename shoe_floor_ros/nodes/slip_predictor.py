@@ -1,4 +1,4 @@
-"""slip_predictor: beam-spring friction field and slip alerts per foot (seed 000 Sec. 3.2, 4).
+"""slip_predictor: beam-spring friction field and slip alerts per foot (SFI Sec. 3.2, 4).
 
 The rclpy face of :class:`~shoe_floor_ros.processors.slip.SlipProcessor` (generic adapter:
 :class:`~shoe_floor_ros.ros.processor_node.ProcessorNode`). Subscribes in its foot namespace:

@@ -1,6 +1,6 @@
 """Pressure processor: PSECR + wrenches (+ vision contour) -> ``pressure/field`` of one foot.
 
-Seed 000 Sec. 3.1 through :class:`~shoe_floor_ros.core.pressure.stream.FootPressure`: inputs are
+SFI Sec. 3.1 through :class:`~shoe_floor_ros.core.pressure.stream.FootPressure`: inputs are
 matched by header stamp within ``sync.window_s`` (:mod:`shoe_floor_ros.core.pressure.sync`); one
 PressureField (frame ``<foot>_contact``, stamp = the PSECR stamp) per matched PSECR frame. Bad
 frames are published with ``valid = false``, ``FLAG_BAD_INPUT`` and zeros.

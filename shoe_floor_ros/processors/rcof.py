@@ -1,6 +1,6 @@
 """RCOF processor: total wrench -> gated RCOF, gait events, step summaries, RCOF alerts.
 
-Seed 000 Sec. 1, 4 through :class:`~shoe_floor_ros.core.rcof.monitor.RcofMonitor`. Per sample
+SFI Sec. 1, 4 through :class:`~shoe_floor_ros.core.rcof.monitor.RcofMonitor`. Per sample
 ``rcof/state`` (stamp = input stamp); ``gait/events`` (stamp = the interpolated threshold
 crossing); ``gait/steps`` at each toe-off; ``rcof/alerts`` (SlipAlert TYPE_ONSET, SOURCE_RCOF)
 when RCOF exceeds ``available_cof``. The monitor's time base is seconds since the first sample's

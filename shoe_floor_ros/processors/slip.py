@@ -1,6 +1,6 @@
 """Slip processor: pressure field + total wrench (+ dot slip fraction) -> friction field, alerts.
 
-Seed 000 Sec. 3.2 (beam-spring network) and Sec. 4 (alerts) through
+SFI Sec. 3.2 (beam-spring network) and Sec. 4 (alerts) through
 :class:`~shoe_floor_ros.core.friction.predictor.SlipPredictor`. A pressure field is paired with
 the total wrench of the same stamp (it was computed from it, :class:`StampPairer`); the newest
 dot field's slip fraction is latched for samples near its stamp (:class:`VisionLatch`).

@@ -1,6 +1,6 @@
 """Vision processor: floor camera frames -> contact contour and dot field of one foot.
 
-Seed 000 Sec. 2, Figs. 2(d), 6, 10 through :class:`~shoe_floor_ros.core.vision.pipeline.VisionPipeline`
+SFI Sec. 2, Figs. 2(d), 6, 10 through :class:`~shoe_floor_ros.core.vision.pipeline.VisionPipeline`
 (laser contour, landmark registration, dot identification, deformation, stick/slip). Inputs:
 ``/camera/image_raw`` (and, offline, ``/camera/image_compressed``: PNG frames the simulator may
 store downscaled; offline, a frame of the camera's aspect but another size is scaled to the

@@ -1,4 +1,4 @@
-"""The report's figures, after seed 000: RCOF vs stance (Fig. 9), GRF (Fig. 12), pressure maps
+"""The report's figures, after SFI: RCOF vs stance (Fig. 9), GRF (Fig. 12), pressure maps
 at stance points (Fig. 8), deformation and friction just before / after slip onset (Fig. 11),
 and an alert timeline against ground truth. Matplotlib with the Agg backend (no display)."""
 
@@ -27,7 +27,7 @@ def _save(fig: plt.Figure, path: Path) -> str:
 def rcof_vs_stance(path: Path, foot: str, t_s: np.ndarray, rcof: np.ndarray, valid: np.ndarray,
                    stance_pct: np.ndarray, in_stance: np.ndarray, available_cof: float | None,
                    alerts: Sequence[dict]) -> str:
-    """RCOF over stance %, one line per step, available COF, alerts marked (seed 000 Fig. 9)."""
+    """RCOF over stance %, one line per step, available COF, alerts marked (SFI Fig. 9)."""
     fig, ax = plt.subplots(figsize=(8, 4))
     starts = np.flatnonzero(np.diff(np.r_[0, in_stance.astype(int)]) == 1)
     ends = np.flatnonzero(np.diff(np.r_[in_stance.astype(int), 0]) == -1)
@@ -51,7 +51,7 @@ def rcof_vs_stance(path: Path, foot: str, t_s: np.ndarray, rcof: np.ndarray, val
 
 
 def grf(path: Path, foot: str, t_s: np.ndarray, fx: np.ndarray, fy: np.ndarray, fz: np.ndarray) -> str:
-    """Ground reaction force components over time (seed 000 Fig. 12)."""
+    """Ground reaction force components over time (SFI Fig. 12)."""
     fig, ax = plt.subplots(figsize=(8, 3.5))
     t = t_s - t_s[0] if len(t_s) else t_s
     ax.plot(t, fz, label="F_z (normal)")
@@ -65,7 +65,7 @@ def grf(path: Path, foot: str, t_s: np.ndarray, fx: np.ndarray, fy: np.ndarray, 
 
 
 def pressure_maps(path: Path, foot: str, fields: Sequence[tuple[float, np.ndarray, tuple]]) -> str:
-    """Pressure maps at chosen stance points (seed 000 Fig. 8): (stance %, p[ny,nx] Pa, extent)."""
+    """Pressure maps at chosen stance points (SFI Fig. 8): (stance %, p[ny,nx] Pa, extent)."""
     fig, axes = plt.subplots(1, len(fields), figsize=(3.2 * len(fields), 4.5), squeeze=False)
     for ax, (pct, p, extent) in zip(axes[0], fields):
         im = ax.imshow(p.T / 1e3, origin="lower", extent=extent, aspect="equal", cmap="viridis")

@@ -1,12 +1,12 @@
-"""Ground reaction force profiles and stance kinematics (seed 000 Sec. 4; seed 001).
+"""Ground reaction force profiles and stance kinematics (SFI Sec. 4; MOS).
 
 Forces are the ground reaction ON the shoe in the shoe frame (x forward, y left, F_z > 0 in
 contact; braking shear at heel strike is F_x < 0), sampled at the sensor rate (100 Hz).
 
 * ``normal``: double-hump vertical force (1.15 BW at S = 23 %, 0.75 BW at 50 %, 1.12 BW at 77 %),
-  braking then propulsive F_x (peak RCOF in weight acceptance ~0.22, seed 001: 0.246 +- 0.014),
+  braking then propulsive F_x (peak RCOF in weight acceptance ~0.22, MOS: 0.246 +- 0.014),
   small medio-lateral F_y. Monotone cubic (PCHIP) through the knots below.
-* ``delayed_slip`` (seed 000 Sec. 4): the required COF rises to mu_dynamic at 70 ms after
+* ``delayed_slip`` (SFI Sec. 4): the required COF rises to mu_dynamic at 70 ms after
   heel strike (partial slip from S = 8 %), then whole-patch slip with
   RCOF from mu_dynamic up to 1.3 mu_dynamic at the peak slide speed (a speed-strengthening
   lubricated contact) until 45 % of stance; the normal force drops during the slip (up to 25 %);
@@ -68,7 +68,7 @@ def normal_profile_bw(stance_fraction: np.ndarray, foot: str = "left") -> np.nda
 
 
 def stance_duration_s(speed_m_s: float) -> float:
-    """0.65 s at 1.3 m/s (seed 000: slip-and-stop 130 ms ~ S 20 %), shorter when faster."""
+    """0.65 s at 1.3 m/s (SFI: slip-and-stop 130 ms ~ S 20 %), shorter when faster."""
     return 0.65 * (1.3 / speed_m_s) ** 0.6
 
 
@@ -164,14 +164,14 @@ def build_kinematics(scene: Scene, foot: str, heel: object | None = None) -> Kin
         grf[:, 2] = np.where(in_slip, grf[:, 2] * (1.0 - 0.25 * bump), grf[:, 2])
         # friction on the shoe opposes the forward slide, no lateral shear; on the lubricated
         # floor it strengthens with the slide speed: RCOF = mu_d at the onset and the end, up
-        # to (1 + SLIP_SPEED_GAIN) mu_d at the peak speed (seed 000 Sec. 4: ~0.13 after onset)
+        # to (1 + SLIP_SPEED_GAIN) mu_d at the peak speed (SFI Sec. 4: ~0.13 after onset)
         grf[:, 0] = np.where(in_slip, -mu_d * (1.0 + SLIP_SPEED_GAIN * bump) * grf[:, 2], grf[:, 0])
         grf[:, 1] = np.where(in_slip, 0.0, grf[:, 1])
         _cap_after_slip(grf, contact & (tau > t_end), mu_d)
         vel[:, 0] = np.where(in_slip, peak_speed * bump, 0.0)
         sfr = np.where(in_slip, 1.0, 0.0)
         if kind == "delayed_slip":
-            # the whole patch slips at RCOF ~ mu_dynamic (seed 000 Sec. 4), so before the onset
+            # the whole patch slips at RCOF ~ mu_dynamic (SFI Sec. 4), so before the onset
             # the required COF stays below it: the tangential force keeps the normal profile's
             # direction while its ratio to F_z rises to mu_dynamic at the onset
             pre = contact & (tau < t_on)
@@ -180,7 +180,7 @@ def build_kinematics(scene: Scene, foot: str, heel: object | None = None) -> Kin
             scale = np.where(pre & (shear > 0), ratio * grf[:, 2] / np.maximum(shear, 1e-12), 1.0)
             grf[:, 0] *= np.minimum(scale, 1.0)
             grf[:, 1] *= np.minimum(scale, 1.0)
-            # partial slip from S = 8 % growing to the whole patch at onset (seed 000 Sec. 4)
+            # partial slip from S = 8 % growing to the whole patch at onset (SFI Sec. 4)
             s_on = t_on / stance
             ramp = contact & (sfrac >= 0.08) & (tau < t_on)
             sfr = np.where(ramp, np.clip((sfrac - 0.08) / max(s_on - 0.08, 1e-9), 0, 1), sfr)

@@ -1,6 +1,6 @@
-"""Seed 001: visco-elastic heel/toe contact law and a reduced dynamic heel-slip model.
+"""MOS: visco-elastic heel/toe contact law and a reduced dynamic heel-slip model.
 
-Contact law (seed 001, "Methods"): F_y = k |y_f|^2.45 + C |y_f|^1.8 dy_f/dt + 50 with
+Contact law (MOS, "Methods"): F_y = k |y_f|^2.45 + C |y_f|^1.8 dy_f/dt + 50 with
 heel k = 3.8e8, C = 2.0e7 and toe k = 8.4e8, C = 9.0e7 (SI: N, m, s). Horizontal F_x = COF_A F_y
 when sliding.
 
@@ -16,7 +16,7 @@ Readings (documented in docs/simulator.md):
   vertical force profile and pushes it forward with F_drive = F_y tan(theta),
   tan(theta) = (x_heel - x_cm) / H, braking the CM by the same force. At heel strike the heel is
   ``lead_time_s * CMV_x`` ahead of the CM and still moves forward at ``heel_speed_ratio * CMV_x``.
-  ``lead_time_s`` and ``heel_speed_ratio`` are the calibration (fitted to seed 001's slip
+  ``lead_time_s`` and ``heel_speed_ratio`` are the calibration (fitted to MOS's slip
   boundary at 1.61 m/s and 0.08 m displacement at COF_A 0.1, 1.81 m/s; see docs/simulator.md).
 
 Integration (stable for stiff contact): fixed-step backward Euler. Vertical: the implicit
@@ -41,7 +41,7 @@ G_M_S2 = 9.81
 
 @dataclass(frozen=True)
 class ContactLaw:
-    """F_y = k |y|^2.45 + C |y|^1.8 dy/dt + offset (seed 001), unilateral."""
+    """F_y = k |y|^2.45 + C |y|^1.8 dy/dt + offset (MOS), unilateral."""
 
     k: float
     c: float
@@ -216,7 +216,7 @@ def _run_nb(state, loads, dt, mu, mh, mb, H, k, c, off, ramp, ke, ce, out):  # t
 
 @dataclass(frozen=True)
 class HeelSlipParams:
-    """Reduced heel-slip model (seed 001). Calibration: ``lead_time_s``, ``heel_speed_ratio``."""
+    """Reduced heel-slip model (MOS). Calibration: ``lead_time_s``, ``heel_speed_ratio``."""
 
     cof_a: float = 0.1
     cm_velocity_m_s: float = 1.61
@@ -292,7 +292,7 @@ def simulate_heel_slip(p: HeelSlipParams, use_numba: bool = True) -> HeelSlipRes
 
 
 def heel_displacement_400ms_m(cof_a: float, cm_velocity_m_s: float, **kw: Any) -> float:
-    """Seed 001's outcome: forward heel displacement 400 ms after heel strike [m]."""
+    """MOS's outcome: forward heel displacement 400 ms after heel strike [m]."""
     return simulate_heel_slip(HeelSlipParams(cof_a=cof_a, cm_velocity_m_s=cm_velocity_m_s,
                                              duration_s=0.4, **kw)).final_displacement_m
 

@@ -12,7 +12,7 @@ Schema (all keys optional except ``name``; units in the key names)::
     seed: 1                          # every random draw derives from it
     feet: [left]                     # left and/or right
     steps: 2                         # stance phases per foot
-    rate_hz: 100                     # sensor sample rate (seed 000: all sensors at 100 Hz)
+    rate_hz: 100                     # sensor sample rate (SFI: all sensors at 100 Hz)
     start_stamp_ns: 1700000000000000000   # fixed epoch of the first sample (bit-identical bags)
     subject: {mass_kg: 80, speed_m_s: 1.3}
     gait: {kind: normal | delayed_slip | slip_and_stop | heel_slip (consistency checks)

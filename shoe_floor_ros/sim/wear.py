@@ -1,15 +1,15 @@
-"""Seed 002: Archard wear progression of an outsole with the maximum-wear-per-iteration cap.
+"""WEAR: Archard wear progression of an outsole with the maximum-wear-per-iteration cap.
 
-Archard (seed 002 Eq. 1): Δh_i = k p_i s per node and iteration. As in the paper the sliding
+Archard (WEAR Eq. 1): Δh_i = k p_i s per node and iteration. As in the paper the sliding
 distance of each iteration is chosen so that the largest nodal wear of the iteration equals the
 cap (0.2 mm default: "needed to achieve stability", smaller "unnecessarily long"); the last
 iteration is shortened to land on the requested total distance. Worn volume is then exactly
 k F_N s in total (Archard's law), whatever the cap.
 
-Contact pressure per iteration (reading; seed 002 used LS-Dyna FE): a Winkler elastic layer of the
+Contact pressure per iteration (reading; WEAR used LS-Dyna FE): a Winkler elastic layer of the
 sole's thickness h and Young's modulus E (Gent, from Shore A), p = (E / h) max(0, d), pressed
 with the protocol's normal load (40 N) at each of the shoe angles 17°, 7°, 2° (heel down, sagittal
-plane; seed 002 Sec. 2.2) for a third of the iteration's sliding distance. The penetration
+plane; WEAR Sec. 2.2) for a third of the iteration's sliding distance. The penetration
 d(x, y) = δ - x tan(angle) + ρ(x) - w(x, y) includes the heel's rounded profile ρ (toe spring and
 heel bevel of a real outsole, ``bevel_m`` over ``bevel_length_m``) and the wear w so far, so worn
 areas recede and load spreads: the worn region grows with distance, mostly at the posterior heel.
@@ -33,7 +33,7 @@ class WearParams:
     wear_coefficient_m3_per_n_m: float = 0.0085e-9   # S1: 0.0085 mm^3/(N m)
     normal_load_n: float = 40.0
     angles_deg: tuple[float, ...] = (17.0, 7.0, 2.0)
-    max_wear_per_iteration_m: float = 0.2e-3        # the cap (seed 002)
+    max_wear_per_iteration_m: float = 0.2e-3        # the cap (WEAR)
     sliding_distance_m: float = 2000.0
     cell_size_m: float = 0.004
     shore_a: float = 70.0

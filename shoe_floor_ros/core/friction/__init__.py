@@ -1,4 +1,4 @@
-"""Friction / slip distribution: the beam-spring network of seed 000 Sec. 3.2, Algorithm 1.
+"""Friction / slip distribution: the beam-spring network of SFI Sec. 3.2, Algorithm 1.
 
 - :mod:`.material` — sole material (Gent Shore A -> E), bending stiffness k_b = 3EI/h^3.
 - :mod:`.network` — beams from a pressure :class:`~shoe_floor_ros.core.grid.GridField`.

@@ -1,4 +1,4 @@
-"""Slip alerts: partial-slip warning, slip onset, slip termination (seed 000 Sec. 4, 5).
+"""Slip alerts: partial-slip warning, slip onset, slip termination (SFI Sec. 4, 5).
 
 A small state machine per foot, fed one sample at a time with the evidence available for it:
 
@@ -14,7 +14,7 @@ States STICK -> PARTIAL -> SLIP -> (termination) -> STICK. Transitions:
 - onset: global slip; while sliding the dynamic mu applies (the caller asks :attr:`sliding`);
 - termination: the stick region re-forms: no global slip and stick fraction >=
   ``termination_stick_fraction`` (the model can predict termination, RCOF alone cannot:
-  seed 000 Sec. 4.2).
+  SFI Sec. 4.2).
 
 Each transition needs its condition on ``debounce_samples`` consecutive samples. The alert
 carries the stamp of the first sample of that run (the triggering sample: where the condition

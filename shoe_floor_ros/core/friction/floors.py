@@ -1,6 +1,6 @@
 """Coefficients of friction per floor condition, and the floor condition a recording carries.
 
-``TABLE_1_COF``: seed 000 Table 1, (static, dynamic) of the sole on each floor; the simulator's
+``TABLE_1_COF``: SFI Table 1, (static, dynamic) of the sole on each floor; the simulator's
 physics uses these. ``FLOORS``: the available COF the slip predictor and the RCOF monitor are
 configured with (``mu_static``, ``mu_dynamic``; ``available_cof`` = ``mu_static``). Dry: Table 1.
 Soap: the paper compares the RCOF at the slip with mu_SoapDyn = 0.1 (Sec. 4.2), so both are 0.1

@@ -1,5 +1,5 @@
 """Fused slip detector from the total wrench: evidence that does not need the exact COF, an online
-COF estimate from confirmed slides, margin and debounce (issue 12 item 2; docs/validation.md).
+COF estimate from confirmed slides, margin and debounce (docs/validation.md).
 
 Per foot, one sample at a time (``update(stamp_ns, fx, fy, fz)``, shoe frame, ground reaction):
 

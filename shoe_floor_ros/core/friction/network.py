@@ -1,4 +1,4 @@
-"""Beam network over the contact patch (seed 000 Sec. 3.2, Fig. 5).
+"""Beam network over the contact patch (SFI Sec. 3.2, Fig. 5).
 
 One virtual cantilever beam per grid cell inside the contact (``GridField.mask``), of square
 cross-section c x c and height h (sole thickness). Normal load per beam f_z^i = f_n(x_i, y_i) c^2
@@ -95,7 +95,7 @@ def resample_field(field: GridField, cell_size_m: float) -> GridField:
 
 def build_network(field: GridField, material: SoleMaterial, spring_scale: float = 1.0,
                   cell_size_m: float | None = None) -> BeamNetwork:
-    """Beams from a pressure field [Pa] (seed 000 Sec. 3.2: f_z^i = f_n c^2).
+    """Beams from a pressure field [Pa] (SFI Sec. 3.2: f_z^i = f_n c^2).
 
     Raises :class:`BadInputError` for NaN/Inf pressure inside the contact. Negative pressure
     (possible from a fitted polynomial) is clamped to 0: such beams carry no friction.

@@ -1,7 +1,7 @@
 """Slip predictor of one foot: pressure field + total wrench (+ dot slip fraction) -> friction
 state and alerts. The core of the ``slip_predictor`` node and of the offline ``slip`` stage.
 
-Seed 000 Sec. 3.2 (beam-spring network, Algorithm 1) and Sec. 4 (onset, termination, partial
+SFI Sec. 3.2 (beam-spring network, Algorithm 1) and Sec. 4 (onset, termination, partial
 slip). The friction demand is the horizontal part (F_x, F_y) of the total ground reaction on the
 shoe; the contact frame B is taken as aligned with the shoe frame (its small heading is not in
 the PressureField message).
@@ -24,12 +24,12 @@ from shoe_floor_ros.core.friction.solver import (
     warm_up,
 )
 from shoe_floor_ros.core.grid import GridField
-from shoe_floor_ros.core.rcof.rcof import UnloadingGate, rcof_gated  # issue 6: gated RCOF (models.md Sec. 4)
+from shoe_floor_ros.core.rcof.rcof import UnloadingGate, rcof_gated  # gated RCOF (MODELS Sec. 4)
 
 
 @dataclass
 class SoleConfig:
-    shore_a: float = 70.0              # seed 000: hard sole PU 70A (soft: neoprene 30A)
+    shore_a: float = 70.0              # SFI: hard sole PU 70A (soft: neoprene 30A)
     thickness_m: float = 0.005         # hard 5 mm (soft 10 mm)
     youngs_pa: float = 0.0             # > 0 overrides Gent's relation from shore_a
 
@@ -47,8 +47,8 @@ class SlipPredictorConfig:
         "alerts.termination_stick_fraction", "alerts.debounce_samples")
 
     foot: str = ""                     # "" = from the node namespace (core default "left")
-    mode: str = "stateful"             # "stateful" (live) or "ramp" (seed 000 Algorithm 1 per frame)
-    mu_static: float = 1.05            # available COF while sticking (seed 000 Table 1, dry)
+    mode: str = "stateful"             # "stateful" (live) or "ramp" (SFI Algorithm 1 per frame)
+    mu_static: float = 1.05            # available COF while sticking (SFI Table 1, dry)
     mu_dynamic: float = 0.75           # ... while sliding
     spring_scale: float = 1.0          # k_e / k_b
     beam_cell_size_m: float = 0.0      # 0: one beam per pressure-grid cell

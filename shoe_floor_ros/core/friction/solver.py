@@ -1,7 +1,7 @@
 """Driver of the beam-spring friction solver: per-frame ramp (the paper) or stateful (live).
 
-Seed 000 Sec. 3.2, Algorithm 1; the kernel is in :mod:`.solver_numba` (default) and its plain
-reference :mod:`.solver_numpy`. Guarantees of the returned state (docs/friction.md, models.md
+SFI Sec. 3.2, Algorithm 1; the kernel is in :mod:`.solver_numba` (default) and its plain
+reference :mod:`.solver_numpy`. Guarantees of the returned state (docs/friction.md, MODELS
 Sec. 3), whatever the mode:
 
 - global slip exactly when |F_f| >= mu sum f_z^i (and |F_f| > 0): decided before solving, so
@@ -115,7 +115,7 @@ class FrictionResult:
         return float(np.max(np.hypot(self.deflection_x_m, self.deflection_y_m)))
 
 
-CAPACITY_REL_TOL = 1e-9  # the pressure field's total matches the measured F_z to this (issue 4)
+CAPACITY_REL_TOL = 1e-9  # the pressure field's total matches the measured F_z to this (docs/friction.md)
 
 
 def is_global_slip(demand_n: float, capacity_n: float) -> bool:
@@ -144,7 +144,7 @@ def _global_slip_state(net: BeamNetwork, fx: float, fy: float, mu: float,
     cap = mu * net.fz_n
     ex, ey = fx / demand, fy / demand
     ffx, ffy = cap * ex, cap * ey
-    # the bending force saturates (seed 000 Sec. 3.2): k_b delta^i = -f_f^i
+    # the bending force saturates (SFI Sec. 3.2): k_b delta^i = -f_f^i
     return FrictionResult(net, ffx, ffy, -ffx / net.kb_n_per_m, -ffy / net.kb_n_per_m,
                           np.zeros(net.n_beams, dtype=bool), True, fx, fy, float(cap.sum()), mu,
                           iterations, max(0.0, demand - float(cap.sum())), True)
@@ -209,7 +209,7 @@ def solve_ramp_frame(net: BeamNetwork, fx_n: float, fy_n: float, mu: float,
 
 
 class StatefulFrictionSolver:
-    """Live mode: carries each beam's deflection from frame to frame (models.md Sec. 3 reading).
+    """Live mode: carries each beam's deflection from frame to frame (MODELS Sec. 3 reading).
 
     Beams are matched by their cell key in the contact frame; a beam entering contact starts
     undeformed (delta = 0), a beam leaving is dropped. Each frame is one load increment (or

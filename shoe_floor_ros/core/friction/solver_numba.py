@@ -1,4 +1,4 @@
-"""Numba kernel of the beam-spring solver (seed 000 Algorithm 1), ``@njit(cache=True)``.
+"""Numba kernel of the beam-spring solver (SFI Algorithm 1), ``@njit(cache=True)``.
 
 Statement for statement the algorithm of :mod:`.solver_numpy` (the plain reference, see its
 docstring for the formulation): the same functions, compiled. A test

@@ -1,4 +1,4 @@
-"""Plain NumPy / Python-loop reference of the beam-spring solver (seed 000 Algorithm 1).
+"""Plain NumPy / Python-loop reference of the beam-spring solver (SFI Algorithm 1).
 
 The same algorithm, statement for statement, as :mod:`.solver_numba` (a test checks they agree
 to 1e-9); it is the baseline of ``shoe-floor bench friction``. Formulation (docs/friction.md):

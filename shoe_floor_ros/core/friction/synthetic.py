@@ -1,8 +1,8 @@
 """Synthetic contact patches and stance GRF profiles for tests and ``shoe-floor bench friction``.
 
 Not a simulator (that is ``shoe_floor_ros/sim``): just enough shape to exercise the beam-spring
-model the way seed 000 Sec. 4 describes the stance. A footprint of length l_s along x (contact
-frame B, seed 000 Sec. 3.1), pressure = longitudinal heel/toe log-normal terms (Eq. 1) times a
+model the way SFI Sec. 4 describes the stance. A footprint of length l_s along x (contact
+frame B, SFI Sec. 3.1), pressure = longitudinal heel/toe log-normal terms (Eq. 1) times a
 lateral (1 - u^2) profile that is zero at both edges (the Eq. 2 edge constraints), scaled so that
 sum p c^2 equals the normal force.
 """
@@ -95,7 +95,7 @@ def stance(rcof: np.ndarray, fz_n: np.ndarray, dt_s: float = 0.01, stance_s: flo
     return out
 
 
-# --- the three gaits of seed 000 Sec. 4 (synthetic GRF profiles with the paper's features) ---
+# --- the three gaits of SFI Sec. 4 (synthetic GRF profiles with the paper's features) ---
 
 def _bump(t: np.ndarray, t0: float, w: float) -> np.ndarray:
     return np.exp(-((t - t0) / w) ** 2)
@@ -109,7 +109,7 @@ def gait_profiles(kind: str, dt_s: float = 0.01, stance_s: float = 0.65
     - ``delayed_slip``: soap; RCOF rises to ~0.1 at 70 ms after heel strike and ~0.13 just after,
       then falls (slip ends ~45 % of stance);
     - ``slip_and_stop``: shear from heel strike with a normal force that drops shortly after
-      heel strike (seed 000 Fig. 12);
+      heel strike (SFI Fig. 12);
     - ``slip_and_stop_normal_fz``: the same friction force with the normal-walking F_z (the
       paper's what-if: the model predicts termination earlier).
     """

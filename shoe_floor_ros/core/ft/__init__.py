@@ -1,2 +1,2 @@
 """6-DOF force/torque sensor core: wire protocols, calibration, clock sync, sequence tracking,
-wrench transforms (seed 000 Sec. 2). No rclpy here."""
+wrench transforms (SFI Sec. 2). No rclpy here."""

@@ -1,5 +1,5 @@
 """The F/T driver's logic without rclpy: datagram -> validated, calibrated, tared, time-mapped
-sample per sensor, plus the total wrench in the shoe frame (seed 000 Sec. 2).
+sample per sensor, plus the total wrench in the shoe frame (SFI Sec. 2).
 
 :class:`FtDriverCore` is fed every datagram the transport drained (``process``) and returns what to
 publish; the node only converts and publishes. Every bad datagram is counted by reason in
@@ -44,7 +44,7 @@ class FtSensorConfig:
 
 @dataclass
 class HindfootConfig(FtSensorConfig):
-    """Hindfoot sensor (17 mm thick, under the heel; seed 000 Sec. 2)."""
+    """Hindfoot sensor (17 mm thick, under the heel; SFI Sec. 2)."""
 
     sensor_id: int = shoe_protocol.SENSOR_HINDFOOT
     position_m: tuple[float, ...] = (0.05, 0.0, 0.017)
@@ -52,7 +52,7 @@ class HindfootConfig(FtSensorConfig):
 
 @dataclass
 class ForefootConfig(FtSensorConfig):
-    """Forefoot sensor (12 mm thick, under the metatarsal heads; seed 000 Sec. 2)."""
+    """Forefoot sensor (12 mm thick, under the metatarsal heads; SFI Sec. 2)."""
 
     sensor_id: int = shoe_protocol.SENSOR_FOREFOOT
     device_port: int = rdt_protocol.RDT_PORT + 1

@@ -1,6 +1,6 @@
 """Pair forefoot and hindfoot samples into one total wrench per trigger.
 
-Seed 000 Sec. 2 triggers all sensors together, so a pair is the two samples of one trigger:
+SFI Sec. 2 triggers all sensors together, so a pair is the two samples of one trigger:
 - ``sequence`` mode (shoe protocol: both sensors carry the shared trigger counter): same sequence.
 - ``stamp`` mode (independent devices such as two ATI Net F/T boxes): host stamps within
   ``tolerance_ns`` of each other.

@@ -12,7 +12,7 @@ One little-endian 48-byte datagram per sensor and trigger::
      40    4 uint32      status bits (STATUS_*)
      44    4 uint32      CRC-32 (zlib / IEEE 802.3) of bytes 0..43
 
-Seed 000 Sec. 2: both sensors are triggered together at 100 Hz and streamed over wireless Ethernet.
+SFI Sec. 2: both sensors are triggered together at 100 Hz and streamed over wireless Ethernet.
 """
 
 from __future__ import annotations

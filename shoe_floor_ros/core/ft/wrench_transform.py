@@ -1,5 +1,5 @@
 """Sensor wrench -> shoe frame, and the sum of both sensors (the ground reaction on the shoe,
-seed 000 Sec. 2 and Sec. 4: RCOF = shear / normal of the total force).
+SFI Sec. 2 and Sec. 4: RCOF = shear / normal of the total force).
 
 A sensor at position p with orientation R (sensor axes in the shoe frame) measuring (F_s, T_s) about
 its own origin gives, about the shoe-frame origin: F = R F_s, T = R T_s + p x (R F_s).

@@ -1,4 +1,4 @@
-"""Normal-load distribution model of seed 000 Sec. 3.1 (log-normal x Legendre), numpy only.
+"""Normal-load distribution model of SFI Sec. 3.1 (log-normal x Legendre), numpy only.
 
 - :mod:`.contact_frame` -- contact frame B and the contour branches y+(x), y-(x)
 - :mod:`.lognormal`     -- the longitudinal log-normal terms (Eq. 1)

@@ -1,4 +1,4 @@
-"""Contact frame B and the contour branches (seed 000 Sec. 3.1, Fig. 3).
+"""Contact frame B and the contour branches (SFI Sec. 3.1, Fig. 3).
 
 B has its origin at the rear tip C1 of the contact patch C, x forward (through the front tip C2 at
 x = l_s) and y to the left. The contour is split into the left branch y+(x) (C1 C+ C2) and the

@@ -1,4 +1,4 @@
-"""Normal-load estimator: PSECR + F/T + contact contour -> pressure field (seed 000 Sec. 3.1).
+"""Normal-load estimator: PSECR + F/T + contact contour -> pressure field (SFI Sec. 3.1).
 
 Per frame:
 

@@ -1,4 +1,4 @@
-"""Lateral Legendre shape of the normal-load model (seed 000 Sec. 3.1, Eq. 2-3).
+"""Lateral Legendre shape of the normal-load model (SFI Sec. 3.1, Eq. 2-3).
 
 g(u) = sum_{i=0..N} a_i P_i(u), u = -1 + 2 (y - y-(x)) / (y+(x) - y-(x)), with a_0 = 1 (the mean of
 g over u in [-1, 1] is a_0, so g is the section's pressure relative to its mean) and zero load at

@@ -1,4 +1,4 @@
-"""Log-normal longitudinal terms of the normal-load model (seed 000 Sec. 3.1, Eq. 1).
+"""Log-normal longitudinal terms of the normal-load model (SFI Sec. 3.1, Eq. 1).
 
 L(x; mu, sigma) = 1 / (x sigma sqrt(2 pi)) exp(-(ln x - mu)^2 / (2 sigma^2)), 0 for x <= 0.
 x in metres, mu in ln(m). The mode (peak) is at exp(mu - sigma^2), the median at exp(mu).

@@ -1,4 +1,4 @@
-"""Longitudinal fit of the normal-load model (seed 000 Sec. 3.1, Eq. 1): heel and toe peak
+"""Longitudinal fit of the normal-load model (SFI Sec. 3.1, Eq. 1): heel and toe peak
 locations and sigma from the section loads and the measured COP.
 
 theta = (t_H, t_T, t_sigma), unconstrained; :func:`decode_theta` maps it to the log-normal

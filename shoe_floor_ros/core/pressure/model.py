@@ -1,4 +1,4 @@
-"""Forward normal-load model: parameters -> pressure on a grid (seed 000 Sec. 3.1, Eq. 1-3).
+"""Forward normal-load model: parameters -> pressure on a grid (SFI Sec. 3.1, Eq. 1-3).
 
 f_n(x, y) = f_nx(x) * w(x, y),  f_nx(x) = s_H L(x; mu_H, sigma_H) + s_T L(l_s - x; mu_T, sigma_T),
 w(x, y) = g+(u(x, y)) / integral over the section of g+,  g = sum_i a_i P_i(u),  g+ = max(g, 0).

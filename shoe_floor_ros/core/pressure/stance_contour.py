@@ -1,6 +1,6 @@
 """Contact contour without vision: a configured sole outline clipped by the stance phase.
 
-Heel contact (S = 0) -> flat foot (from ``flat_foot_from`` ~ 25 % of stance, seed 000 Fig. 8) ->
+Heel contact (S = 0) -> flat foot (from ``flat_foot_from`` ~ 25 % of stance, SFI Fig. 8) ->
 heel off (``heel_off_from``) -> toe (S = 1). Before flat foot the contact runs from the rear of the
 sole to a front cut moving forward; after heel off it runs from a rear cut moving forward to the
 toe. The polygon is returned in the contact frame B (origin at the rear cut on the shoe's centre

@@ -1,4 +1,4 @@
-"""Known synthetic pressure cases (validation, benchmark, simulator): seed 000 Fig. 8 pattern.
+"""Known synthetic pressure cases (validation, benchmark, simulator): SFI Fig. 8 pattern.
 
 A default 32-unit PSECR layout on the default sole outline (10 transverse sections, n_x = 2..4;
 the real layout comes with each ``PsecrReadings`` message), a forward-model field at a given

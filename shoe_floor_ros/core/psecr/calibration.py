@@ -1,4 +1,4 @@
-"""PSECR unit calibration raw -> N, and saturated / dead flags (seed 000 Sec. 2: each unit was
+"""PSECR unit calibration raw -> N, and saturated / dead flags (SFI Sec. 2: each unit was
 calibrated against a reference F/T sensor on a linear stage).
 
 ``force_i = gain_i * interp(raw_i - offset_raw_i; curve_raw, curve_force_n)``: one monotone curve

@@ -1,5 +1,5 @@
 """PSECR unit layout in the shoe frame: (x, y) per unit and its transverse section C_x
-(seed 000 Sec. 3.1, Fig. 4: a section holds n_x = 1, 2, 3 or 4 units).
+(SFI Sec. 3.1, Fig. 4: a section holds n_x = 1, 2, 3 or 4 units).
 
 The default is a 32-unit layout for a 0.26 m left sole (x forward from the heel tip, y to the
 left, so the medial side is -y): 12 sections, 11 units under the heel, 4 at the midfoot (lateral
@@ -47,7 +47,7 @@ class PsecrLayout:
             raise ValueError("layout positions must be finite")
         counts = np.bincount(np.asarray(self.section_index, int))
         if np.any(counts[counts > 0] > 4):
-            raise ValueError("a transverse section holds at most 4 units (seed 000 Sec. 3.1)")
+            raise ValueError("a transverse section holds at most 4 units (SFI Sec. 3.1)")
 
     @property
     def n_units(self) -> int:
@@ -81,7 +81,7 @@ def layout_yaml(lay: PsecrLayout) -> str:
     units = [{"x_m": x, "y_m": y, "section": s}
              for x, y, s in zip(lay.x_m, lay.y_m, lay.section_index)]
     head = ("# 32 PSECR units of the left sole in shoe_left (x forward from the heel tip, y left) [m];\n"
-            "# section = transverse section index (seed 000 Sec. 3.1). The right sole mirrors y.\n"
+            "# section = transverse section index (SFI Sec. 3.1). The right sole mirrors y.\n"
             "# Generated from shoe_floor_ros.core.psecr.layout.default_layout().\n")
     return head + yaml.safe_dump({"sole_length_m": SOLE_LENGTH_M, "units": units}, sort_keys=False,
                                  default_flow_style=None)

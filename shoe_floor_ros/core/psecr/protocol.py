@@ -11,7 +11,7 @@ One little-endian datagram per frame::
      16    2 * n   uint16[n]     raw ADC value per unit (12-bit converter: 0..4095)
    16+2n        4  uint32        CRC-32 (zlib / IEEE 802.3) of all preceding bytes
 
-For 32 units a frame is 84 bytes. Seed 000 Sec. 2: 32 independent PSECR units, 100 Hz.
+For 32 units a frame is 84 bytes. SFI Sec. 2: 32 independent PSECR units, 100 Hz.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The PSECR reader's logic without rclpy: frame -> sequence-checked, time-mapped, calibrated
-unit forces with saturated / dead flags and the unit layout (seed 000 Sec. 2, Sec. 3.1)."""
+unit forces with saturated / dead flags and the unit layout (SFI Sec. 2, Sec. 3.1)."""
 
 from __future__ import annotations
 

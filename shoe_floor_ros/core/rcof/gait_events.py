@@ -1,4 +1,4 @@
-"""Heel strike and toe-off from the vertical force, with hysteresis (seed 000 Sec. 4).
+"""Heel strike and toe-off from the vertical force, with hysteresis (SFI Sec. 4).
 
 Two thresholds, ``low = contact_threshold_n`` (20 N) and ``high = confirm_threshold_n`` (50 N):
 

@@ -1,6 +1,6 @@
 """Streaming RCOF monitor: gated RCOF, gait events, stance %, step summaries, RCOF alerts.
 
-The core of the ``rcof_monitor`` node and of its offline stage (seed 000 Sec. 1, 4; seed 001):
+The core of the ``rcof_monitor`` node and of its offline stage (SFI Sec. 1, 4; MOS):
 one call per total-wrench sample, no rclpy. Bad input (non-finite components, time not increasing)
 is counted and dropped; a saturated sample (a force component at or beyond ``saturation_n``) is
 kept for the gait events but its RCOF is invalid; either marks the stance ``partial``. Nothing
@@ -47,7 +47,7 @@ class RcofMonitorConfig:
     max_gap_s: float = 0.05                 # a longer sample interval marks the stance partial
     saturation_n: float = 0.0               # |F_x|, |F_y| or |F_z| >= this: saturated (0 = off)
     weight_acceptance_fraction: float = 0.30
-    available_cof: float = 0.88             # ACOF of the floor condition (seed 001: clean 0.88)
+    available_cof: float = 0.88             # ACOF of the floor condition (MOS: clean 0.88)
     alert_rearm_fraction: float = 0.9       # alert re-arms when RCOF < fraction * ACOF
     unloading_fraction: float = 0.3         # no alert once F_z < this x the stance peak (0 = off)
     slip_logistic_slope: float = SLIP_LOGISTIC_SLOPE

@@ -1,6 +1,6 @@
 """Vectorised offline analysis of a whole record: the same definitions as the streaming
 :class:`~shoe_floor_ros.core.rcof.monitor.RcofMonitor` (tested equal without filtering), plus the
-exact stance % and the optional zero-lag filter (seed 000 Sec. 4)."""
+exact stance % and the optional zero-lag filter (SFI Sec. 4)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Gated required coefficient of friction (RCOF) of the total wrench.
 
 RCOF = |F_shear| / F_z with F_shear = (F_x, F_y) the in-plane ground reaction on the shoe and F_z
-the normal (vertical) force, seed 000 Sec. 1 and Sec. 4; seed 001 Sec. 1. The ratio is only
+the normal (vertical) force, SFI Sec. 1 and Sec. 4; MOS Sec. 1. The ratio is only
 meaningful while the shoe carries load: below a normal-force gate (and for zero, negative or
 non-finite input) the result is ``(0.0, False)`` -- never NaN, never inf.
 """

@@ -1,4 +1,4 @@
-"""Stance percentage S: 0 % at heel strike, 100 % at toe-off (seed 000 Sec. 4).
+"""Stance percentage S: 0 % at heel strike, 100 % at toe-off (SFI Sec. 4).
 
 Online the toe-off is not known yet, so S is estimated from the durations of previous complete
 stances (median of the last ``history`` ones; ``default_stance_s`` before any); offline S is exact.

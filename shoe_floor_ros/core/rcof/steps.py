@@ -3,7 +3,7 @@
 For each stance (heel strike HS to toe-off TO), over the samples inside the normal-force gate:
 
 - ``peak_rcof_weight_acceptance``: peak RCOF for ``t <= HS + wa_fraction * (TO - HS)`` (weight
-  acceptance, first 30 % of stance by default; the phase where heel slips start, seed 001 Sec. 1);
+  acceptance, first 30 % of stance by default; the phase where heel slips start, MOS Sec. 1);
 - ``peak_rcof_stance``: peak RCOF over the whole stance; both with their time from HS;
 - ``margin = available_cof - peak_rcof_stance`` (> 0: the floor offers more friction than used);
 - ``slip_probability``: logistic model of slip vs required minus available friction
@@ -15,10 +15,10 @@ For each stance (heel strike HS to toe-off TO), over the samples inside the norm
   Gait & Posture 48:256-260 -- logistic regression of slip outcome on RCOF under a contaminant with
   RCOF close to the ACOF; an RCOF increase of 0.01 multiplied the odds of slipping by 1.7. That slip
   probability rises with RCOF and falls with ACOF, i.e. depends on RCOF - ACOF, is the model of
-  Hanson, Redfern & Mazumdar (1999), Ergonomics 42(12):1619-1633 (seed 001 ref. 2), and the use of
+  Hanson, Redfern & Mazumdar (1999), Ergonomics 42(12):1619-1633 (MOS ref. 2), and the use of
   peak RCOF in weight acceptance follows Burnfield & Powers (2006), Ergonomics 49(10):982-995. The
   centring (P = 0.5 at RCOF = ACOF, ``offset = 0``) is this project's choice: the friction
-  criterion "slip when demand exceeds capacity" (seed 000 Sec. 4); it is configurable.
+  criterion "slip when demand exceeds capacity" (SFI Sec. 4); it is configurable.
 """
 
 from __future__ import annotations

@@ -1,1 +1,1 @@
-"""Floor camera vision core (seed 000 Sec. 2): camera model, sole layout, renderer, contour, dots."""
+"""Floor camera vision core (SFI Sec. 2): camera model, sole layout, renderer, contour, dots."""

@@ -1,4 +1,4 @@
-"""Floor camera model: intrinsics, lens distortion, floor-plane scale (seed 000 Sec. 2, Fig. 2).
+"""Floor camera model: intrinsics, lens distortion, floor-plane scale (SFI Sec. 2, Fig. 2).
 
 The camera looks up through the transparent floor: 1024x1024 px over 350x350 mm, 0.3 mm/px,
 lens distortion error about 0.07 mm. Pixels are mapped to the floor plane by a pinhole model with
@@ -19,7 +19,7 @@ from functools import cached_property
 import cv2
 import numpy as np
 
-# lens error ~0.07 mm = 0.23 px in the image corners at fx = 2000 px (seed 000 Sec. 2)
+# lens error ~0.07 mm = 0.23 px in the image corners at fx = 2000 px (SFI Sec. 2)
 DEFAULT_DISTORTION: tuple[float, ...] = (0.0025, 0.0, 0.0, 0.0, 0.0)
 
 

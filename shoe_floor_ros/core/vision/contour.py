@@ -1,4 +1,4 @@
-"""Laser contour detection -> closed contact contour (seed 000 Sec. 2, Figs. 2 and 6).
+"""Laser contour detection -> closed contact contour (SFI Sec. 2, Figs. 2 and 6).
 
 Six line lasers just above the floor draw a bright closed line on the sole where it meets the
 floor; its centre line is the contact contour. Steps: threshold the bright laser pixels (full

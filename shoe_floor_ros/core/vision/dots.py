@@ -1,6 +1,6 @@
 """Dots and landmarks: sub-pixel centroids, registration, identification, deformation, stick/slip.
 
-Seed 000 Sec. 2 (Figs. 2(d), 10, 11): 3 mm black dots measure the sole's deformation and slip,
+SFI Sec. 2 (Figs. 2(d), 10, 11): 3 mm black dots measure the sole's deformation and slip,
 25 black 6 mm landmarks localise them. Per frame:
 
 1. **Blobs**: dark pixels (``dot_threshold``, by default set per frame between the ink and the

@@ -1,11 +1,11 @@
 """Per-frame vision pipeline: contour + dots + landmarks -> contact contour and dot field.
 
-Seed 000 Sec. 2 and Figs. 2(d), 6, 10. One :class:`VisionPipeline` per camera stream keeps the
+SFI Sec. 2 and Figs. 2(d), 6, 10. One :class:`VisionPipeline` per camera stream keeps the
 previous frame (pose, dot positions and deformations, the sole's image region) so dots are
 tracked frame to frame and motion relative to the floor gives stick/slip. Used unchanged by the
 ``contour_extractor`` node, the offline ``vision`` stage and ``shoe-floor bench vision``.
 
-Frames: the contour is returned in the contact frame B (docs/topics.md, seed 000 Sec. 3.1):
+Frames: the contour is returned in the contact frame B (docs/topics.md, SFI Sec. 3.1):
 origin at the rear tip C1 (rear-most contour point along the shoe's x axis; y = the mean of the
 rear-most vertices), x parallel to the shoe's x axis (forward, through the front tip C2 up to
 rounding), so ``heading_in_shoe_rad = 0`` and ``origin_in_shoe_*`` = C1 in the shoe frame. The

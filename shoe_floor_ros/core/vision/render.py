@@ -1,4 +1,4 @@
-"""Synthetic floor-camera renderer with ground truth (seed 000 Sec. 2, Figs. 2(d), 6, 10).
+"""Synthetic floor-camera renderer with ground truth (SFI Sec. 2, Figs. 2(d), 6, 10).
 
 Draws what the 1024x1024 camera under the transparent floor sees: the sole (lit, mid grey) over
 a dark background, the 3 mm black dots and the 25 black 6 mm landmarks painted on it (each

@@ -1,4 +1,4 @@
-"""The sole's painted-dot layout (seed 000 Sec. 2): 3 mm dots on a grid, 25 landmarks of 6 mm.
+"""The sole's painted-dot layout (SFI Sec. 2): 3 mm dots on a grid, 25 landmarks of 6 mm.
 
 Everything is in the shoe frame ``shoe_<foot>`` (docs/topics.md): origin at the rearmost point of
 the sole outline, x forward along the long axis, y left, metres. The outline is a smooth,

@@ -23,7 +23,7 @@ from shoe_floor_ros.offline.pipeline import Envelope, Stage
 from shoe_floor_ros.offline.stages.rcof import RcofFootStage
 from shoe_floor_ros.offline.stages.slip import AlertsCsv, alert_record
 
-STANCE_POINTS_PCT = (12.0, 46.0, 92.0)     # seed 000 Fig. 8
+STANCE_POINTS_PCT = (12.0, 46.0, 92.0)     # SFI Fig. 8
 MAX_FIELDS_PER_FOOT = 30000
 S = TypeVar("S", bound=Stage)
 

@@ -1,4 +1,4 @@
-"""Effect ``camera``: floor-camera frames under the transparent floor (seed 000 Sec. 2), drawn by
+"""Effect ``camera``: floor-camera frames under the transparent floor (SFI Sec. 2), drawn by
 the project's renderer (:mod:`shoe_floor_ros.core.vision.render`) and stored PNG-compressed.
 
 For the bag the camera is downscaled (``width_px``, default 256 px over the same 0.3 m x 0.3 m

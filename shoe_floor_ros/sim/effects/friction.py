@@ -1,5 +1,5 @@
 """Effect ``friction``: the true friction / slip field per sample from the project's beam-spring
-solver (:mod:`shoe_floor_ros.core.friction`, seed 000 Sec. 3.2) fed with the true pressure field
+solver (:mod:`shoe_floor_ros.core.friction`, SFI Sec. 3.2) fed with the true pressure field
 and the true shear. Live-mode solver (state carried from frame to frame, reset at heel strike);
 mu in force is mu_static while the patch holds and the sliding COF in (prescribed) global slip
 (``Kinematics.available_cof``).

@@ -1,4 +1,4 @@
-"""Effect ``ft``: forefoot and hindfoot 6-DOF F/T sensors and their sum (seed 000 Sec. 2).
+"""Effect ``ft``: forefoot and hindfoot 6-DOF F/T sensors and their sum (SFI Sec. 2).
 
 The true field splits the ground reaction between the sensors: cells behind ``split_x_m`` (shoe
 frame) load the hindfoot sensor, the rest the forefoot one. Shear per cell is the friction truth

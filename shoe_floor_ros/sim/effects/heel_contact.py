@@ -1,4 +1,4 @@
-"""Effect ``heel_contact``: seed 001 visco-elastic heel contact and heel-slip dynamics.
+"""Effect ``heel_contact``: MOS visco-elastic heel contact and heel-slip dynamics.
 
 Provides ``heel_dynamics`` (a :class:`~shoe_floor_ros.sim.heel_contact.HeelSlipResult` per foot),
 which the ``heel_slip`` gait uses for the first ``duration_s`` of every stance. COF_A defaults to

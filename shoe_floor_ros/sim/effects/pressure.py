@@ -1,10 +1,10 @@
-"""Effect ``pressure``: the true normal-load field f_n(x, y) per sample (seed 000 Eq. 1-2).
+"""Effect ``pressure``: the true normal-load field f_n(x, y) per sample (SFI Eq. 1-2).
 
 Uses the project's forward model (:mod:`shoe_floor_ros.core.pressure.model`) on the stance
 contour (:func:`shoe_floor_ros.core.pressure.stance_contour.stance_contour`: heel contact, flat
 foot from 25 %, heel off from 60 %, toe). Heel/toe split of the load over stance:
 w_H(S) = clip(1 - S / 0.8, 0, 1)^1.3 (single heel peak early, double heel/toe peak at midstance,
-toe peak late, seed 000 Fig. 13 at S = 12 / 46 / 92 %); log-normal sigma 0.4 (Table 1's unlabelled
+toe peak late, SFI Fig. 13 at S = 12 / 46 / 92 %); log-normal sigma 0.4 (Table 1's unlabelled
 0.4, read as sigma); heel peak 35 mm from C1, toe (metatarsal) peak 70 mm behind C2, each held
 inside the patch. With ``sole_wear`` declared the worn (recessed) sole carries less load there
 (Winkler reading: p -> p * max(0, 1 - wear / static deflection)), renormalised to F_z.

@@ -1,4 +1,4 @@
-"""Effect ``psecr``: the 32-unit PSECR array (seed 000 Sec. 2) sampled from the true pressure.
+"""Effect ``psecr``: the 32-unit PSECR array (SFI Sec. 2) sampled from the true pressure.
 
 Unit force = true pressure at the unit centre x unit area. Raw values are what the device would
 send: the inverse of the reader's calibration (:class:`~shoe_floor_ros.core.psecr.calibration.

@@ -1,10 +1,10 @@
-"""Effect ``wear``: seed 002 Archard wear of the outsole after ``sliding_distance_m``
+"""Effect ``wear``: WEAR Archard wear of the outsole after ``sliding_distance_m``
 (:mod:`shoe_floor_ros.sim.wear`), applied to the walking scene.
 
 Provides ``sole_wear`` (the :class:`~shoe_floor_ros.sim.wear.WearResult` plus an attenuation
 map). Coupling reading: a tread worn by w carries less of the load,
 p -> p (1 - ``load_loss`` min(1, w / ``tread_depth_m``)), renormalised to F_z by ``pressure``
-(worn tread no longer grips into the floor; seed 002 Sec. 4 "running-in", drainage loss).
+(worn tread no longer grips into the floor; WEAR Sec. 4 "running-in", drainage loss).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Independent truth model for validating the slip alerts (docs/validation.md, issue 12 item 1).
+"""Independent truth model for validating the slip alerts (docs/validation.md).
 
 Nothing here uses the detector's models: no log-normal x Legendre pressure, no beam-spring
 network, no scripted slip schedule, no configured COF. A stance is a rigid-ish foot with a curved

@@ -2,7 +2,7 @@
 
 Per ms the foot slides when its speed exceeds 0.05 m/s. A *slip event* is a run of sliding
 (gaps <= ``merge_gap_s`` merged) that lasts >= ``min_duration_s`` (20 ms: two samples at 100 Hz)
-and travels >= ``min_travel_m`` (default 0: the speed criterion alone, as issue 12 defines it);
+and travels >= ``min_travel_m`` (default 0: the speed criterion alone, as docs/validation.md defines it);
 shorter runs are *micro-slips* (reported, never required of a detector, and an onset alert on one
 still counts as false). ``partial_s`` is when, before the event, sliding elements first carry
 >= ``partial_load_fraction`` of the load with the foot still held.

@@ -1,4 +1,4 @@
-"""A randomised population of stances for validating the slip alerts (issue 12 item 2).
+"""A randomised population of stances for validating the slip alerts.
 
 Trials of ``stances_per_trial`` consecutive stances of one walker on one floor (so an online COF
 estimate can learn from a trial's earlier slides). Per trial: floor (dry, wet, soap, oil-like),

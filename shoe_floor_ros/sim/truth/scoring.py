@@ -1,7 +1,7 @@
 """Scoring alert streams against truth slip events (docs/validation.md, "Scoring").
 
 - an onset alert *hits* a true event when it is decided within [onset - ``early_s``, onset +
-  ``late_s``] (issue 12: within +100 ms; ``early_s`` = 30 ms accepts an alert that anticipates
+  ``late_s``] (within +100 ms; ``early_s`` = 30 ms accepts an alert that anticipates
   the onset by up to three samples); the first hit of an event counts, every other onset alert
   (second alerts of one event, alerts on micro-slips or on held feet) is a *false onset*;
 - onset delay = decided stamp - true onset; termination delay = decided stamp of the first

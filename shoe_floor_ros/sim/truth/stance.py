@@ -28,7 +28,7 @@ from shoe_floor_ros.sim.truth.foundation import (
 )
 
 G_M_S2 = 9.81
-SLIDING_SPEED_M_S = 0.05          # truth: the foot slides above this speed (issue 12)
+SLIDING_SPEED_M_S = 0.05          # truth: the foot slides above this speed
 BACKENDS: dict[str, Callable[..., None]] = {"numba": brush_numba.integrate,
                                             "numpy": brush_numpy.integrate}
 
