@@ -69,13 +69,14 @@ def node_params(params: dict[str, dict[str, Any]], fqn: str) -> dict[str, Any]:
     fqn = _normalise(fqn)
     merged: dict[str, Any] = {}
     for pattern, values in params.items():
-        if pattern != fqn and _matches(pattern, fqn):
+        if pattern != fqn and matches(pattern, fqn):
             merged.update(values)
     merged.update(params.get(fqn, {}))
     return merged
 
 
-def _matches(pattern: str, fqn: str) -> bool:
+def matches(pattern: str, fqn: str) -> bool:
+    """Does node-name pattern ``pattern`` (rcl wildcards) match ``fqn``?"""
     # rcl semantics: '**' matches any number of tokens, '*' one token
     pat = pattern.replace("/**", "\0").replace("*", "[!/]*").replace("\0", "*")
     return fnmatch.fnmatchcase(fqn, pat)
