@@ -35,7 +35,7 @@ class Capture(Stage):
 def _run(feed: str) -> dict[str, list]:
     params = load_params_file(ROOT / "config" / "graph.yaml")
     for fqn, values in floor_overrides("soap", ("left",)).items():
-        params[fqn].update(values)
+        params.setdefault(fqn, {}).update(values)   # an exact entry over /*/<node>
     cap = Capture()
     pipe = Pipeline([*build_stages(params, ["left"], ["rcof", "pressure", "slip"]), cap])
     if feed == "messages":

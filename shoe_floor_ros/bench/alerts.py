@@ -83,7 +83,7 @@ def _run(bag: Path, overrides: dict[str, Any]) -> tuple[list[Any], float]:
 
     params = load_params_file(config_file("graph.yaml"))
     fqn = "/left/slip_predictor"
-    params[fqn] = {**params[fqn], **floor_overrides("soap", ["left"])[fqn], **overrides}
+    params[fqn] = {**params.get(fqn, {}), **floor_overrides("soap", ["left"])[fqn], **overrides}
     stages = build_stages(params, ["left"], ["pressure", "slip"])
     pipe = Pipeline(stages)
     pipe.run_bag(bag, progress=False)
