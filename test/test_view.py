@@ -38,9 +38,9 @@ FRAME_TOPICS = {"/camera/image_compressed"}
 def _soap_config(tmp_path: Path) -> Path:
     params = yaml.safe_load(CONFIG.read_text())
     for fqn, values in floor_overrides("soap", ("left", "right")).items():
-        params[fqn]["ros__parameters"].update(values)
+        params.setdefault(fqn, {"ros__parameters": {}})["ros__parameters"].update(values)  # over /*/
     path = tmp_path / "soap.yaml"
-    path.write_text(yaml.safe_dump(params))
+    path.write_text(yaml.safe_dump(params, sort_keys=False))
     return path
 
 
