@@ -21,9 +21,8 @@ from shoe_floor_ros.msgconv.pressure import (
     rosbags_pressure_types,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.processors.values import (
-    Stamped,
-    StampedWrench,
     decode_contour,
     decode_psecr,
     decode_wrench,

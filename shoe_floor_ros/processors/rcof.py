@@ -32,7 +32,8 @@ from shoe_floor_ros.msgconv.rcof import (
     to_ns,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
-from shoe_floor_ros.processors.values import Stamped, StampedWrench, decode_wrench
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.processors.values import decode_wrench
 
 STATE, EVENTS, STEPS, ALERTS = "rcof/state", "gait/events", "gait/steps", "rcof/alerts"
 WRENCH_QUEUE_DEPTH = 200   # samples (0.2 s at 1 kHz): a short stall delays, does not drop

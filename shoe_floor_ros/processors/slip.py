@@ -27,9 +27,8 @@ from shoe_floor_ros.msgconv.friction import (
     rosbags_friction_types,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.processors.values import (
-    Stamped,
-    StampedWrench,
     decode_dots,
     decode_pressure_field,
     decode_wrench,

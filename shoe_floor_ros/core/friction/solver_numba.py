@@ -39,7 +39,7 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
         sx_ = px[i] - prx[i]
         sy_ = py[i] - pry[i]
         e += cap[i] * math.sqrt(sx_ * sx_ + sy_ * sy_)
-    return e
+    return e  # type: ignore[no-any-return]  # numba-compiled: float(e) is not nopython-safe
 
 
 @njit(cache=True)

@@ -54,7 +54,7 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
         sx_ = px[i] - prx[i]
         sy_ = py[i] - pry[i]
         e += cap[i] * math.sqrt(sx_ * sx_ + sy_ * sy_)
-    return e
+    return float(e)
 
 
 def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,

@@ -10,10 +10,16 @@ sum p c^2 equals the normal force.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shoe_floor_ros.core.grid import GridField, GridSpec
+
+if TYPE_CHECKING:   # the predictor imports this module's helpers: no import cycle at run time
+    from shoe_floor_ros.core.friction.alerts import Alert
+    from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+    from shoe_floor_ros.core.friction.solver import FrictionResult
 
 
 def _lognormal(x: np.ndarray, peak_m: float, sigma: float) -> np.ndarray:
@@ -137,14 +143,14 @@ def gait_profiles(kind: str, dt_s: float = 0.01, stance_s: float = 0.65
 @dataclass
 class StanceRun:
     samples: list[StanceSample]
-    results: list            # FrictionResult | None per sample
-    alerts: list             # every Alert, in order
+    results: list[FrictionResult | None]   # per sample
+    alerts: list[Alert]                    # every Alert, in order
 
-    def first(self, kind: str):  # -> Alert | None
+    def first(self, kind: str) -> Alert | None:
         return next((a for a in self.alerts if a.type == kind), None)
 
 
-def run_stance(kind: str, predictor_cfg, cell_size_m: float = 0.004, width_m: float = 0.09,
+def run_stance(kind: str, predictor_cfg: SlipPredictorConfig | None, cell_size_m: float = 0.004, width_m: float = 0.09,
                t0_ns: int = 1_000_000_000) -> StanceRun:
     """Feed a synthetic gait (:func:`gait_profiles`) through a :class:`SlipPredictor`."""
     from shoe_floor_ros.core.friction.predictor import SlipPredictor
@@ -152,7 +158,8 @@ def run_stance(kind: str, predictor_cfg, cell_size_m: float = 0.004, width_m: fl
     _t, rcof, fz = gait_profiles(kind)
     pred = SlipPredictor(predictor_cfg)
     samples = stance(rcof, fz)
-    results, alerts = [], []
+    results: list[FrictionResult | None] = []
+    alerts: list[Alert] = []
     for s in samples:
         fld = footprint_field(s.contact_length_m, width_m, cell_size_m, s.fz_n, s.heel_fraction,
                               x0_m=s.contact_x0_m)

@@ -65,4 +65,4 @@ def decode_record(data: bytes) -> RdtRecord:
     if len(data) != RECORD_SIZE:
         raise ProtocolError("size", f"RDT record is {len(data)} bytes, expected {RECORD_SIZE}")
     rdt_seq, ft_seq, status, *counts = _RECORD.unpack(data)
-    return RdtRecord(rdt_seq, ft_seq, status, tuple(counts))  # type: ignore[arg-type]
+    return RdtRecord(rdt_seq, ft_seq, status, tuple(counts))

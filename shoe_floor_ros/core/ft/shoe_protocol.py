@@ -69,4 +69,4 @@ def decode(data: bytes) -> ShoeFtPacket:
     _, version, sensor_id, seq, dev_ns, *ch, status = _BODY.unpack_from(data)
     if not all(math.isfinite(c) for c in ch):
         raise ProtocolError("nonfinite", f"channel values not finite: {ch}")
-    return ShoeFtPacket(sensor_id, seq, dev_ns, tuple(ch), status, version)  # type: ignore[arg-type]
+    return ShoeFtPacket(sensor_id, seq, dev_ns, tuple(ch), status, version)

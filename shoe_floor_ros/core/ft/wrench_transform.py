@@ -53,7 +53,7 @@ class SensorPose:
         r = np.asarray(self._r)
         f = np.asarray(w[:3], dtype=float)
         t = np.asarray(w[3:], dtype=float) - np.cross(self.position_m, f)
-        return tuple(np.concatenate([r.T @ f, r.T @ t]).tolist())  # type: ignore[return-value]
+        return tuple(np.concatenate([r.T @ f, r.T @ t]).tolist())
 
 
 def sum_wrenches(parts: Sequence[Sequence[float]]) -> Vec6:

@@ -108,5 +108,7 @@ def evaluate_shape(u: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
     order = c.shape[-1] - 1
     V = npleg.legvander(u, order)                                    # (ny, nx, N+1)
     if c.ndim == 1:
-        return V @ c
-    return np.einsum("yxi,xi->yx", V, c)
+        out: np.ndarray = V @ c
+        return out
+    field: np.ndarray = np.einsum("yxi,xi->yx", V, c)
+    return field

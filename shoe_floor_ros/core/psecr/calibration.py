@@ -71,4 +71,5 @@ class PsecrCalibration:
     def invert(self, force_n: np.ndarray) -> np.ndarray:
         """Raw values that calibrate to ``force_n`` (emulators); clipped to the curve's range."""
         f = np.clip(np.asarray(force_n, float) / self._gain, self._cf[0], self._cf[-1])
-        return np.interp(f, self._cf, self._cr) + self._offset
+        raw: np.ndarray = np.interp(f, self._cf, self._cr) + self._offset
+        return raw

@@ -83,5 +83,6 @@ def layout_yaml(lay: PsecrLayout) -> str:
     head = ("# 32 PSECR units of the left sole in shoe_left (x forward from the heel tip, y left) [m];\n"
             "# section = transverse section index (SFI Sec. 3.1). The right sole mirrors y.\n"
             "# Generated from shoe_floor_ros.core.psecr.layout.default_layout().\n")
-    return head + yaml.safe_dump({"sole_length_m": SOLE_LENGTH_M, "units": units}, sort_keys=False,
-                                 default_flow_style=None)
+    body = yaml.safe_dump({"sole_length_m": SOLE_LENGTH_M, "units": units}, sort_keys=False,
+                          default_flow_style=None)
+    return head + str(body)

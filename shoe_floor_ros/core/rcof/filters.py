@@ -29,7 +29,9 @@ def design_lowpass(cutoff_hz: float, sample_rate_hz: float, order: int = 2) -> N
         raise ValueError(f"cutoff {cutoff_hz} Hz must be below Nyquist ({0.5 * sample_rate_hz} Hz)")
     if order < 1:
         raise ValueError(f"filter order must be >= 1, got {order}")
-    return _signal().butter(order, cutoff_hz, btype="low", fs=sample_rate_hz, output="sos")
+    sos: NDArray[np.float64] = _signal().butter(order, cutoff_hz, btype="low", fs=sample_rate_hz,
+                                                output="sos")
+    return sos
 
 
 class CausalLowpass:
@@ -54,6 +56,7 @@ class CausalLowpass:
         x = np.asarray(x, dtype=np.float64).reshape(self.n_channels, 1)
         if self._zi is None:
             self._zi = self._zi_unit[:, None, :] * x[None, :, :]
+        y: NDArray[np.float64]
         y, self._zi = self._sig.sosfilt(self.sos, x, axis=1, zi=self._zi)
         return y[:, 0]
 
@@ -64,6 +67,7 @@ class CausalLowpass:
             return x.copy()
         if self._zi is None:
             self._zi = self._zi_unit[:, None, :] * x[0][None, :, None]
+        y: NDArray[np.float64]
         y, self._zi = self._sig.sosfilt(self.sos, x.T, axis=1, zi=self._zi)
         return y.T
 
@@ -83,7 +87,8 @@ def zero_lag_lowpass(x: NDArray[np.float64], sample_rate_hz: float, cutoff_hz: f
     padlen = min(3 * (2 * len(sos) + 1), max(len(x) - 1, 0))
     if len(x) < 2:
         return x.copy()
-    return _signal().sosfiltfilt(sos, x, axis=0, padlen=padlen)
+    y: NDArray[np.float64] = _signal().sosfiltfilt(sos, x, axis=0, padlen=padlen)
+    return y
 
 
 def estimate_sample_rate_hz(t_s: NDArray[np.float64]) -> float:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import cv2
 import numpy as np
@@ -104,7 +105,7 @@ class CameraModel:
         m1, m2 = self._undistort_maps
         return cv2.remap(img, m1, m2, cv2.INTER_LINEAR)
 
-    def to_camera_info_fields(self) -> dict:
+    def to_camera_info_fields(self) -> dict[str, Any]:
         """Fields of a sensor_msgs/CameraInfo (plumb_bob / rational_polynomial)."""
         k = self.camera_matrix
         p = np.hstack([k, np.zeros((3, 1))])

@@ -64,7 +64,8 @@ def _offset_polygon(poly: np.ndarray, dist: float) -> np.ndarray:
 
     nv = normal(e_next) + normal(e_prev)
     nv /= np.maximum(np.hypot(nv[:, 0], nv[:, 1]), 1e-12)[:, None]
-    return poly + dist * nv
+    out: np.ndarray = poly + dist * nv
+    return out
 
 
 def _ring_centre_line(mask: np.ndarray, min_area: float, eps: float

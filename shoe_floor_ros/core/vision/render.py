@@ -127,7 +127,8 @@ def contact_patch(layout: SoleLayout, x_from_m: float, x_to_m: float,
         poly = _clip_halfplane(poly, sign, lim)
         if len(poly) < 3:
             return np.zeros((0, 2))
-    return poly
+    out: np.ndarray = poly
+    return out
 
 
 def _clip_halfplane(poly: np.ndarray, sign: float, lim: float) -> np.ndarray:
@@ -188,7 +189,8 @@ def lighting_gain(width: int, height: int, amplitude: float) -> np.ndarray:
     v = np.linspace(-1.0, 1.0, height, dtype=np.float32)
     g = 0.5 * u[None, :] + 0.3 * v[:, None] - 0.2 * (u[None, :] ** 2 + v[:, None] ** 2)
     g /= max(float(np.max(np.abs(g))), 1e-9)
-    return 1.0 + amplitude * g
+    gain: np.ndarray = 1.0 + amplitude * g
+    return gain
 
 
 def render_frame(pose: tuple[float, float, float], contact_polygon_shoe_m: np.ndarray | None,

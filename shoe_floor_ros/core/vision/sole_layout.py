@@ -64,7 +64,8 @@ def points_in_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     cond = (y0 > y) != (y1 > y)
     with np.errstate(divide="ignore", invalid="ignore"):
         xc = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-    return (np.count_nonzero(cond & (x < xc), axis=1) % 2) == 1
+    inside: np.ndarray = (np.count_nonzero(cond & (x < xc), axis=1) % 2) == 1
+    return inside
 
 
 def distance_to_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
@@ -75,7 +76,8 @@ def distance_to_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     ab = b - a
     t = np.clip(np.sum((pts - a) * ab, axis=2) / np.maximum(np.sum(ab * ab, axis=2), 1e-30), 0, 1)
     d = pts - (a + t[..., None] * ab)
-    return np.sqrt(np.min(np.sum(d * d, axis=2), axis=1))
+    dist: np.ndarray = np.sqrt(np.min(np.sum(d * d, axis=2), axis=1))
+    return dist
 
 
 def sole_outline(p: SoleLayoutParams, n_per_side: int = 80) -> np.ndarray:
