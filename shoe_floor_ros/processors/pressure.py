@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.pressure.estimator import PressureEstimate
 from shoe_floor_ros.core.pressure.stream import FootPressure, PressureStreamConfig, Wrench3
 from shoe_floor_ros.msgconv.pressure import (
@@ -21,7 +22,6 @@ from shoe_floor_ros.msgconv.pressure import (
     rosbags_pressure_types,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.processors.values import (
     decode_contour,
     decode_psecr,

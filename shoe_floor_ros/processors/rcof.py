@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.rcof.gait_events import GaitEvent
 from shoe_floor_ros.core.rcof.monitor import (
@@ -32,7 +33,6 @@ from shoe_floor_ros.msgconv.rcof import (
     to_ns,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.processors.values import decode_wrench
 
 STATE, EVENTS, STEPS, ALERTS = "rcof/state", "gait/events", "gait/steps", "rcof/alerts"

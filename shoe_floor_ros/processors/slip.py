@@ -18,6 +18,7 @@ from shoe_floor_ros.core.friction.alerts import Alert
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
 from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.pairing import StampPairer, VisionLatch
 from shoe_floor_ros.msgconv.friction import (
@@ -27,7 +28,6 @@ from shoe_floor_ros.msgconv.friction import (
     rosbags_friction_types,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.processors.values import (
     decode_dots,
     decode_pressure_field,

@@ -150,8 +150,8 @@ class StanceRun:
         return next((a for a in self.alerts if a.type == kind), None)
 
 
-def run_stance(kind: str, predictor_cfg: SlipPredictorConfig | None, cell_size_m: float = 0.004, width_m: float = 0.09,
-               t0_ns: int = 1_000_000_000) -> StanceRun:
+def run_stance(kind: str, predictor_cfg: SlipPredictorConfig | None, cell_size_m: float = 0.004,
+               width_m: float = 0.09, t0_ns: int = 1_000_000_000) -> StanceRun:
     """Feed a synthetic gait (:func:`gait_profiles`) through a :class:`SlipPredictor`."""
     from shoe_floor_ros.core.friction.predictor import SlipPredictor
 
