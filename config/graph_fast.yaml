@@ -98,6 +98,7 @@
         min_normal_force_n: 20.0
         rcof_gate_n: 50.0
         unloading_fraction: 0.3
+        fused: true
         sole: {shore_a: 70.0, thickness_m: 0.005, youngs_pa: 0.0}
         solver: {relaxation: 1.3, tolerance_n: 1.0e-05, tolerance_rel: 0.0001, max_iterations: 300, ramp_step_n: 5.0,
           substeps: 1, collective: true}
@@ -194,6 +195,7 @@
         min_normal_force_n: 20.0
         rcof_gate_n: 50.0
         unloading_fraction: 0.3
+        fused: true
         sole: {shore_a: 70.0, thickness_m: 0.005, youngs_pa: 0.0}
         solver: {relaxation: 1.3, tolerance_n: 1.0e-05, tolerance_rel: 0.0001, max_iterations: 300, ramp_step_n: 5.0,
           substeps: 1, collective: true}
