@@ -41,7 +41,7 @@ MIRRORS: list[tuple[str, int]] = [
     ("DotField.DOT_SLIP", friction.DOT_SLIP),
     *[(f"SlipAlert.TYPE_{k.upper()}", v) for k, v in friction.ALERT_TYPES.items()],
     *[(f"SlipAlert.{n}", getattr(alerts, n))
-      for n in ("SOURCE_MODEL", "SOURCE_RCOF", "SOURCE_VISION")],
+      for n in ("SOURCE_MODEL", "SOURCE_RCOF", "SOURCE_VISION", "SOURCE_FUSED")],
     ("SlipAlert.TYPE_ONSET", rcof.TYPE_ONSET),
     ("SlipAlert.SOURCE_RCOF", rcof.SOURCE_RCOF),
     ("RcofState.PHASE_SWING", rcof.PHASE_SWING),

@@ -32,11 +32,10 @@ from pathlib import Path
 from typing import Any
 
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.resources import bags_dir, config_file
 from shoe_floor_ros.study.inputs import Trial, discover
 from shoe_floor_ros.study.run import machine_workers, open_client, run_study, run_trial
 
-ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_CONFIG = ROOT / "config" / "graph.yaml"
 FEET = ("left", "right")
 
 
@@ -82,12 +81,14 @@ def _cluster_pass(workers: int, trials: list[Trial], out: Path, params: dict[str
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench study") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("inputs", nargs="*", default=[str(ROOT / "bags")],
+    ap.add_argument("inputs", nargs="*", default=None,
                     help="trials (default: the committed bags)")
-    ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    ap.add_argument("--config", type=Path, default=None, help="params file (default: config/graph.yaml)")
     ap.add_argument("--noop", type=int, default=200, help="no-op tasks for the scheduler round trip")
     ap.add_argument("--repeat", type=int, default=2, help="timed passes per configuration (best kept)")
     args = ap.parse_args(argv)
+    args.inputs = args.inputs or [str(bags_dir())]
+    args.config = args.config or config_file("graph.yaml")
 
     params = load_params_file(args.config)
     trials = discover(args.inputs)

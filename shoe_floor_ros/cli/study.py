@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from shoe_floor_ros.cli.analyze import DEFAULT_CONFIG
+from shoe_floor_ros.resources import config_file
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,7 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "done before with the same input and config is skipped.")
     p.add_argument("inputs", nargs="+", help="bag directories, lab files, or directories of them")
     p.add_argument("--out", required=True, help="study directory (manifest, tables, report, trials/)")
-    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="params file (thresholds, models)")
+    p.add_argument("--config", default=str(config_file("graph.yaml")), help="params file (thresholds, models)")
     p.add_argument("--feet", nargs="*", default=["left", "right"])
     p.add_argument("--floor", choices=["dry", "soap"], default=None,
                    help="floor condition for every trial (sets the available COF, as analyze --floor)")

@@ -8,7 +8,7 @@ Outputs: ``friction/field`` (stamp = the input sample's) and ``slip/alerts`` (``
 = triggering sample, ``header.stamp`` = publish time live, trigger time offline).
 
 With ``fused`` (default), every total wrench also goes, unpaired and undecimated, through the
-fused wrench detector (:class:`~shoe_floor_ros.core.friction.fused.FusedSlipDetector`, issue 12,
+fused wrench detector (:class:`~shoe_floor_ros.core.friction.fused.FusedSlipDetector`,
 docs/validation.md); its alerts go out on the same ``slip/alerts`` with ``source`` SOURCE_FUSED
 (its own emitter and sequence). It uses the predictor's configured COF (``mu_static``,
 ``mu_dynamic``: live parameters, so ``shoe-floor floor set`` reaches it; a change restarts its

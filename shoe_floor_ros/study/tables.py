@@ -11,7 +11,7 @@ Slip onsets, partial slips, terminations: the slip predictor's alerts (``alerts.
 ``fused_onsets``: the fused wrench detector's onsets (same file, source ``fused``); ``rcof_alerts``:
 the RCOF monitor's threshold alerts.
 
-Peak RCOF of a step = ``peak_rcof_weight_acceptance`` (seed 002: the weight-acceptance peak is
+Peak RCOF of a step = ``peak_rcof_weight_acceptance`` (WEAR: the weight-acceptance peak is
 the friction demand that predicts slips), full steps only (``partial`` = 0: a step cut by the
 recording's start or end has no trustworthy peak).
 """
