@@ -21,7 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "done before with the same input and config is skipped.")
     p.add_argument("inputs", nargs="+", help="bag directories, lab files, or directories of them")
     p.add_argument("--out", required=True, help="study directory (manifest, tables, report, trials/)")
-    p.add_argument("--config", default=str(config_file("graph.yaml")), help="params file (thresholds, models)")
+    p.add_argument("--config", default=str(config_file("graph.yaml")),
+                   help="params file (thresholds, models)")
     p.add_argument("--feet", nargs="*", default=["left", "right"])
     p.add_argument("--floor", choices=["dry", "soap"], default=None,
                    help="floor condition for every trial (sets the available COF, as analyze --floor)")
