@@ -182,7 +182,7 @@ def test_malformed_image_raises_clear_error(bad: np.ndarray) -> None:
 
 
 def test_explicit_frame_decimation_is_counted_not_missed() -> None:
-    """frame_decimation = 2 (issue 13): every other frame processed, the skipped ones reported as
+    """frame_decimation = 2: every other frame processed, the skipped ones reported as
     decimated, not as missing; a frame that never arrived is still counted missing."""
     from shoe_floor_ros.core.interfaces import Stamped
     from shoe_floor_ros.core.vision.pipeline import ContourExtractorConfig
