@@ -14,12 +14,12 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
-from shoe_floor_ros.gaitdata.location import gait_data_dir
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.bag.writer import BagWriter
 from shoe_floor_ros.cli.main import main as cli
 from shoe_floor_ros.config import load_params_file
+from shoe_floor_ros.resources import gait_data_dir
 from shoe_floor_ros.study.inputs import config_hash, discover, input_hash
 from shoe_floor_ros.study.manifest import Manifest
 
