@@ -21,10 +21,11 @@ import time
 from pathlib import Path
 
 from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.resources import bags_dir
 from shoe_floor_ros.ros.launcher import NodeSpec, device_command
-from shoe_floor_ros.ros.livegraph import ROOT, LiveGraph
+from shoe_floor_ros.ros.livegraph import LiveGraph
 
-DEFAULT_BAG = ROOT / "bags" / "delayed_slip_soap"
+DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
 
 
 def _wait_for_line(path: Path, text: str, count: int, timeout_s: float) -> bool:
@@ -39,12 +40,14 @@ def _wait_for_line(path: Path, text: str, count: int, timeout_s: float) -> bool:
 def main(argv: list[str] | None = None, prog: str = "shoe-floor demo") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bag", type=Path, default=DEFAULT_BAG, help="recording the emulators stream")
+    ap.add_argument("--bag", type=Path, default=None,
+                    help=f"recording the emulators stream (default: bags/{DEFAULT_BAG})")
     ap.add_argument("--floor", choices=["soap", "dry"], default="soap", help="floor condition (mu)")
     ap.add_argument("--duration-s", type=float, default=6.0, help="seconds of live streaming")
     ap.add_argument("--rate-hz", type=float, default=100.0, help="sensor rate (100..1000)")
     ap.add_argument("--out", type=Path, default=Path("demo_out"), help="output directory")
     args = ap.parse_args(argv)
+    args.bag = args.bag or bags_dir() / DEFAULT_BAG
 
     out = args.out
     if out.exists():

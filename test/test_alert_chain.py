@@ -44,7 +44,7 @@ class Capture(Stage):
 
 def _params(floor: str) -> dict:
     params = load_params_file(CONFIG)
-    params["/left/slip_predictor"].update(FLOORS[floor])
+    params.setdefault("/left/slip_predictor", {}).update(FLOORS[floor])  # over /*/slip_predictor
     return params
 
 

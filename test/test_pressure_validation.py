@@ -1,4 +1,4 @@
-"""Consistency checks (issue 4 item 4; seed 000 Fig. 8 pattern): from a field of the estimator's
+"""Consistency checks (SFI Fig. 8 pattern): from a field of the estimator's
 own family (log-normal x Legendre, sections at the estimator's positions) the estimator recovers
 the COP within a few mm and the peak locations within one cell at S = 12 % (single heel peak),
 46 % (double heel/toe peak) and 92 % (single toe peak). The total force is not checked: the

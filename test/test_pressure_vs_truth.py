@@ -1,4 +1,4 @@
-"""The normal-load estimator against fields outside its family (issue 12 item 4): sigma held per
+"""The normal-load estimator against fields outside its family: sigma held per
 stance vs per frame, and ``shoe-floor bench pressure_truth`` on a small run."""
 
 from __future__ import annotations

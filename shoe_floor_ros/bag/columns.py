@@ -1,4 +1,4 @@
-"""Bag topics decoded as NumPy columns, without a Python object per message (issue 13 item 4).
+"""Bag topics decoded as NumPy columns, without a Python object per message.
 
 A topic whose messages all have the same CDR layout (same serialised length, the same string and
 sequence lengths: a sensor topic with a fixed frame id and fixed-length arrays) is one

@@ -1,11 +1,11 @@
-"""``shoe-floor bench latency``: the whole graph live on this machine (issues 9, 13).
+"""``shoe-floor bench latency``: the whole graph live on this machine.
 
 Emulators stream the delayed-slip bag over UDP (shoe protocol, both F/T sensors, and PSECR) into
 the fused ``alert_chain`` (``--graph fast``, the default; docs/latency.md) or into ft_driver,
 psecr_reader -> pressure_estimator -> slip_predictor, rcof_monitor, one process per node
 (``--graph nodes``); with the camera on, camera_source publishes 1024x1024 mono8 frames at 112 fps
 to contour_extractor at the same time (niced, pinned to ``--camera-cpus``). A probe subscriber in
-this process records receive times. Protocol (issue 13): configurations 100 Hz, 100 Hz + camera
+this process records receive times. Protocol: configurations 100 Hz, 100 Hz + camera
 and 1 kHz, each ``--runs`` 5 runs of ``--duration-s`` 20 s; every figure is the median over the
 runs of each run's percentile.
 
@@ -61,10 +61,10 @@ from typing import Any
 import numpy as np
 
 from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.resources import bags_dir
 from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
 
-ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_BAG = ROOT / "bags" / "delayed_slip_soap"
+DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
 
 
 def pct(a: list[float], q: float) -> float:
@@ -280,7 +280,7 @@ def _med(values: list[float]) -> float:
 
 
 def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
-    """Median over the runs of each run's figures (the issue's protocol: median of 5 runs)."""
+    """Median over the runs of each run's figures (median of 5 runs)."""
     idle = [b["p99_ms"] for r in runs for b in r["platform_idle"]]
     idle50 = [b["p50_ms"] for r in runs for b in r["platform_idle"]]
     before = [r["platform_idle"][0]["p99_ms"] for r in runs]
@@ -342,7 +342,7 @@ def _print(label: str, s: dict[str, Any]) -> None:
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bag", type=Path, default=DEFAULT_BAG)
+    ap.add_argument("--bag", type=Path, default=None, help=f"bag (default: bags/{DEFAULT_BAG})")
     ap.add_argument("--graph", choices=("fast", "nodes"), default="fast",
                     help="fast = the fused alert_chain (config/graph_fast.yaml); nodes = one process "
                          "per node (config/graph.yaml)")
@@ -368,6 +368,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
                     help="comparison mode: PAIRS x (a run of the first of --configs without, then "
                          "with shoe-floor view and a client subscribed to everything); bench/_viewer.py")
     args = ap.parse_args(argv)
+    args.bag = args.bag or bags_dir() / DEFAULT_BAG
     # a DDS domain of its own (unless one is set): another graph on the machine must not answer
     # the probe (its alerts, its camera diagnostics)
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(120, 200)))

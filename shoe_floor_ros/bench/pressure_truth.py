@@ -1,5 +1,5 @@
 """``shoe-floor bench pressure_truth``: the normal-load estimator against fields outside its
-family (issue 12 item 4; docs/validation.md, "Pressure").
+family (docs/validation.md, "Pressure").
 
 Cases (frames from 10 % to 90 % of stance, every 20 ms):
 

@@ -1,6 +1,6 @@
 """``shoe-floor bench stale``: how fast a driver reports a stopped stream, and its recovery.
 
-Issues 3 and 4: a device stream that stops must turn the driver's ``/diagnostics`` status ERROR
+The requirement: a device stream that stops must turn the driver's ``/diagnostics`` status ERROR
 within 100 ms and back to OK by itself when it resumes. For each driver (ft_driver, shoe protocol,
 two sensors at 1 kHz; psecr_reader at 100 Hz) a sender in this process streams in bursts and
 falls silent ``--gaps`` times; the driver runs in its own process with its periodic diagnostics

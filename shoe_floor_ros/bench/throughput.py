@@ -1,5 +1,5 @@
 """``shoe-floor bench throughput``: offline analysis speed as x real time, with and without the
-camera (issue 9).
+camera.
 
 The whole offline pipeline (``shoe-floor analyze`` stages: RCOF, pressure, friction/slip, and the
 vision stage on ``/camera/image_compressed`` when the camera is on) runs over a bag repeated
@@ -24,10 +24,9 @@ from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.offline.column_feed import column_envelopes
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline
+from shoe_floor_ros.resources import bags_dir, config_file
 
-ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_BAG = ROOT / "bags" / "delayed_slip_soap"
-DEFAULT_CONFIG = ROOT / "config" / "graph.yaml"
+DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
 CAMERA_TOPICS = ("/camera/image_raw", "/camera/image_compressed")
 
 
@@ -71,10 +70,13 @@ def _end_to_end(stages_fn, bag: Path, feed: str) -> float:  # type: ignore[no-un
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bag", type=Path, default=DEFAULT_BAG, help="bag (with camera frames)")
-    ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    ap.add_argument("--bag", type=Path, default=None,
+                    help=f"bag with camera frames (default: bags/{DEFAULT_BAG})")
+    ap.add_argument("--config", type=Path, default=None, help="params file (default: config/graph.yaml)")
     ap.add_argument("--repeat", type=int, default=3, help="timed passes per configuration")
     args = ap.parse_args(argv)
+    args.bag = args.bag or bags_dir() / DEFAULT_BAG
+    args.config = args.config or config_file("graph.yaml")
 
     from shoe_floor_ros.offline.stages import build_stages
 
@@ -105,7 +107,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         rows.append((label, 1e3 * best, x))
         figures["x_realtime_camera" if camera else "x_realtime_no_camera"] = round(x, 2)
 
-    # end to end without camera (issue 13 item 4): read + decode + analyse, messages vs columns
+    # end to end without camera: read + decode + analyse, messages vs columns
     e2e: dict[str, float] = {}
     for feed in ("messages", "columns"):
         e2e[feed] = min(_end_to_end(analysis, args.bag, feed) for _ in range(args.repeat))

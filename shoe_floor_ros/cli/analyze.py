@@ -9,15 +9,15 @@ from pathlib import Path
 
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.offline.stages import build_stages
-
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "graph.yaml"
+from shoe_floor_ros.resources import config_file
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("analyze", help="run the core pipeline over a bag offline, write CSVs/report")
     p.add_argument("bag")
     p.add_argument("--out", default=None, help="output directory (CSV files, report.html)")
-    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="params file (thresholds, models)")
+    p.add_argument("--config", default=None,
+                   help="params file (thresholds, models; default: the installed config/graph.yaml)")
     p.add_argument("--feet", nargs="*", default=["left", "right"])
     p.add_argument("--floor", default=None, metavar="dry|soap|MU_S,MU_K",
                    help="floor condition (available COF of the slip and RCOF models); default: "
@@ -31,9 +31,10 @@ def run(args: argparse.Namespace) -> int:
     from shoe_floor_ros.offline.floor import ANALYSIS_KEY, resolve
     from shoe_floor_ros.offline.pipeline import Pipeline
 
-    params = load_params_file(args.config) if args.config else {}
+    cfg = args.config or str(config_file("graph.yaml"))
+    params = load_params_file(cfg)
     try:
-        floor = resolve(args.floor, args.bag, params, args.config, args.feet)
+        floor = resolve(args.floor, args.bag, params, cfg, args.feet)
     except ValueError as exc:
         print(f"shoe-floor analyze: --floor: {exc}", file=sys.stderr)
         return 2

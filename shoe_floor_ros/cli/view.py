@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "graph.yaml"
+from shoe_floor_ros.resources import config_file
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -17,7 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "network, unauthenticated: docs/view.md)")
     p.add_argument("--port", type=int, default=8765, help="TCP port (0 = any free port, printed)")
     p.add_argument("--feet", nargs="+", default=["left", "right"], choices=["left", "right"])
-    p.add_argument("--params-file", default=str(DEFAULT_CONFIG),
+    p.add_argument("--params-file", default=str(config_file("graph.yaml")),
                    help="graph params: the floor's COF until a /floor/condition arrives; the "
                         "models' parameters for --analyze")
     p.add_argument("--render-hz", type=float, default=15.0,

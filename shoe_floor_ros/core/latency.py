@@ -41,7 +41,7 @@ class LatencyStats:
 
 
 class StageStats:
-    """Per-stage durations of a node's path (issue 13 "where the time goes"): one bounded ring
+    """Per-stage durations of a node's path ("where the time goes"): one bounded ring
     of milliseconds per named stage, reported on ``/diagnostics`` as ``stage_<name>_p50_ms`` /
     ``_p99_ms`` / ``_n``. Durations are differences of host-clock (``time.time_ns``) or
     monotonic (``time.perf_counter_ns``) readings taken in-process, never mixed within a stage;

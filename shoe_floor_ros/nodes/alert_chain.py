@@ -1,4 +1,4 @@
-"""alert_chain: the fused low-latency alert chain of one foot (issue 13, docs/latency.md).
+"""alert_chain: the fused low-latency alert chain of one foot (docs/latency.md).
 
 One process, one reader thread, receives both F/T sensors (shoe protocol) and the PSECR array over
 UDP, decodes them (:class:`FtDriverCore`, :class:`PsecrReaderCore`) and runs pressure, friction,

@@ -114,7 +114,7 @@ class FtDriver(Node):
                 self.endpoints.append((UdpEndpoint(self.cfg.bind_host, port, self.cfg.allowed_sources,
                                                    max_datagram_bytes=512), s))
         self._latency_ns: dict[str, deque[int]] = {s: deque(maxlen=2000) for s in self.core.sensors}
-        # arrival of the datagram completing a trigger -> ft/total_wrench published (issue 13)
+        # arrival of the datagram completing a trigger -> ft/total_wrench published
         self.stages = StageStats(("decode_publish",))
         self._alive = dict.fromkeys(self.core.sensors, False)
         self._last_start_ns = dict.fromkeys(self.core.sensors, 0)

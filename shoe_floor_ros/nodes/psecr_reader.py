@@ -2,7 +2,7 @@
 
 Every frame is published (the socket is drained at each wake-up by a reader thread blocking in
 ``select``). Per unit: calibrated force [N] (0 where flagged), raw value, STATUS_* flags
-(saturated, dead), position in ``shoe_<foot>`` and transverse section (seed 000 Sec. 3.1).
+(saturated, dead), position in ``shoe_<foot>`` and transverse section (SFI Sec. 3.1).
 ``header.stamp`` = frame time on the host clock (device clock mapped online), ``receive_stamp`` =
 arrival. /diagnostics: rate, lost, malformed counts, clock offset, saturated / dead units; ERROR at
 once when the stream stops. The transport is :class:`shoe_floor_ros.io.udp.DatagramSource`; a
@@ -73,7 +73,7 @@ class PsecrReader(Node):
         self.endpoint = UdpEndpoint(self.cfg.bind_host, self.cfg.listen_port, self.cfg.allowed_sources,
                                     max_datagram_bytes=protocol.frame_size(self.cfg.n_units) + 64)
         self._alive = False
-        self.stages = StageStats(("decode_publish",))   # datagram arrival -> published (issue 13)
+        self.stages = StageStats(("decode_publish",))   # datagram arrival -> published
         self._rate = (time.monotonic(), 0, 0.0)
         self.diag = Diagnostics(self, self.cfg.diagnostics_period_s, hardware_id=f"{self.cfg.foot} PSECR")
         self.diag.add("psecr", self._diag)

@@ -1,4 +1,4 @@
-"""The offline pipeline's input without a Python message per sample (issue 13 item 4).
+"""The offline pipeline's input without a Python message per sample.
 
 The sensor topics of a bag (``WrenchStamped``, ``PsecrReadings``) are decoded as NumPy columns
 (:mod:`shoe_floor_ros.bag.columns`) and handed to the processor stages as the core values their

@@ -1,4 +1,4 @@
-"""The fused alert chain of one foot (issue 13): the pressure, slip and RCOF processors composed
+"""The fused alert chain of one foot: the pressure, slip and RCOF processors composed
 in one call per sample, values handed over in-process (no message built, no DDS hop).
 
 The same processors the separate nodes run (:class:`PressureProcessor`, :class:`SlipProcessor`,

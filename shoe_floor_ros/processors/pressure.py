@@ -1,6 +1,6 @@
 """Pressure processor: PSECR + wrenches (+ vision contour) -> ``pressure/field`` of one foot.
 
-Seed 000 Sec. 3.1 through :class:`~shoe_floor_ros.core.pressure.stream.FootPressure`: inputs are
+SFI Sec. 3.1 through :class:`~shoe_floor_ros.core.pressure.stream.FootPressure`: inputs are
 matched by header stamp within ``sync.window_s`` (:mod:`shoe_floor_ros.core.pressure.sync`); one
 PressureField (frame ``<foot>_contact``, stamp = the PSECR stamp) per matched PSECR frame. Bad
 frames are published with ``valid = false``, ``FLAG_BAD_INPUT`` and zeros.
@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.pressure.estimator import PressureEstimate
 from shoe_floor_ros.core.pressure.stream import FootPressure, PressureStreamConfig, Wrench3
 from shoe_floor_ros.msgconv.pressure import (
@@ -22,8 +23,6 @@ from shoe_floor_ros.msgconv.pressure import (
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
 from shoe_floor_ros.processors.values import (
-    Stamped,
-    StampedWrench,
     decode_contour,
     decode_psecr,
     decode_wrench,

@@ -1,6 +1,6 @@
 """RCOF processor: total wrench -> gated RCOF, gait events, step summaries, RCOF alerts.
 
-Seed 000 Sec. 1, 4 through :class:`~shoe_floor_ros.core.rcof.monitor.RcofMonitor`. Per sample
+SFI Sec. 1, 4 through :class:`~shoe_floor_ros.core.rcof.monitor.RcofMonitor`. Per sample
 ``rcof/state`` (stamp = input stamp); ``gait/events`` (stamp = the interpolated threshold
 crossing); ``gait/steps`` at each toe-off; ``rcof/alerts`` (SlipAlert TYPE_ONSET, SOURCE_RCOF)
 when RCOF exceeds ``available_cof``. The monitor's time base is seconds since the first sample's
@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.rcof.gait_events import GaitEvent
 from shoe_floor_ros.core.rcof.monitor import (
@@ -32,7 +33,7 @@ from shoe_floor_ros.msgconv.rcof import (
     to_ns,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
-from shoe_floor_ros.processors.values import Stamped, StampedWrench, decode_wrench
+from shoe_floor_ros.processors.values import decode_wrench
 
 STATE, EVENTS, STEPS, ALERTS = "rcof/state", "gait/events", "gait/steps", "rcof/alerts"
 WRENCH_QUEUE_DEPTH = 200   # samples (0.2 s at 1 kHz): a short stall delays, does not drop

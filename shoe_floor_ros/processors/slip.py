@@ -1,6 +1,6 @@
 """Slip processor: pressure field + total wrench (+ dot slip fraction) -> friction field, alerts.
 
-Seed 000 Sec. 3.2 (beam-spring network) and Sec. 4 (alerts) through
+SFI Sec. 3.2 (beam-spring network) and Sec. 4 (alerts) through
 :class:`~shoe_floor_ros.core.friction.predictor.SlipPredictor`. A pressure field is paired with
 the total wrench of the same stamp (it was computed from it, :class:`StampPairer`); the newest
 dot field's slip fraction is latched for samples near its stamp (:class:`VisionLatch`).
@@ -8,7 +8,7 @@ Outputs: ``friction/field`` (stamp = the input sample's) and ``slip/alerts`` (``
 = triggering sample, ``header.stamp`` = publish time live, trigger time offline).
 
 With ``fused`` (default), every total wrench also goes, unpaired and undecimated, through the
-fused wrench detector (:class:`~shoe_floor_ros.core.friction.fused.FusedSlipDetector`, issue 12,
+fused wrench detector (:class:`~shoe_floor_ros.core.friction.fused.FusedSlipDetector`,
 docs/validation.md); its alerts go out on the same ``slip/alerts`` with ``source`` SOURCE_FUSED
 (its own emitter and sequence). It uses the predictor's configured COF (``mu_static``,
 ``mu_dynamic``: live parameters, so ``shoe-floor floor set`` reaches it; a change restarts its
@@ -26,6 +26,7 @@ from shoe_floor_ros.core.friction.fused import FusedConfig, FusedSlipDetector
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
 from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.pairing import StampPairer, VisionLatch
 from shoe_floor_ros.msgconv.friction import (
@@ -36,8 +37,6 @@ from shoe_floor_ros.msgconv.friction import (
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
 from shoe_floor_ros.processors.values import (
-    Stamped,
-    StampedWrench,
     decode_dots,
     decode_pressure_field,
     decode_wrench,

@@ -1,4 +1,4 @@
-"""The fused graph's parameters (issue 13): one ``alert_chain`` per foot, its ``ft.*``, ``psecr.*``,
+"""The fused graph's parameters: one ``alert_chain`` per foot, its ``ft.*``, ``psecr.*``,
 ``chain.pressure.*``, ``chain.slip.*`` and ``chain.rcof.*`` groups taken from the separate nodes'
 entries of ``config/graph.yaml``, so the two graphs cannot drift apart. ``tools/gen_graph_fast.py``
 writes ``config/graph_fast.yaml`` from it (a test checks the file is current); ``LiveGraph(fused=
@@ -10,6 +10,8 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+from shoe_floor_ros.config import matches
+
 # group of the alert_chain entry -> the separate node whose parameters it takes
 SOURCES = (("ft", "ft_driver"), ("psecr", "psecr_reader"), ("chain.pressure", "pressure_estimator"),
            ("chain.slip", "slip_predictor"), ("chain.rcof", "rcof_monitor"))
@@ -18,11 +20,31 @@ RT_PRIORITY = 20          # above the drivers' 10
 RT_CPUS = [1]             # the chain's core; the camera pipeline is pinned off it (CPU 0)
 
 
+def _merge(into: dict[str, Any], new: dict[str, Any]) -> None:
+    for k, v in new.items():
+        if isinstance(v, dict) and isinstance(into.get(k), dict):
+            _merge(into[k], v)
+        else:
+            into[k] = copy.deepcopy(v)
+
+
+def node_entry(raw: dict[str, Any], fqn: str) -> dict[str, Any]:
+    """The nested ``ros__parameters`` node ``fqn`` gets from the raw params-file dict: matching
+    wildcard entries (``/*/slip_predictor``) first, its exact entry last (the rcl precedence)."""
+    out: dict[str, Any] = {}
+    exact = raw.get(fqn, {}).get("ros__parameters", {})
+    for pattern, body in raw.items():
+        if pattern != fqn and matches(pattern, fqn):
+            _merge(out, (body or {}).get("ros__parameters", {}) or {})
+    _merge(out, exact or {})
+    return out
+
+
 def fused_entry(raw: dict[str, Any], foot: str, rt_cpus: list[int] | None = None) -> dict[str, Any]:
     """``ros__parameters`` of ``/<foot>/alert_chain`` from the raw (nested) params-file dict."""
     out: dict[str, Any] = {"foot": foot}
     for group, node in SOURCES:
-        values = copy.deepcopy(raw.get(f"/{foot}/{node}", {}).get("ros__parameters", {}))
+        values = node_entry(raw, f"/{foot}/{node}")
         values.pop("reader_rt_priority", None)     # the chain's own rt_priority applies
         target = out
         for part in group.split(".")[:-1]:

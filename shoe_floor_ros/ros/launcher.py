@@ -114,7 +114,7 @@ def load_graph(path: str | Path) -> GraphSpec:
 
 
 def parse_cpus(graph: dict, path: Path) -> tuple[int, ...]:
-    """``background_cpus``: CPUs the background nodes are pinned to (issue 13: the camera
+    """``background_cpus``: CPUs the background nodes are pinned to (the camera
     pipeline off the alert chain's core); CPUs this machine lacks are dropped with a warning."""
     cpus = graph.get("background_cpus") or []
     if not isinstance(cpus, list) or not all(isinstance(c, int) and not isinstance(c, bool)

@@ -69,7 +69,7 @@ class ProcessorNode(Node):
         self.pubs: dict[str, Publisher] = {
             t: self.create_publisher(message_class(contract_topic(t).msgtype), t, for_topic(t))
             for t in self.proc.outputs}
-        # per-stage timing (issue 13, /diagnostics stage_<name>_*): dds_hop_<input> = take time -
+        # per-stage timing (/diagnostics stage_<name>_*): dds_hop_<input> = take time -
         # the writer's source timestamp (a two-argument callback gets rclpy's message info);
         # conversion_in / _out = decode / encode; compute = a processor step that produced
         # outputs (the model run: pressure estimate, friction solve, RCOF); input_wait =

@@ -1,4 +1,4 @@
-"""Real-time scheduling of a hot thread: SCHED_FIFO priority and CPU affinity (issue 13).
+"""Real-time scheduling of a hot thread: SCHED_FIFO priority and CPU affinity.
 
 Called by the thread itself (Linux applies both to the calling thread only, so the rest of the
 process, its executor and DDS threads, keeps normal scheduling and cannot starve it, nor be

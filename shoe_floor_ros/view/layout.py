@@ -16,9 +16,11 @@ from pathlib import Path
 
 import foxglove.layouts as fl
 
+from shoe_floor_ros.resources import source_root
 from shoe_floor_ros.view.channels import EVENTS_TOPIC, VIEW_PREFIX
 
-LAYOUT_FILE = Path(__file__).resolve().parents[2] / "config" / "foxglove_layout.json"
+#: the layout this module writes (the checkout's copy; installed: share/shoe_floor_ros/config)
+LAYOUT_FILE = (source_root() or Path.cwd()) / "config" / "foxglove_layout.json"
 FEET = ("left", "right")
 CAMERA_TOPIC = "/camera/image_compressed"
 COLOURS = {"left": ("#4e98e2", "#f5774d"), "right": ("#2ca02c", "#9467bd")}

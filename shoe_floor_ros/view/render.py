@@ -5,7 +5,7 @@ Every image covers the same fixed window of the ``<foot>_contact`` frame (docs/t
 "Frames": origin at the rear tip of the contact patch, x forward, y left) at a fixed scale, so
 images of successive samples are comparable: x runs to the right, y up (the foot seen from
 above, toe to the right). Colour scales are fixed too (not per frame) and drawn with their unit
-beside the map: pressure in kPa (``PressureField.pressure_pa``, seed 000 Sec. 3.1), friction as
+beside the map: pressure in kPa (``PressureField.pressure_pa``, SFI Sec. 3.1), friction as
 the tangential traction of each beam, |f_f| / cell area in kPa (``FrictionField.friction_*_n``,
 Sec. 3.2), and stick / slip per beam as three categories.
 """

@@ -1,4 +1,4 @@
-"""Numba kernel of the beam-spring solver (seed 000 Algorithm 1), ``@njit(cache=True)``.
+"""Numba kernel of the beam-spring solver (SFI Algorithm 1), ``@njit(cache=True)``.
 
 Statement for statement the algorithm of :mod:`.solver_numpy` (the plain reference, see its
 docstring for the formulation): the same functions, compiled. A test
@@ -39,7 +39,7 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
         sx_ = px[i] - prx[i]
         sy_ = py[i] - pry[i]
         e += cap[i] * math.sqrt(sx_ * sx_ + sy_ * sy_)
-    return e
+    return e  # type: ignore[no-any-return]  # numba-compiled: float(e) is not nopython-safe
 
 
 @njit(cache=True)

@@ -1,4 +1,4 @@
-"""Plain NumPy / Python-loop reference of the beam-spring solver (seed 000 Algorithm 1).
+"""Plain NumPy / Python-loop reference of the beam-spring solver (SFI Algorithm 1).
 
 The same algorithm, statement for statement, as :mod:`.solver_numba` (a test checks they agree
 to 1e-9); it is the baseline of ``shoe-floor bench friction``. Formulation (docs/friction.md):
@@ -54,7 +54,7 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
         sx_ = px[i] - prx[i]
         sy_ = py[i] - pry[i]
         e += cap[i] * math.sqrt(sx_ * sx_ + sy_ * sy_)
-    return e
+    return float(e)
 
 
 def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,

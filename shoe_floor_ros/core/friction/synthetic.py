@@ -1,8 +1,8 @@
 """Synthetic contact patches and stance GRF profiles for tests and ``shoe-floor bench friction``.
 
 Not a simulator (that is ``shoe_floor_ros/sim``): just enough shape to exercise the beam-spring
-model the way seed 000 Sec. 4 describes the stance. A footprint of length l_s along x (contact
-frame B, seed 000 Sec. 3.1), pressure = longitudinal heel/toe log-normal terms (Eq. 1) times a
+model the way SFI Sec. 4 describes the stance. A footprint of length l_s along x (contact
+frame B, SFI Sec. 3.1), pressure = longitudinal heel/toe log-normal terms (Eq. 1) times a
 lateral (1 - u^2) profile that is zero at both edges (the Eq. 2 edge constraints), scaled so that
 sum p c^2 equals the normal force.
 """
@@ -10,10 +10,16 @@ sum p c^2 equals the normal force.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shoe_floor_ros.core.grid import GridField, GridSpec
+
+if TYPE_CHECKING:   # the predictor imports this module's helpers: no import cycle at run time
+    from shoe_floor_ros.core.friction.alerts import Alert
+    from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+    from shoe_floor_ros.core.friction.solver import FrictionResult
 
 
 def _lognormal(x: np.ndarray, peak_m: float, sigma: float) -> np.ndarray:
@@ -95,7 +101,7 @@ def stance(rcof: np.ndarray, fz_n: np.ndarray, dt_s: float = 0.01, stance_s: flo
     return out
 
 
-# --- the three gaits of seed 000 Sec. 4 (synthetic GRF profiles with the paper's features) ---
+# --- the three gaits of SFI Sec. 4 (synthetic GRF profiles with the paper's features) ---
 
 def _bump(t: np.ndarray, t0: float, w: float) -> np.ndarray:
     return np.exp(-((t - t0) / w) ** 2)
@@ -109,7 +115,7 @@ def gait_profiles(kind: str, dt_s: float = 0.01, stance_s: float = 0.65
     - ``delayed_slip``: soap; RCOF rises to ~0.1 at 70 ms after heel strike and ~0.13 just after,
       then falls (slip ends ~45 % of stance);
     - ``slip_and_stop``: shear from heel strike with a normal force that drops shortly after
-      heel strike (seed 000 Fig. 12);
+      heel strike (SFI Fig. 12);
     - ``slip_and_stop_normal_fz``: the same friction force with the normal-walking F_z (the
       paper's what-if: the model predicts termination earlier).
     """
@@ -137,22 +143,23 @@ def gait_profiles(kind: str, dt_s: float = 0.01, stance_s: float = 0.65
 @dataclass
 class StanceRun:
     samples: list[StanceSample]
-    results: list            # FrictionResult | None per sample
-    alerts: list             # every Alert, in order
+    results: list[FrictionResult | None]   # per sample
+    alerts: list[Alert]                    # every Alert, in order
 
-    def first(self, kind: str):  # -> Alert | None
+    def first(self, kind: str) -> Alert | None:
         return next((a for a in self.alerts if a.type == kind), None)
 
 
-def run_stance(kind: str, predictor_cfg, cell_size_m: float = 0.004, width_m: float = 0.09,
-               t0_ns: int = 1_000_000_000) -> StanceRun:
+def run_stance(kind: str, predictor_cfg: SlipPredictorConfig | None, cell_size_m: float = 0.004,
+               width_m: float = 0.09, t0_ns: int = 1_000_000_000) -> StanceRun:
     """Feed a synthetic gait (:func:`gait_profiles`) through a :class:`SlipPredictor`."""
     from shoe_floor_ros.core.friction.predictor import SlipPredictor
 
     _t, rcof, fz = gait_profiles(kind)
     pred = SlipPredictor(predictor_cfg)
     samples = stance(rcof, fz)
-    results, alerts = [], []
+    results: list[FrictionResult | None] = []
+    alerts: list[Alert] = []
     for s in samples:
         fld = footprint_field(s.contact_length_m, width_m, cell_size_m, s.fz_n, s.heel_fraction,
                               x0_m=s.contact_x0_m)

@@ -12,7 +12,7 @@ One little-endian 48-byte datagram per sensor and trigger::
      40    4 uint32      status bits (STATUS_*)
      44    4 uint32      CRC-32 (zlib / IEEE 802.3) of bytes 0..43
 
-Seed 000 Sec. 2: both sensors are triggered together at 100 Hz and streamed over wireless Ethernet.
+SFI Sec. 2: both sensors are triggered together at 100 Hz and streamed over wireless Ethernet.
 """
 
 from __future__ import annotations
@@ -69,4 +69,4 @@ def decode(data: bytes) -> ShoeFtPacket:
     _, version, sensor_id, seq, dev_ns, *ch, status = _BODY.unpack_from(data)
     if not all(math.isfinite(c) for c in ch):
         raise ProtocolError("nonfinite", f"channel values not finite: {ch}")
-    return ShoeFtPacket(sensor_id, seq, dev_ns, tuple(ch), status, version)  # type: ignore[arg-type]
+    return ShoeFtPacket(sensor_id, seq, dev_ns, tuple(ch), status, version)

@@ -1,4 +1,4 @@
-"""PSECR unit calibration raw -> N, and saturated / dead flags (seed 000 Sec. 2: each unit was
+"""PSECR unit calibration raw -> N, and saturated / dead flags (SFI Sec. 2: each unit was
 calibrated against a reference F/T sensor on a linear stage).
 
 ``force_i = gain_i * interp(raw_i - offset_raw_i; curve_raw, curve_force_n)``: one monotone curve
@@ -71,4 +71,5 @@ class PsecrCalibration:
     def invert(self, force_n: np.ndarray) -> np.ndarray:
         """Raw values that calibrate to ``force_n`` (emulators); clipped to the curve's range."""
         f = np.clip(np.asarray(force_n, float) / self._gain, self._cf[0], self._cf[-1])
-        return np.interp(f, self._cf, self._cr) + self._offset
+        raw: np.ndarray = np.interp(f, self._cf, self._cr) + self._offset
+        return raw

@@ -1,5 +1,5 @@
 """The PSECR reader's logic without rclpy: frame -> sequence-checked, time-mapped, calibrated
-unit forces with saturated / dead flags and the unit layout (seed 000 Sec. 2, Sec. 3.1)."""
+unit forces with saturated / dead flags and the unit layout (SFI Sec. 2, Sec. 3.1)."""
 
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ from shoe_floor_ros.core.psecr.calibration import (
     PsecrCalibration,
 )
 from shoe_floor_ros.core.psecr.layout import PsecrLayout, default_layout, load_layout
+from shoe_floor_ros.resources import resource
 
 
 @dataclass
@@ -58,7 +59,7 @@ class PsecrReaderConfig:
         else:
             path = Path(self.layout_file)
             if not path.is_absolute() and not path.exists():
-                path = Path(__file__).resolve().parents[3] / path
+                path = resource(self.layout_file)   # "config/psecr_layout.yaml": the installed one
             lay = load_layout(path, self.foot)
         if lay.n_units != self.n_units:
             raise ValueError(f"layout has {lay.n_units} units, n_units is {self.n_units}")

@@ -1,4 +1,4 @@
-"""Floor camera model: intrinsics, lens distortion, floor-plane scale (seed 000 Sec. 2, Fig. 2).
+"""Floor camera model: intrinsics, lens distortion, floor-plane scale (SFI Sec. 2, Fig. 2).
 
 The camera looks up through the transparent floor: 1024x1024 px over 350x350 mm, 0.3 mm/px,
 lens distortion error about 0.07 mm. Pixels are mapped to the floor plane by a pinhole model with
@@ -15,11 +15,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import cv2
 import numpy as np
 
-# lens error ~0.07 mm = 0.23 px in the image corners at fx = 2000 px (seed 000 Sec. 2)
+# lens error ~0.07 mm = 0.23 px in the image corners at fx = 2000 px (SFI Sec. 2)
 DEFAULT_DISTORTION: tuple[float, ...] = (0.0025, 0.0, 0.0, 0.0, 0.0)
 
 
@@ -104,7 +105,7 @@ class CameraModel:
         m1, m2 = self._undistort_maps
         return cv2.remap(img, m1, m2, cv2.INTER_LINEAR)
 
-    def to_camera_info_fields(self) -> dict:
+    def to_camera_info_fields(self) -> dict[str, Any]:
         """Fields of a sensor_msgs/CameraInfo (plumb_bob / rational_polynomial)."""
         k = self.camera_matrix
         p = np.hstack([k, np.zeros((3, 1))])

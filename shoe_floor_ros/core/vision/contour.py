@@ -1,4 +1,4 @@
-"""Laser contour detection -> closed contact contour (seed 000 Sec. 2, Figs. 2 and 6).
+"""Laser contour detection -> closed contact contour (SFI Sec. 2, Figs. 2 and 6).
 
 Six line lasers just above the floor draw a bright closed line on the sole where it meets the
 floor; its centre line is the contact contour. Steps: threshold the bright laser pixels (full
@@ -64,7 +64,8 @@ def _offset_polygon(poly: np.ndarray, dist: float) -> np.ndarray:
 
     nv = normal(e_next) + normal(e_prev)
     nv /= np.maximum(np.hypot(nv[:, 0], nv[:, 1]), 1e-12)[:, None]
-    return poly + dist * nv
+    out: np.ndarray = poly + dist * nv
+    return out
 
 
 def _ring_centre_line(mask: np.ndarray, min_area: float, eps: float
