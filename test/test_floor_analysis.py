@@ -1,4 +1,4 @@
-"""The floor travels with the recording (issue 12 item 6): ``analyze`` uses the bag's floor unless
+"""The floor travels with the recording: ``analyze`` uses the bag's floor unless
 ``--floor`` overrides it and says which; a missed true slip leads the report and alert_scores.csv;
 alerts.csv holds every emitter's alerts (also without a pressure field); the report's tables give
 times since the first sample."""
@@ -17,11 +17,11 @@ from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.bag.typestore import typestore
 from shoe_floor_ros.bag.writer import BagError, BagWriter
 from shoe_floor_ros.core.friction.floors import FloorCondition, source_text
-from shoe_floor_ros.gaitdata.location import gait_data_dir
 from shoe_floor_ros.msgconv.floor import build_floor_condition, rosbags_floor_types
 from shoe_floor_ros.offline.floor import bag_floor, resolve
 from shoe_floor_ros.offline.stages.alerts import ALERT_COLUMNS
 from shoe_floor_ros.offline.stages.report import ReportStage
+from shoe_floor_ros.resources import gait_data_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "delayed_slip_soap"

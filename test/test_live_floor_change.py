@@ -1,4 +1,4 @@
-"""The floor changed in the middle of a live stream (issue 14 item 3): a committed two-stance bag
+"""The floor changed in the middle of a live stream: a committed two-stance bag
 is replayed into real slip_predictor and rcof_monitor processes while ``shoe-floor record`` runs;
 after the first stance ``shoe-floor floor set`` (the ROS 2 parameter services) lowers the COF.
 The RCOF alerts follow the new COF from the next stance (exactly the alerts the core gives with

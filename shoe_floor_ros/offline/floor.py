@@ -1,4 +1,4 @@
-"""Which floor an offline analysis uses, and where it came from (issue 12 item 6).
+"""Which floor an offline analysis uses, and where it came from.
 
 In order: ``--floor`` (named or ``MU_S,MU_K``); the bag's metadata (``custom_data`` ``floor_*``,
 written by ``shoe-floor record`` and the simulator); the bag's ``/floor/condition`` topic (the
