@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.bag.writer import BagWriter
 from shoe_floor_ros.config import config_from_dict, load_params_file, node_params
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
@@ -50,6 +51,24 @@ def _expected_alerts(switch_after_ns: int) -> list[int]:
     return out
 
 
+def _split_in_swing(out_dir: Path) -> tuple[Path, Path]:
+    """The bag's total wrench cut in two at the middle of the swing between its stances, so the
+    floor is set while nothing streams (no race between the CLI's start-up and the next stance)."""
+    ws = _wrenches()
+    fz_off = [ns for ns, _, _, fz in ws if fz < 20.0]
+    loaded = [ns for ns, _, _, fz in ws if fz >= 20.0]
+    first_off = min(ns for ns in fz_off if ns > loaded[0])
+    next_on = min(ns for ns in loaded if ns > first_off)
+    cut_ns = (first_off + next_on) // 2
+    parts = (out_dir / "part0", out_dir / "part1")
+    with BagReader(BAG) as r, BagWriter(parts[0]) as w0, BagWriter(parts[1]) as w1:
+        for m in r.messages(["/left/ft/total_wrench"]):
+            w = w0 if m.log_time_ns < cut_ns else w1
+            w.add_topic(m.topic, m.msgtype)
+            w.write_raw(m.topic, m.log_time_ns, m.rawdata)
+    return parts
+
+
 @pytest.mark.skipif(not BAG.exists(), reason="committed bag missing")
 def test_floor_set_mid_stream_applies_from_the_next_stance_and_is_recorded(
         tmp_path: Path, spawn, shoe_floor) -> None:
@@ -65,15 +84,18 @@ def test_floor_set_mid_stream_applies_from_the_next_stance_and_is_recorded(
         rec.wait_for(f"subscribed {t}", timeout_s=60)
     rm.wait_for("/left/gait/steps matched 1 subscriber", timeout_s=60)
     rec.wait_for("[record] floor dry (mu_s 1.05, mu_k 0.75)", timeout_s=30)   # latched, ranked
-    # a tenth of real time: the 0.4 s swing between the stances lasts 4 s on the wall
-    player = spawn(*shoe_floor, "replay", str(BAG), "--topics", "/left/ft/total_wrench",
-                   "--rate", "0.1", "--expect", "/left/ft/total_wrench=2", "--wait-timeout", "60")
+    part0, part1 = _split_in_swing(tmp_path)
+    replay = [*shoe_floor, "replay", "--rate", "0.5", "--expect", "/left/ft/total_wrench=2",
+              "--wait-timeout", "60"]
+    player = spawn(*replay, str(part0))                          # stance 0 and half the swing
     rm.wait_for("left step 0 ", timeout_s=120)                # first toe-off: the foot swings
+    assert player.wait(120) == 0, player.output
     cmd = spawn(*shoe_floor, "floor", "set", f"{NEW[0]},{NEW[1]}", "--expect", "2", "--wait", "30")
     assert cmd.wait(60) == 0, cmd.output
     assert "setting floor custom (mu_s 0.2, mu_k 0.15) on 2 node(s)" in cmd.output
     rm.wait_for("set available_cof 0.88 -> 0.2")
     nodes["slip_predictor"].wait_for("set mu_static 1.05 -> 0.2, mu_dynamic 0.75 -> 0.15")
+    player = spawn(*replay, str(part1))                          # the rest of the swing, stance 1
     assert player.wait(120) == 0, player.output
     rm.wait_for("left step 1 ", timeout_s=60)
     rec.stop()
