@@ -32,6 +32,7 @@ import foxglove
 from foxglove.messages import Log, RawImage
 
 from shoe_floor_ros.bag.typestore import typestore
+from shoe_floor_ros.core.friction.alerts import SOURCE_NAMES  # SlipAlert.SOURCE_*, pinned to the .msg
 from shoe_floor_ros.core.friction.floors import FloorCondition
 from shoe_floor_ros.core.timebase import sec_nsec_to_ns
 from shoe_floor_ros.msgconv.floor import floor_from_msg
@@ -48,7 +49,6 @@ ALERT = "shoe_floor_msgs/msg/SlipAlert"
 GAIT = "shoe_floor_msgs/msg/GaitEvent"
 FLOOR = "shoe_floor_msgs/msg/FloorCondition"
 FRAME_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
-SOURCE_NAMES = {1: "model", 2: "rcof", 4: "vision"}          # SlipAlert.SOURCE_*
 
 
 @dataclass
