@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shoe_floor_ros.core.friction.frame_numba import build_beams
 from shoe_floor_ros.core.friction.material import SoleMaterial
 from shoe_floor_ros.core.grid import GridField, GridSpec
 
@@ -94,11 +95,14 @@ def resample_field(field: GridField, cell_size_m: float) -> GridField:
 
 
 def build_network(field: GridField, material: SoleMaterial, spring_scale: float = 1.0,
-                  cell_size_m: float | None = None) -> BeamNetwork:
+                  cell_size_m: float | None = None, backend: str = "numpy") -> BeamNetwork:
     """Beams from a pressure field [Pa] (SFI Sec. 3.2: f_z^i = f_n c^2).
 
     Raises :class:`BadInputError` for NaN/Inf pressure inside the contact. Negative pressure
     (possible from a fitted polynomial) is clamped to 0: such beams carry no friction.
+    ``backend="numba"``: the same beams from the compiled
+    :func:`~shoe_floor_ros.core.friction.frame_numba.build_beams` (this NumPy code is its
+    reference).
     """
     if cell_size_m is not None and cell_size_m > 0:
         field = resample_field(field, cell_size_m)
@@ -107,12 +111,19 @@ def build_network(field: GridField, material: SoleMaterial, spring_scale: float 
         raise BadInputError(f"spring_scale must be >= 0, got {spring_scale}")
     mask = np.asarray(field.mask, dtype=bool)
     vals = np.asarray(field.values, dtype=np.float64)
+    c = g.cell_size_m
+    kb = material.bending_stiffness_n_per_m(c)
+    if backend == "numba":
+        ix, iy, x, y, fz, indptr, nb_index, finite = build_beams(
+            vals, mask, float(g.origin_x_m), float(g.origin_y_m), float(c))
+        if not finite:
+            raise BadInputError("pressure field has NaN/Inf inside the contact")
+        return BeamNetwork(g, ix, iy, x, y, fz, indptr, nb_index, kb, spring_scale * kb)
     if not np.all(np.isfinite(vals[mask])):
         raise BadInputError("pressure field has NaN/Inf inside the contact")
     iy, ix = np.nonzero(mask)
     ix = ix.astype(np.int64)
     iy = iy.astype(np.int64)
-    c = g.cell_size_m
     fz = np.maximum(vals[iy, ix], 0.0) * c * c
     x = g.origin_x_m + (ix + 0.5) * c
     y = g.origin_y_m + (iy + 0.5) * c
@@ -131,5 +142,4 @@ def build_network(field: GridField, material: SoleMaterial, spring_scale: float 
     indptr = np.zeros(ix.size + 1, dtype=np.int64)
     np.cumsum(counts, out=indptr[1:])
     nb_index = nb_mat[nb_mat >= 0].astype(np.int64)      # row-major: keeps per-beam order
-    kb = material.bending_stiffness_n_per_m(c)
     return BeamNetwork(g, ix, iy, x, y, fz, indptr, nb_index, kb, spring_scale * kb)

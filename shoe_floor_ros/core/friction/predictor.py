@@ -121,7 +121,7 @@ class SlipPredictor:
         if pressure is not None and fz_n >= self.cfg.min_normal_force_n and pressure.mask.any():
             try:
                 net = build_network(pressure, self.material, self.cfg.spring_scale,
-                                    self.cfg.beam_cell_size_m or None)
+                                    self.cfg.beam_cell_size_m or None, self.cfg.solver.backend)
                 if net.n_beams == 0 or net.total_normal_n <= 0.0:
                     raise BadInputError("pressure field carries no load")
                 mu = self.machine.mu

@@ -22,8 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shoe_floor_ros.core.friction import solver_numba, solver_numpy
-from shoe_floor_ros.core.friction.network import BeamNetwork
+from shoe_floor_ros.core.friction import frame_numba, solver_numba, solver_numpy
+from shoe_floor_ros.core.friction.material import SoleMaterial
+from shoe_floor_ros.core.friction.network import BeamNetwork, build_network
+from shoe_floor_ros.core.grid import GridField, GridSpec
 
 BACKENDS = {"numba": solver_numba, "numpy": solver_numpy}
 
@@ -173,19 +175,25 @@ def _state_from_tips(net: BeamNetwork, px: np.ndarray, py: np.ndarray, fx: float
     scale = np.where(rn > cap, cap / np.where(rn > 0, rn, 1.0), 1.0)
     ffx, ffy = -rx * scale, -ry * scale
     stick = rn < cap - 10.0 * tol_n
-    # What the cone projection of not fully converged beams took off the balance goes back onto
-    # the stick beams in proportion to their margin to the cone (at most half of it), so
-    # sum f_f = F_f holds to round-off and the cone still holds. residual_n reports it.
     dx_n, dy_n = fx - float(ffx.sum()), fy - float(ffy.sum())
-    residual = math.hypot(dx_n, dy_n)
     margin = np.where(stick, cap - np.hypot(ffx, ffy), 0.0)
-    total_margin = float(margin.sum())
+    ffx, ffy, residual = _rebalance(ffx, ffy, dx_n, dy_n, margin, float(margin.sum()))
+    return FrictionResult(net, ffx, ffy, dxm, dym, stick, False, fx, fy, float(cap.sum()), mu,
+                          iterations, residual, converged)
+
+
+def _rebalance(ffx: np.ndarray, ffy: np.ndarray, dx_n: float, dy_n: float, margin: np.ndarray,
+               total_margin: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """What the cone projection of not fully converged beams took off the balance
+    (``dx_n, dy_n`` = F_f - sum f_f) goes back onto the stick beams in proportion to their
+    ``margin`` to the cone (at most half of it), so sum f_f = F_f holds to round-off and the cone
+    still holds. Returns the friction and the residual |F_f - sum f_f| before it."""
+    residual = math.hypot(dx_n, dy_n)
     if residual > 0.0 and 2.0 * residual <= total_margin:
         w = margin / total_margin
         ffx = ffx + dx_n * w
         ffy = ffy + dy_n * w
-    return FrictionResult(net, ffx, ffy, dxm, dym, stick, False, fx, fy, float(cap.sum()), mu,
-                          iterations, residual, converged)
+    return ffx, ffy, residual
 
 
 def solve_ramp_frame(net: BeamNetwork, fx_n: float, fy_n: float, mu: float,
@@ -256,11 +264,13 @@ class StatefulFrictionSolver:
             res = _global_slip_state(net, fx_n, fy_n, mu)
             self._store(res)
             return res
+        f0x, f0y = self._f_prev
+        tol = cfg.tolerance_for(demand, mu * net.total_normal_n, net.n_beams)
+        if cfg.backend == "numba":
+            return self._step_compiled(net, fx_n, fy_n, mu, tol)
         dx, dy = self._carried(net)
         px, py = -dx, -dy                      # root at 0: tip = root - delta
         kern = BACKENDS[cfg.backend]
-        f0x, f0y = self._f_prev
-        tol = cfg.tolerance_for(demand, mu * net.total_normal_n, net.n_beams)
         it, err, unconv = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index,
                                           net.kb_n_per_m, net.ke_n_per_m, f0x, f0y, fx_n, fy_n,
                                           cfg.substeps, mu, cfg.relaxation, tol,
@@ -269,6 +279,27 @@ class StatefulFrictionSolver:
                                unconv == 0)
         self._store(res)
         return res
+
+    def _step_compiled(self, net: BeamNetwork, fx_n: float, fy_n: float, mu: float,
+                       tol: float) -> FrictionResult:
+        """:meth:`step` after the global-slip test, in one compiled call (:mod:`.frame_numba`:
+        carry, increments, state from the tips, stored state); the balance correction
+        (:func:`_rebalance`) stays here, as its ``math.hypot`` is CPython's, not libm's."""
+        cfg = self.cfg
+        c = net.grid.cell_size_m
+        carry = bool(self._keys.size) and abs(c - self._cell_size_m) < 1e-12
+        (ffx, ffy, dxm, dym, stick, cap, dx_n, dy_n, margin, total_margin, it, _err, unconv, keys,
+         sdx, sdy) = frame_numba.stateful_step(
+            net.fz_n, net.nb_indptr, net.nb_index, net.x_m, net.y_m, c, net.kb_n_per_m,
+            net.ke_n_per_m, self._keys, self._dx, self._dy, carry, self._f_prev[0],
+            self._f_prev[1], fx_n, fy_n, cfg.substeps, mu, cfg.relaxation, tol,
+            cfg.max_iterations, cfg.collective)
+        self._keys, self._dx, self._dy = keys, sdx, sdy
+        self._f_prev = (fx_n, fy_n)
+        self._cell_size_m = c
+        ffx, ffy, residual = _rebalance(ffx, ffy, dx_n, dy_n, margin, total_margin)
+        return FrictionResult(net, ffx, ffy, dxm, dym, stick, False, fx_n, fy_n, float(cap), mu,
+                              int(it), residual, unconv == 0)
 
 
 def warm_up(backend: str = "numba") -> None:
@@ -281,3 +312,9 @@ def warm_up(backend: str = "numba") -> None:
     nbr = np.array([1, 0], dtype=np.int64)
     kern.solve_ramp(px, py, np.ones(2), indptr, nbr, 1.0, 1.0, 0.0, 0.0, 0.5, 0.0, 2, 0.5, 1.0,
                     1e-9, 5, True)
+    if backend == "numba":   # the per-frame kernels too, as a predictor calls them
+        field = GridField(GridSpec(0.0, 0.0, 0.01, 2, 1), np.ones((1, 2)), np.ones((1, 2), bool))
+        net = build_network(field, SoleMaterial(5e6, 0.005), 1.0, None, backend)
+        solver = StatefulFrictionSolver(FrictionSolverConfig(backend=backend))
+        for f in (1e-6, 2e-6):
+            solver.step(net, f, 0.0, 0.5)

@@ -134,6 +134,11 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
     for i in range(n):
         cap[i] = mu * fz[i]
     in_s = np.zeros(n, dtype=np.int64)
+    kks = np.empty(n)                  # block curvature K_i and step tau_i, fixed per increment
+    taus = np.empty(n)
+    for i in range(n):
+        kks[i] = kb * (1.0 - 1.0 / n) + ke * (indptr[i + 1] - indptr[i])
+        taus[i] = omega / kks[i] if kks[i] > 0.0 else 0.0
     err = 0.0
     it = 0
     while it < max_iter:
@@ -147,7 +152,7 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         uy = sy / n - fy / (n * kb)
         err = 0.0
         for i in range(n):
-            kk = kb * (1.0 - 1.0 / n) + ke * (indptr[i + 1] - indptr[i])
+            kk = kks[i]
             if not kk > 0.0:
                 continue
             rx = kb * (ux - px[i])
@@ -156,7 +161,7 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
                 j = nbr[k]
                 rx += ke * (px[j] - px[i])
                 ry += ke * (py[j] - py[i])
-            tau = omega / kk
+            tau = taus[i]
             dx = px[i] + tau * rx - prx[i]
             dy = py[i] + tau * ry - pry[i]
             dn = math.sqrt(dx * dx + dy * dy)

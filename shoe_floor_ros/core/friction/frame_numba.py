@@ -1,0 +1,235 @@
+"""Numba kernels of one stateful friction frame around the solve (SFI Sec. 3.2, Algorithm 1).
+
+The per-frame work of :class:`~shoe_floor_ros.core.friction.solver.StatefulFrictionSolver` with
+the ``numba`` backend, compiled, so a frame costs one call for the beams and one for the step:
+
+- :func:`build_beams`: the beams of a pressure field (cells inside the contact, row-major, f_z^i
+  = max(p, 0) c^2, 4-neighbour CSR lists in the order +x, -x, +y, -y); its NumPy reference is
+  :func:`~shoe_floor_ros.core.friction.network.build_network`;
+- :func:`stateful_step`: carried deflections by cell key, the load increments
+  (:func:`.solver_numba.solve_ramp`), the state from the tips and the stored state for the next
+  frame; its NumPy reference is the same solver with ``backend="numpy"`` (``_carried``,
+  ``_state_from_tips``, ``_store``). The balance correction after it stays in Python
+  (``solver._rebalance``: its ``math.hypot`` is CPython's, which libm's differs from in the last bit).
+
+Both agree with their references bit for bit (``test/test_friction_frame.py``): the sums are
+NumPy's pairwise ones (:func:`pairwise_sum`), the rest the same operations in the same order.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from shoe_floor_ros.core.friction.solver_numba import solve_ramp
+
+KEY_OFFSET = 1 << 20          # = network._KEY_OFFSET (cell keys in the contact frame)
+
+
+@njit(cache=True)
+def build_beams(values: np.ndarray, mask: np.ndarray, origin_x_m: float, origin_y_m: float,
+                c: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                   np.ndarray, np.ndarray, bool]:
+    """(ix, iy, x_m, y_m, fz_n, nb_indptr, nb_index, finite) of the cells where ``mask``;
+    ``finite`` False: a value inside the contact is NaN/Inf (the arrays are then not to be used)."""
+    ny, nx = mask.shape
+    index = np.full((ny, nx), -1, dtype=np.int64)
+    n = 0
+    finite = True
+    for iy in range(ny):
+        for ix in range(nx):
+            if mask[iy, ix]:
+                if not np.isfinite(values[iy, ix]):
+                    finite = False
+                index[iy, ix] = n
+                n += 1
+    ixs = np.empty(n, dtype=np.int64)
+    iys = np.empty(n, dtype=np.int64)
+    x = np.empty(n)
+    y = np.empty(n)
+    fz = np.empty(n)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    nbr = np.empty(4 * n, dtype=np.int64)
+    k = 0
+    m = 0
+    for iy in range(ny):
+        for ix in range(nx):
+            if not mask[iy, ix]:
+                continue
+            ixs[k] = ix
+            iys[k] = iy
+            fz[k] = max(values[iy, ix], 0.0) * c * c
+            x[k] = origin_x_m + (ix + 0.5) * c
+            y[k] = origin_y_m + (iy + 0.5) * c
+            if ix + 1 < nx and index[iy, ix + 1] >= 0:
+                nbr[m] = index[iy, ix + 1]
+                m += 1
+            if ix - 1 >= 0 and index[iy, ix - 1] >= 0:
+                nbr[m] = index[iy, ix - 1]
+                m += 1
+            if iy + 1 < ny and index[iy + 1, ix] >= 0:
+                nbr[m] = index[iy + 1, ix]
+                m += 1
+            if iy - 1 >= 0 and index[iy - 1, ix] >= 0:
+                nbr[m] = index[iy - 1, ix]
+                m += 1
+            k += 1
+            indptr[k] = m
+    return ixs, iys, x, y, fz, indptr, nbr[:m].copy(), finite
+
+
+@njit(cache=True)
+def cell_keys(x_m: np.ndarray, y_m: np.ndarray, c: float) -> np.ndarray:
+    """Cell keys in the contact frame (``BeamNetwork.keys``)."""
+    n = x_m.shape[0]
+    keys = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        kx = np.int64(math.floor(x_m[i] / c)) + KEY_OFFSET
+        ky = np.int64(math.floor(y_m[i] / c)) + KEY_OFFSET
+        keys[i] = kx * (2 * KEY_OFFSET) + ky
+    return keys
+
+
+@njit(cache=True)
+def _block_sum(a: np.ndarray, lo: int, n: int) -> float:
+    """NumPy's leaf of the pairwise sum (n <= 128): sequential below 8, else 8 lanes."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - n % 8:
+        j = lo + i
+        r0 += a[j]
+        r1 += a[j + 1]
+        r2 += a[j + 2]
+        r3 += a[j + 3]
+        r4 += a[j + 4]
+        r5 += a[j + 5]
+        r6 += a[j + 6]
+        r7 += a[j + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res  # type: ignore[no-any-return]  # numba: res is a float64
+
+
+@njit(cache=True)
+def pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:
+    """``a[lo:lo + n].sum()`` as NumPy sums a contiguous float64 array (halves split at a
+    multiple of 8 down to blocks of <= 128, :func:`_block_sum`), so this module's sums are bit
+    for bit its NumPy reference's. Iterative (a compiled, cached kernel must not recurse)."""
+    if n <= 128:
+        return _block_sum(a, lo, n)
+    los = np.empty(64, dtype=np.int64)
+    ns = np.empty(64, dtype=np.int64)
+    stage = np.empty(64, dtype=np.int64)
+    vals = np.empty(64)
+    top = 0
+    nv = 0
+    los[0], ns[0], stage[0] = lo, n, 0
+    while top >= 0:
+        m = ns[top]
+        if m <= 128:
+            vals[nv] = _block_sum(a, los[top], m)
+            nv += 1
+            top -= 1
+            continue
+        n2 = m // 2
+        n2 -= n2 % 8
+        if stage[top] == 0:
+            stage[top] = 1
+            los[top + 1], ns[top + 1], stage[top + 1] = los[top], n2, 0
+            top += 1
+        elif stage[top] == 1:
+            stage[top] = 2
+            los[top + 1], ns[top + 1], stage[top + 1] = los[top] + n2, m - n2, 0
+            top += 1
+        else:
+            nv -= 1
+            vals[nv - 1] = vals[nv - 1] + vals[nv]
+            top -= 1
+    return vals[0]  # type: ignore[no-any-return]
+
+
+@njit(cache=True)
+def state_from_tips(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarray,
+                    nbr: np.ndarray, kb: float, ke: float, fx: float, fy: float, mu: float,
+                    tol_n: float) -> tuple[Any, ...]:
+    """(f_f x, f_f y, delta x, delta y, stick, capacity, F_f - sum f_f (x, y), stick margins,
+    their sum) from the tip positions (``solver._state_from_tips`` up to the cone projection;
+    the balance correction is ``solver._rebalance``, in Python)."""
+    n = px.shape[0]
+    ux = pairwise_sum(px, 0, n) / n - fx / (n * kb)
+    uy = pairwise_sum(py, 0, n) / n - fy / (n * kb)
+    ffx = np.empty(n)
+    ffy = np.empty(n)
+    dxm = np.empty(n)
+    dym = np.empty(n)
+    caps = np.empty(n)
+    stick = np.empty(n, dtype=np.bool_)
+    margin = np.zeros(n)
+    for i in range(n):
+        dxm[i] = ux - px[i]
+        dym[i] = uy - py[i]
+        nsx = 0.0
+        nsy = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = nbr[k]
+            nsx += px[j] - px[i]
+            nsy += py[j] - py[i]
+        rx = kb * dxm[i] + ke * nsx
+        ry = kb * dym[i] + ke * nsy
+        cap = mu * fz[i]
+        caps[i] = cap
+        rn = math.hypot(rx, ry)
+        scale = cap / (rn if rn > 0 else 1.0) if rn > cap else 1.0
+        ffx[i] = -rx * scale
+        ffy[i] = -ry * scale
+        stick[i] = rn < cap - 10.0 * tol_n
+        if stick[i]:
+            margin[i] = cap - math.hypot(ffx[i], ffy[i])
+    dx_n = fx - pairwise_sum(ffx, 0, n)
+    dy_n = fy - pairwise_sum(ffy, 0, n)
+    return ffx, ffy, dxm, dym, stick, pairwise_sum(caps, 0, n), dx_n, dy_n, margin, \
+        pairwise_sum(margin, 0, n)
+
+
+@njit(cache=True)
+def stateful_step(fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, x_m: np.ndarray,
+                  y_m: np.ndarray, c: float, kb: float, ke: float, prev_keys: np.ndarray,
+                  prev_dx: np.ndarray, prev_dy: np.ndarray, carry: bool, f0x: float, f0y: float,
+                  fx: float, fy: float, n_steps: int, mu: float, omega: float, tol_n: float,
+                  max_iter: int, collective: bool) -> tuple[Any, ...]:
+    """One frame from the carried state (a beam new to the contact starts undeformed).
+
+    Returns :func:`state_from_tips`'s ten values, then (sweeps, last error, unconverged
+    increments, sorted keys, their delta x, delta y): the last three are the state to carry
+    into the next frame."""
+    n = fz.shape[0]
+    keys = cell_keys(x_m, y_m, c)
+    px = np.zeros(n)
+    py = np.zeros(n)
+    m = prev_keys.shape[0]
+    if carry and m > 0:
+        pos = np.searchsorted(prev_keys, keys)
+        for i in range(n):
+            p = min(max(pos[i], 0), m - 1)
+            if prev_keys[p] == keys[i]:
+                px[i] = -prev_dx[p]            # root at 0: tip = root - delta
+                py[i] = -prev_dy[p]
+    it, err, unconv = solve_ramp(px, py, fz, indptr, nbr, kb, ke, f0x, f0y, fx, fy, n_steps, mu,
+                                 omega, tol_n, max_iter, collective)
+    ffx, ffy, dxm, dym, stick, cap_sum, dx_n, dy_n, margin, total_margin = state_from_tips(
+        px, py, fz, indptr, nbr, kb, ke, fx, fy, mu, tol_n)
+    order = np.argsort(keys, kind="mergesort")
+    return (ffx, ffy, dxm, dym, stick, cap_sum, dx_n, dy_n, margin, total_margin, it, err, unconv,
+            keys[order], dxm[order], dym[order])
