@@ -114,8 +114,7 @@ def test_fused_chain_equals_separate_nodes(bag: Path) -> None:
 def test_decimation_models_at_the_configured_rate(input_hz: int, jitter_ns: int, modelled: int) -> None:
     """model_rate_hz = 100: one frame per 10 ms of a faster stream, every frame of a 100 Hz stream
     with clock-mapping jitter or of a slower one."""
-    from shoe_floor_ros.core.interfaces import Stamped
-    from shoe_floor_ros.core.pressure.estimator import PsecrFrame
+    from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, Stamped
 
     core = AlertChainCore(ChainConfig(model_rate_hz=100.0), "left", live=False)
     n = 50 * input_hz // 1000 if input_hz > 100 else 50
@@ -123,7 +122,7 @@ def test_decimation_models_at_the_configured_rate(input_hz: int, jitter_ns: int,
     for k in range(n):
         jitter = int(rng.uniform(-jitter_ns, jitter_ns)) if jitter_ns else 0
         core.add_psecr(Stamped(1_000_000_000 + k * 1_000_000_000 // input_hz + jitter,
-                               PsecrFrame.empty()), None)
+                               CalibratedPsecrFrame.empty()), None)
     assert n - core.decimated == modelled
 
 

@@ -123,7 +123,7 @@ def test_psecr_reader_bad_input(spawn) -> None:
         t0 = time.perf_counter_ns()
 
         def frame(k: int) -> bytes:
-            return psecr.encode(psecr.PsecrFrame(k, k * PERIOD, raw))
+            return psecr.encode(psecr.PsecrPacket(k, k * PERIOD, raw))
 
         k0 = prime(c, list(c.msgs), lambda k: tx.send(frame(k), port), PERIOD, t0)
         n_bad = 0
@@ -133,7 +133,7 @@ def test_psecr_reader_bad_input(spawn) -> None:
             tx.send(frame(k), port)
             good = frame(k)
             for bad in (good[:-3], good[:-4] + b"\0\0\0\0", b"ZZ" + good[2:],
-                        psecr.encode(psecr.PsecrFrame(k, 0, raw[:16])), frame(k)):
+                        psecr.encode(psecr.PsecrPacket(k, 0, raw[:16])), frame(k)):
                 tx.send(bad, port)
                 n_bad += 1
             foreign.send(frame(k + 100), port)

@@ -14,7 +14,7 @@ from shoe_floor_ros.core.friction.material import (
     beam_bending_stiffness_n_per_m,
     shore_a_to_youngs_pa,
 )
-from shoe_floor_ros.core.friction.network import BadInputError, build_network, resample_field
+from shoe_floor_ros.core.friction.network import build_network, resample_field
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
 from shoe_floor_ros.core.friction.solver import (
     FrictionSolverConfig,
@@ -22,7 +22,7 @@ from shoe_floor_ros.core.friction.solver import (
     solve_ramp_frame,
 )
 from shoe_floor_ros.core.friction.synthetic import footprint_field
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import BadInputError, GridField, GridSpec
 
 MU = 0.5
 

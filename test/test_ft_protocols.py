@@ -126,7 +126,7 @@ def test_shoe_decoder_only_raises_protocol_error(data: bytes) -> None:
 @given(u32, st.integers(0, 2**64 - 1), st.lists(st.integers(0, 65535), min_size=32, max_size=32))
 @FUZZ
 def test_psecr_round_trip(seq: int, dev: int, raw: list[int]) -> None:
-    f = psecr.PsecrFrame(seq, dev, tuple(raw))
+    f = psecr.PsecrPacket(seq, dev, tuple(raw))
     data = psecr.encode(f)
     assert len(data) == psecr.frame_size(32) == 84
     assert psecr.decode(data) == f
@@ -142,7 +142,7 @@ def test_psecr_decoder_only_raises_protocol_error(data: bytes) -> None:
 
 
 def test_psecr_wrong_unit_count_is_a_size_error() -> None:
-    data = psecr.encode(psecr.PsecrFrame(1, 2, (5,) * 16))
+    data = psecr.encode(psecr.PsecrPacket(1, 2, (5,) * 16))
     with pytest.raises(ProtocolError) as exc:
         psecr.decode(data, 32)
     assert exc.value.reason == "size"

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
-from shoe_floor_ros.core.pressure.estimator import PsecrFrame
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame
 from shoe_floor_ros.core.pressure.stream import FootPressure, PressureStreamConfig, Wrench3
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 
@@ -16,10 +16,10 @@ SPECIAL = [0.0, -0.0, np.nan, np.inf, -np.inf, 1e300, -1e300, 1e-300, -5.0, 800.
 N_UNITS = 32
 
 
-def _frame(force: np.ndarray, rng: np.random.Generator) -> PsecrFrame:
+def _frame(force: np.ndarray, rng: np.random.Generator) -> CalibratedPsecrFrame:
     ux = np.linspace(0.01, 0.25, N_UNITS)
     uy = np.random.default_rng(0).uniform(-0.04, 0.04, N_UNITS)
-    return PsecrFrame(force, rng.integers(0, 2, N_UNITS).astype(np.uint8) * 0, ux, uy,
+    return CalibratedPsecrFrame(force, rng.integers(0, 2, N_UNITS).astype(np.uint8) * 0, ux, uy,
                       (np.arange(N_UNITS) // 3).astype(np.uint16))
 
 

@@ -7,8 +7,8 @@ import re
 
 import pytest
 
-from shoe_floor_ros.core.contour import ContourSource
 from shoe_floor_ros.core.friction import alerts
+from shoe_floor_ros.core.interfaces import ContourSource
 from shoe_floor_ros.core.pressure.estimator import STATUS_OK as ESTIMATOR_STATUS_OK
 from shoe_floor_ros.core.pressure.estimator import PressureFlags
 from shoe_floor_ros.core.psecr import calibration

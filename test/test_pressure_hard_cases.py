@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import legendre as npleg
 
-from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, ContactPolygon, ContourSource, ForceInput
 from shoe_floor_ros.core.pressure import (
     PressureModelParams,
     default_grid,
@@ -18,13 +18,7 @@ from shoe_floor_ros.core.pressure import (
     field_cop,
     field_total_force_n,
 )
-from shoe_floor_ros.core.pressure.estimator import (
-    ForceInput,
-    PressureEstimate,
-    PressureEstimator,
-    PressureFlags,
-    PsecrFrame,
-)
+from shoe_floor_ros.core.pressure.estimator import PressureEstimate, PressureEstimator, PressureFlags
 from shoe_floor_ros.core.pressure.legendre import edge_constraints, fit_sections
 from shoe_floor_ros.core.pressure.lognormal import lognormal_pdf, longitudinal_profile
 from shoe_floor_ros.core.pressure.synthetic import synthetic_case
@@ -71,7 +65,7 @@ def test_nx1_underdetermined_section_gets_min_norm_solution() -> None:
     keep = np.zeros(len(ps.force_n), bool)
     for s in np.unique(ps.section_index):
         keep[np.flatnonzero(ps.section_index == s)[0]] = True
-    one = PsecrFrame(ps.force_n[keep], ps.status[keep], ps.unit_x_m[keep], ps.unit_y_m[keep],
+    one = CalibratedPsecrFrame(ps.force_n[keep], ps.status[keep], ps.unit_x_m[keep], ps.unit_y_m[keep],
                      ps.section_index[keep])
     r = PressureEstimator().estimate(case.polygon, case.forces, one, 0.46, grid=case.truth.grid)
     finite_field(r)
@@ -223,7 +217,7 @@ def test_no_contact_below_threshold_is_flagged_not_estimated() -> None:
 def test_empty_psecr_frame_and_no_split() -> None:
     case = synthetic_case(0.46)
     forces = dataclasses.replace(case.forces, heel_force_n=0.0, toe_force_n=0.0)
-    r = PressureEstimator().estimate(case.polygon, forces, PsecrFrame.empty(), 0.46,
+    r = PressureEstimator().estimate(case.polygon, forces, CalibratedPsecrFrame.empty(), 0.46,
                                      grid=case.truth.grid)
     finite_field(r)
     exact_total(r, case.forces.normal_force_n)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import legendre as npleg
 
-from shoe_floor_ros.core.contour import ContactPolygon
+from shoe_floor_ros.core.interfaces import ContactPolygon
 from shoe_floor_ros.core.pressure import (
     PressureModelParams,
     default_grid,

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from shoe_floor_ros.core.contour import ContourSource
+from shoe_floor_ros.core.interfaces import ContourSource
 from shoe_floor_ros.core.pressure.estimator import PressureEstimator
 from shoe_floor_ros.core.pressure.synthetic import synthetic_case
 from shoe_floor_ros.msgconv.pressure import (

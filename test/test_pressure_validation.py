@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from shoe_floor_ros.bag.reader import BagReader
-from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.interfaces import GridField
 from shoe_floor_ros.core.pressure import field_cop
 from shoe_floor_ros.core.pressure.estimator import (
     PressureEstimator,

@@ -76,12 +76,12 @@ def test_reader_core_frames_to_forces() -> None:
     raw = np.round(cal.invert(want))
     t0 = 1_700_000_000_000_000_000
     for k in range(5):
-        frame = protocol.PsecrFrame(k, k * 10_000_000, tuple(int(r) for r in raw))
+        frame = protocol.PsecrPacket(k, k * 10_000_000, tuple(int(r) for r in raw))
         out = core.process(protocol.encode(frame), t0 + k * 10_000_000 + 300_000)
         assert out is not None
     assert out.force_n == pytest.approx(want, abs=0.05)
     assert abs(out.stamp_ns - (t0 + 4 * 10_000_000)) <= 300_000
-    core.process(protocol.encode(protocol.PsecrFrame(3, 0, tuple(int(r) for r in raw))), t0)
+    core.process(protocol.encode(protocol.PsecrPacket(3, 0, tuple(int(r) for r in raw))), t0)
     assert core.seq.duplicates == 1
 
 
@@ -90,8 +90,8 @@ def test_reader_core_array_reboot_is_a_restart() -> None:
     raw = (500,) * 32
     t0 = 1_700_000_000_000_000_000
     for k in range(200):
-        core.process(protocol.encode(protocol.PsecrFrame(k, k * 10_000_000, raw)), t0 + k * 10_000_000)
-    outs = [core.process(protocol.encode(protocol.PsecrFrame(k, k * 10_000_000, raw)),
+        core.process(protocol.encode(protocol.PsecrPacket(k, k * 10_000_000, raw)), t0 + k * 10_000_000)
+    outs = [core.process(protocol.encode(protocol.PsecrPacket(k, k * 10_000_000, raw)),
                          t0 + (300 + k) * 10_000_000) for k in range(3)]
     assert all(o is not None for o in outs) and core.seq.restarts == 1 and core.seq.duplicates == 0
 

@@ -17,7 +17,7 @@ import yaml
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.core.friction.floors import floor_overrides
-from shoe_floor_ros.core.grid import GridSpec
+from shoe_floor_ros.core.interfaces import GridSpec
 from shoe_floor_ros.topics import all_resolved
 from shoe_floor_ros.view import layout
 from shoe_floor_ros.view.hub import RCOF, rcof_topic, rendered_topics

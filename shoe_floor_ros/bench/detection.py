@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from shoe_floor_ros.core.friction.fused import FusedConfig, FusedSlipDetector
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import GridField, GridSpec
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.sim.truth.events import slip_events
 from shoe_floor_ros.sim.truth.population import Trial, population

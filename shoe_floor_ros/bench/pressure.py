@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
-from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.interfaces import GridField
 from shoe_floor_ros.core.pressure.estimator import PressureEstimator, PressureEstimatorConfig
 from shoe_floor_ros.core.pressure.model import default_grid, field_cop
-from shoe_floor_ros.core.pressure.synthetic import SyntheticCase, synthetic_case
+from shoe_floor_ros.core.pressure.synthetic import SyntheticCase, synthetic_case, warm_up_estimator
 
 TARGET_MS = 1.0
 REFERENCE_CELL_M = 0.001
@@ -59,7 +59,7 @@ def run_config(cases: list[SyntheticCase], cfg: PressureEstimatorConfig,
     results = []
     for _ in range(max(repeats, 1)):
         est = PressureEstimator(cfg)
-        est.warm_up()
+        warm_up_estimator(est)
         res = []
         for i, (c, g) in enumerate(zip(cases, grids)):
             t0 = time.perf_counter()

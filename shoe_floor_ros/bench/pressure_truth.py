@@ -30,21 +30,16 @@ from typing import Any
 
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, ContactPolygon, ForceInput, GridField
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
-from shoe_floor_ros.core.pressure.estimator import (
-    ForceInput,
-    PressureEstimator,
-    PressureEstimatorConfig,
-    PsecrFrame,
-)
+from shoe_floor_ros.core.pressure.estimator import PressureEstimator, PressureEstimatorConfig
 from shoe_floor_ros.core.pressure.model import PressureModelParams, evaluate_points
 from shoe_floor_ros.core.pressure.stance_contour import (
     SoleOutlineConfig,
     outline_between,
     stance_contour,
 )
+from shoe_floor_ros.core.pressure.synthetic import warm_up_estimator
 from shoe_floor_ros.core.psecr.layout import default_layout
 from shoe_floor_ros.sim.truth.population import draw_trial
 from shoe_floor_ros.sim.truth.stance import StanceTruth, simulate_stance
@@ -59,7 +54,7 @@ CONTOURS = ("stance", "outline", "shifted", "rotated")
 class Frame:
     polygon: ContactPolygon
     forces: ForceInput
-    psecr: PsecrFrame
+    psecr: CalibratedPsecrFrame
     stance_fraction: float
     ref_x: np.ndarray            # reference points, shoe frame
     ref_y: np.ndarray
@@ -110,7 +105,7 @@ def truth_frames(tr: StanceTruth, contour: str, rng: np.random.Generator) -> lis
                             float(fz_el[el.x_m >= SPLIT_X_M].sum()))
         unit = tr.unit_average_pa(k, ux, uy, UNIT_M) * UNIT_M ** 2
         unit = np.maximum(unit + 0.2 * rng.standard_normal(unit.shape), 0.0)
-        ps = PsecrFrame(unit, np.zeros(unit.size, np.uint8), ux, uy, sec)
+        ps = CalibratedPsecrFrame(unit, np.zeros(unit.size, np.uint8), ux, uy, sec)
         out.append(Frame(poly, forces, ps, s, rx, ry, tr.pressure_at(k, rx, ry)))
     return out
 
@@ -141,7 +136,7 @@ def sigma_frames(rng: np.random.Generator, n: int = 30) -> list[Frame]:
         unit = evaluate_points(pp, frame, bux, buy) * scale * UNIT_M ** 2
         unit = np.maximum(unit + 0.2 * rng.standard_normal(unit.shape), 0.0)
         forces = ForceInput(fz, cy * fz, -cx * fz, wh * fz, (1 - wh) * fz)
-        out.append(Frame(poly, forces, PsecrFrame(unit, np.zeros(unit.size, np.uint8), ux, uy,
+        out.append(Frame(poly, forces, CalibratedPsecrFrame(unit, np.zeros(unit.size, np.uint8), ux, uy,
                                                   sec), float(s), rx, ry, ref))
     return out
 
@@ -159,7 +154,7 @@ def _lookup(fld: GridField, frame: ContactFrame, x: np.ndarray, y: np.ndarray) -
 
 def run_case(frames: list[Frame], sigma_mode: str) -> dict[str, float]:
     est = PressureEstimator(PressureEstimatorConfig(sigma_mode=sigma_mode))
-    est.warm_up()
+    warm_up_estimator(est)
     cop, peak_loc, peak_p, l2, ms = [], [], [], [], []
     prev_s = -1.0
     for f in frames:

@@ -59,7 +59,7 @@ def _ft_packets(k: int) -> list[bytes]:
 
 
 def _psecr_packets(k: int) -> list[bytes]:
-    return [psecr.encode(psecr.PsecrFrame(k, k * 10_000_000, tuple([1000] * psecr.N_UNITS)))]
+    return [psecr.encode(psecr.PsecrPacket(k, k * 10_000_000, tuple([1000] * psecr.N_UNITS)))]
 
 
 DEVICES = (Device("ft_driver (shoe protocol, 2 x 1 kHz)", "ft_driver", "ft hindfoot", 1000.0, _ft_packets,

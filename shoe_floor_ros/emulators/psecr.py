@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor emulate psecr") 
             raw = np.clip(np.round(raw), 0, 4095)
             raw[[u for u in args.dead_units if 0 <= u < raw.size]] = 0
             raw[[u for u in args.saturate_units if 0 <= u < raw.size]] = 4095
-            frame = protocol.PsecrFrame(k, k * pacer.period_ns, tuple(int(r) for r in raw))
+            frame = protocol.PsecrPacket(k, k * pacer.period_ns, tuple(int(r) for r in raw))
             faults.send(0, protocol.encode(frame), pacer.elapsed_s(), lambda d: out.sendto(d, dest))
     except KeyboardInterrupt:
         pass

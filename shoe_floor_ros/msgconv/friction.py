@@ -17,7 +17,7 @@ import numpy as np
 
 from shoe_floor_ros.core.friction.alerts import Alert
 from shoe_floor_ros.core.friction.solver import FrictionResult
-from shoe_floor_ros.core.grid import GridSpec
+from shoe_floor_ros.core.interfaces import GridSpec
 from shoe_floor_ros.msgconv.common import f64_array, finite_or_zero, is_rosbags, time_msg, u8_array
 from shoe_floor_ros.msgconv.pressure import grid_from_msg
 

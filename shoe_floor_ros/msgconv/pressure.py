@@ -13,9 +13,14 @@ from typing import Any
 
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
-from shoe_floor_ros.core.grid import GridField, GridSpec
-from shoe_floor_ros.core.pressure.estimator import PressureEstimate, PsecrFrame
+from shoe_floor_ros.core.interfaces import (
+    CalibratedPsecrFrame,
+    ContactPolygon,
+    ContourSource,
+    GridField,
+    GridSpec,
+)
+from shoe_floor_ros.core.pressure.estimator import PressureEstimate
 from shoe_floor_ros.core.pressure.model import PressureModelParams
 from shoe_floor_ros.msgconv.common import f64_array, header_msg, is_rosbags, u8_array
 
@@ -34,8 +39,8 @@ def polygon_from_contour(msg: Any) -> ContactPolygon:
                           float(msg.heading_in_shoe_rad))
 
 
-def psecr_from_msg(msg: Any) -> PsecrFrame:
-    """PsecrReadings -> PsecrFrame; ValueError if the per-unit arrays disagree in length."""
+def psecr_from_msg(msg: Any) -> CalibratedPsecrFrame:
+    """PsecrReadings -> CalibratedPsecrFrame; ValueError if the per-unit arrays disagree in length."""
     force = np.asarray(msg.force_n, dtype=float)
     status = np.frombuffer(bytes(msg.status), dtype=np.uint8) if isinstance(
         msg.status, (bytes, bytearray)) else np.asarray(msg.status, dtype=np.uint8)
@@ -46,7 +51,7 @@ def psecr_from_msg(msg: Any) -> PsecrFrame:
     if not (len(status) == len(ux) == len(uy) == len(sec) == n):
         raise ValueError(f"PsecrReadings arrays disagree: force {n}, status {len(status)}, "
                          f"x {len(ux)}, y {len(uy)}, section {len(sec)}")
-    return PsecrFrame(force, status, ux, uy, sec)
+    return CalibratedPsecrFrame(force, status, ux, uy, sec)
 
 
 

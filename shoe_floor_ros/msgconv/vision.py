@@ -16,7 +16,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
+from shoe_floor_ros.core.interfaces import ContactPolygon, ContourSource
 from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.pipeline import DOT_LOST, DOT_OUTSIDE, DOT_SLIP, FrameResult
 from shoe_floor_ros.msgconv.common import f64_array, header_msg, is_rosbags, typed_array

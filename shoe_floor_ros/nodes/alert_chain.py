@@ -40,9 +40,8 @@ from shoe_floor_msgs.msg import ContactContour, DotField
 from shoe_floor_ros.config import ConfigError
 from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
 from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, Stamped, StampedWrench
 from shoe_floor_ros.core.latency import StageStats
-from shoe_floor_ros.core.pressure.estimator import PsecrFrame
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.reader import PsecrReaderConfig, PsecrReaderCore
 from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
@@ -239,8 +238,8 @@ class AlertChain(Node):
             return
         now = time.time_ns()
         self.stages.add_ns("decode", now - receive_ns)
-        self._emit(self.core.add_psecr(Stamped(o.stamp_ns, PsecrFrame(o.force_n, o.status, *self._layout)),
-                                       now))
+        frame = CalibratedPsecrFrame(o.force_n, o.status, *self._layout)
+        self._emit(self.core.add_psecr(Stamped(o.stamp_ns, frame), now))
         t0 = time.perf_counter_ns()
         self.psecr_topic.publish(o)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)

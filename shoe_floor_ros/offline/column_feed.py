@@ -18,8 +18,7 @@ import numpy as np
 
 from shoe_floor_ros.bag.columns import ColumnError, columns, stamps_ns
 from shoe_floor_ros.bag.reader import BagMessage, BagReader
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
-from shoe_floor_ros.core.pressure.estimator import PsecrFrame
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, Stamped, StampedWrench
 from shoe_floor_ros.offline.pipeline import Envelope
 
 
@@ -33,7 +32,7 @@ def _psecr(c: dict[str, np.ndarray]) -> list[Any]:
     force, status = c["force_n"].astype(float), c["status"].astype(np.uint8)
     ux, uy = c["unit_x_m"].astype(float), c["unit_y_m"].astype(float)
     sec = c["section_index"].astype(np.int64)
-    return [Stamped(s, PsecrFrame(force[i], status[i], ux[i], uy[i], sec[i]))
+    return [Stamped(s, CalibratedPsecrFrame(force[i], status[i], ux[i], uy[i], sec[i]))
             for i, s in enumerate(stamps_ns(c).tolist())]
 
 

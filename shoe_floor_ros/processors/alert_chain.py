@@ -23,11 +23,9 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from shoe_floor_ros.core.contour import ContactPolygon
 from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, ContactPolygon, Stamped, StampedWrench
 from shoe_floor_ros.core.latency import StageStats
-from shoe_floor_ros.core.pressure.estimator import PsecrFrame
 from shoe_floor_ros.core.pressure.stream import PressureStreamConfig
 from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
 from shoe_floor_ros.processors.base import Processor
@@ -108,7 +106,7 @@ class AlertChainCore:
         self._pressure(SENSOR_TOPICS[stream], w, now_ns)
         return out
 
-    def add_psecr(self, frame: Stamped[PsecrFrame], now_ns: int | None) -> ChainOutput:
+    def add_psecr(self, frame: Stamped[CalibratedPsecrFrame], now_ns: int | None) -> ChainOutput:
         out = self._begin()
         if self._period_ns and not self._due(frame.stamp_ns):
             self.decimated += 1

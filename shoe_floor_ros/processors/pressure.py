@@ -11,10 +11,10 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from shoe_floor_ros.core.grid import GridField
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.interfaces import GridField, Stamped, StampedWrench
 from shoe_floor_ros.core.pressure.estimator import PressureEstimate
 from shoe_floor_ros.core.pressure.stream import FootPressure, PressureStreamConfig, Wrench3
+from shoe_floor_ros.core.pressure.synthetic import warm_up_estimator
 from shoe_floor_ros.msgconv.pressure import (
     build_pressure_field,
     published_field,
@@ -43,7 +43,7 @@ class PressureProcessor(Processor):
         super().__init__(cfg, foot, live)
         self.cfg = cfg
         self.core = FootPressure(cfg)
-        self.core.estimator.warm_up()        # no first-frame compile stall (numba kernels)
+        warm_up_estimator(self.core.estimator)   # no first-frame compile stall (numba kernels)
         self.types = rclpy_pressure_types() if live else rosbags_pressure_types()
         self.frame = f"{foot}_contact"
         self.decoders = {"psecr/readings": decode_psecr,

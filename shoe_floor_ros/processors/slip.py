@@ -25,8 +25,7 @@ from shoe_floor_ros.core.friction.alerts import Alert
 from shoe_floor_ros.core.friction.fused import FusedConfig, FusedSlipDetector
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
 from shoe_floor_ros.core.friction.solver import FrictionResult
-from shoe_floor_ros.core.grid import GridField, GridSpec
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
+from shoe_floor_ros.core.interfaces import GridField, GridSpec, Stamped, StampedWrench
 from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.pairing import StampPairer, VisionLatch
 from shoe_floor_ros.msgconv.friction import (

@@ -9,10 +9,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.grid import GridField
-from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
-from shoe_floor_ros.core.pressure.estimator import PsecrFrame
+from shoe_floor_ros.core.interfaces import (
+    CalibratedPsecrFrame,
+    ContactPolygon,
+    GridField,
+    Stamped,
+    StampedWrench,
+)
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.msgconv.friction import vision_slip_fraction
 from shoe_floor_ros.msgconv.pressure import field_from_msg, polygon_from_contour, psecr_from_msg
@@ -23,7 +26,7 @@ def decode_wrench(msg: Any) -> StampedWrench:
     return StampedWrench(wrench_stamp_ns(msg), *wrench_force(msg), *wrench_torque(msg))
 
 
-def decode_psecr(msg: Any) -> Stamped[PsecrFrame]:
+def decode_psecr(msg: Any) -> Stamped[CalibratedPsecrFrame]:
     return Stamped(stamp_to_ns(msg.header.stamp), psecr_from_msg(msg))
 
 

@@ -20,8 +20,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.interfaces import Stamped
+from shoe_floor_ros.core.interfaces import ContactPolygon, Stamped
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.pipeline import ContourExtractorConfig, FrameResult, VisionPipeline

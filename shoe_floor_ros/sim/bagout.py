@@ -18,8 +18,8 @@ import numpy as np
 
 from shoe_floor_ros.bag.typestore import typestore
 from shoe_floor_ros.bag.writer import BagWriter
-from shoe_floor_ros.core.contour import ContourSource
 from shoe_floor_ros.core.friction.floors import FloorCondition, named_floor
+from shoe_floor_ros.core.interfaces import ContourSource
 from shoe_floor_ros.core.timebase import ns_to_sec_nsec
 from shoe_floor_ros.msgconv.floor import build_floor_condition, rosbags_floor_types
 from shoe_floor_ros.sim.pipeline import GLOBAL, SimResult

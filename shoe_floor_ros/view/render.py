@@ -19,7 +19,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from shoe_floor_ros.core.grid import GridSpec
+from shoe_floor_ros.core.interfaces import GridSpec
 
 RGB = NDArray[np.uint8]
 BACKGROUND = (72, 72, 72)          # no contact / outside the grid

@@ -16,13 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from shoe_floor_ros.core.friction.material import SoleMaterial
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import BadInputError, GridField, GridSpec
 
 _KEY_OFFSET = 1 << 20
-
-
-class BadInputError(ValueError):
-    """The pressure field cannot be turned into beams (NaN/Inf, negative cell size, ...)."""
 
 
 @dataclass

@@ -15,7 +15,7 @@ from typing import ClassVar
 
 from shoe_floor_ros.core.friction.alerts import Alert, AlertConfig, Evidence, SlipAlertMachine
 from shoe_floor_ros.core.friction.material import SoleMaterial, shore_a_to_youngs_pa
-from shoe_floor_ros.core.friction.network import BadInputError, build_network
+from shoe_floor_ros.core.friction.network import build_network
 from shoe_floor_ros.core.friction.solver import (
     FrictionResult,
     FrictionSolverConfig,
@@ -23,7 +23,7 @@ from shoe_floor_ros.core.friction.solver import (
     solve_ramp_frame,
     warm_up,
 )
-from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.interfaces import BadInputError, GridField
 from shoe_floor_ros.core.rcof.rcof import UnloadingGate, rcof_gated  # gated RCOF (MODELS Sec. 4)
 
 

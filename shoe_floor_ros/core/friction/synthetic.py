@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import GridField, GridSpec
 
 if TYPE_CHECKING:   # the predictor imports this module's helpers: no import cycle at run time
     from shoe_floor_ros.core.friction.alerts import Alert

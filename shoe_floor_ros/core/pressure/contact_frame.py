@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from shoe_floor_ros.core.contour import ContactPolygon
+from shoe_floor_ros.core.interfaces import ContactPolygon
 
 
 @dataclass(frozen=True)

@@ -34,8 +34,14 @@ from enum import IntFlag
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
-from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import (
+    CalibratedPsecrFrame,
+    ContactPolygon,
+    ContourSource,
+    ForceInput,
+    GridField,
+    GridSpec,
+)
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
 from shoe_floor_ros.core.pressure.legendre import MAX_ORDER, fit_sections
 from shoe_floor_ros.core.pressure.lognormal import longitudinal_profile
@@ -120,33 +126,6 @@ class PressureEstimatorConfig:
 
 
 @dataclass
-class PsecrFrame:
-    """One PSECR frame (layout in the shoe frame, as carried by ``PsecrReadings``)."""
-
-    force_n: np.ndarray
-    status: np.ndarray
-    unit_x_m: np.ndarray
-    unit_y_m: np.ndarray
-    section_index: np.ndarray
-
-    @staticmethod
-    def empty() -> PsecrFrame:
-        z = np.zeros(0)
-        return PsecrFrame(z, np.zeros(0, np.uint8), z, z, np.zeros(0, int))
-
-
-@dataclass
-class ForceInput:
-    """Total wrench in the shoe frame (force on the shoe, F_z > 0 in contact) and the split."""
-
-    normal_force_n: float               # total F_z
-    moment_x_nm: float
-    moment_y_nm: float
-    heel_force_n: float                 # hindfoot sensor F_z  -> s_H
-    toe_force_n: float                  # forefoot sensor F_z  -> s_T
-
-
-@dataclass
 class PressureEstimate:
     valid: bool
     flags: int
@@ -194,17 +173,16 @@ class PressureEstimator:
         self._sigma_fits = []
         self._sigma_held = None
 
-    def warm_up(self) -> None:
-        """Run one synthetic frame (compiles/loads the numba kernel), then forget it."""
-        from shoe_floor_ros.core.pressure.synthetic import synthetic_case
-
-        case = synthetic_case(0.46)
-        self.estimate(case.polygon, case.forces, case.psecr, 0.46)
+    def warm_up(self, polygon: ContactPolygon, forces: ForceInput, psecr: CalibratedPsecrFrame,
+                stance_fraction: float | None = None) -> None:
+        """Run one frame (compiles/loads the numba kernels), then forget it; a ready-made frame:
+        :func:`shoe_floor_ros.core.pressure.synthetic.warm_up_estimator`."""
+        self.estimate(polygon, forces, psecr, stance_fraction)
         self.reset()
         self._group_key = self._group = None
 
     # ---------------------------------------------------------------- public
-    def estimate(self, polygon: ContactPolygon, forces: ForceInput, psecr: PsecrFrame,
+    def estimate(self, polygon: ContactPolygon, forces: ForceInput, psecr: CalibratedPsecrFrame,
                  stance_fraction: float | None = None,
                  grid: GridSpec | None = None) -> PressureEstimate:
         cfg = self.cfg
@@ -251,7 +229,7 @@ class PressureEstimator:
                                  f"fit failed: {exc}")
 
     def _fit(self, polygon: ContactPolygon, frame: ContactFrame, grid: GridSpec,
-             forces: ForceInput, psecr: PsecrFrame, flags: int, src: int, cop_meas_x: float,
+             forces: ForceInput, psecr: CalibratedPsecrFrame, flags: int, src: int, cop_meas_x: float,
              cop_meas_y: float) -> PressureEstimate:
         """Lateral (Eq. 2) and longitudinal (Eq. 1) fit and the field, for validated input."""
         cfg = self.cfg
@@ -313,7 +291,7 @@ class PressureEstimator:
                                 0.0, float(length), _zero_params(int(self.cfg.legendre_order)),
                                 src, notes=[note])
 
-    def _lateral(self, frame: ContactFrame, psecr: PsecrFrame, order: int):  # type: ignore[no-untyped-def]
+    def _lateral(self, frame: ContactFrame, psecr: CalibratedPsecrFrame, order: int):  # type: ignore[no-untyped-def]
         cfg = self.cfg
         n = len(psecr.force_n)
         if n == 0:
@@ -464,5 +442,5 @@ class PressureEstimator:
                                    order, sec_x, coeffs, self.cfg.section_interpolation)
 
 
-__all__ = ["ForceInput", "PressureEstimate", "PressureEstimator", "PressureEstimatorConfig",
-           "PressureFlags", "PsecrFrame", "longitudinal_profile"]
+__all__ = ["PressureEstimate", "PressureEstimator", "PressureEstimatorConfig", "PressureFlags",
+           "longitudinal_profile"]

@@ -19,8 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import ContactPolygon, GridField, GridSpec
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
 from shoe_floor_ros.core.pressure.legendre import default_coefficients, evaluate_shape
 from shoe_floor_ros.core.pressure.lognormal import longitudinal_profile, mu_for_peak

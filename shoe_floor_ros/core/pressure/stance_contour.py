@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
+from shoe_floor_ros.core.interfaces import ContactPolygon, ContourSource
 
 
 @dataclass

@@ -10,14 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from shoe_floor_ros.core.contour import ContactPolygon
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, ContactPolygon, ForceInput
 from shoe_floor_ros.core.pressure.estimator import (
-    ForceInput,
     PressureEstimate,
     PressureEstimator,
     PressureEstimatorConfig,
     PressureFlags,
-    PsecrFrame,
 )
 from shoe_floor_ros.core.pressure.stance_contour import (
     SoleOutlineConfig,
@@ -61,7 +59,7 @@ class FootPressure:
         self.no_contact = 0
         self.stance_contours = 0
 
-    def add_psecr(self, stamp_ns: int, frame: PsecrFrame) -> list[tuple[int, PressureEstimate]]:
+    def add_psecr(self, stamp_ns: int, frame: CalibratedPsecrFrame) -> list[tuple[int, PressureEstimate]]:
         return self._run(self.sync.add_psecr(stamp_ns, frame))
 
     def add_wrench(self, stream: str, stamp_ns: int,

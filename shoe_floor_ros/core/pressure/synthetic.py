@@ -13,10 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import (
+    CalibratedPsecrFrame,
+    ContactPolygon,
+    ForceInput,
+    GridField,
+    GridSpec,
+)
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
-from shoe_floor_ros.core.pressure.estimator import ForceInput, PsecrFrame
+from shoe_floor_ros.core.pressure.estimator import PressureEstimator
 from shoe_floor_ros.core.pressure.model import (
     PressureModelParams,
     default_grid,
@@ -61,7 +66,7 @@ class SyntheticCase:
     params: PressureModelParams           # the truth (sections in B)
     truth: GridField                      # forward model on the grid [Pa]
     forces: ForceInput
-    psecr: PsecrFrame
+    psecr: CalibratedPsecrFrame
     heel_peak_x_m: float | None           # true peak x in B (None: term absent)
     toe_peak_x_m: float | None
 
@@ -114,10 +119,16 @@ def synthetic_case(stance_fraction: float, cell_size_m: float = 0.005,
     if noise_rel > 0:
         rng = rng or np.random.default_rng(0)
         force = np.maximum(force * (1.0 + noise_rel * rng.standard_normal(force.shape)), 0.0)
-    psecr = PsecrFrame(force, np.zeros(len(force), np.uint8), ux, uy, sec)
+    psecr = CalibratedPsecrFrame(force, np.zeros(len(force), np.uint8), ux, uy, sec)
     return SyntheticCase(stance_fraction, poly, params, truth, forces, psecr,
                          xh if s_h > 0 else None, xt if s_t > 0 else None)
 
 
 def grid_like(case: SyntheticCase, cell_size_m: float) -> GridSpec:
     return default_grid(case.polygon, cell_size_m)
+
+
+def warm_up_estimator(estimator: PressureEstimator, stance_fraction: float = 0.46) -> None:
+    """One synthetic frame through ``estimator`` (compiles/loads its numba kernels), forgotten."""
+    case = synthetic_case(stance_fraction)
+    estimator.warm_up(case.polygon, case.forces, case.psecr, stance_fraction)

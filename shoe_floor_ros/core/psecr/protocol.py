@@ -35,14 +35,14 @@ def frame_size(n_units: int = N_UNITS) -> int:
 
 
 @dataclass(frozen=True)
-class PsecrFrame:
+class PsecrPacket:
     sequence: int
     device_time_ns: int
     raw: tuple[int, ...]
     version: int = VERSION
 
 
-def encode(frame: PsecrFrame) -> bytes:
+def encode(frame: PsecrPacket) -> bytes:
     n = len(frame.raw)
     body = _HEAD.pack(MAGIC, frame.version, n, frame.sequence & 0xFFFFFFFF,
                       frame.device_time_ns & 0xFFFFFFFFFFFFFFFF)
@@ -50,7 +50,7 @@ def encode(frame: PsecrFrame) -> bytes:
     return body + _CRC.pack(zlib.crc32(body))
 
 
-def decode(data: bytes, n_units: int = N_UNITS) -> PsecrFrame:
+def decode(data: bytes, n_units: int = N_UNITS) -> PsecrPacket:
     """Decode and validate one frame of ``n_units`` units; ProtocolError(reason) otherwise."""
     want = frame_size(n_units)
     if len(data) < HEAD_SIZE or len(data) != frame_size(data[3]) or len(data) != want:
@@ -64,4 +64,4 @@ def decode(data: bytes, n_units: int = N_UNITS) -> PsecrFrame:
         raise ProtocolError("checksum", "CRC-32 mismatch")
     _, version, _n, seq, dev_ns = _HEAD.unpack_from(data)
     raw = struct.unpack_from(f"<{n_units}H", data, HEAD_SIZE)
-    return PsecrFrame(seq, dev_ns, raw, version)
+    return PsecrPacket(seq, dev_ns, raw, version)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
+from shoe_floor_ros.core.interfaces import ContactPolygon, ContourSource
 from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.contour import ContourConfig, detect_contour
 from shoe_floor_ros.core.vision.dots import (

@@ -15,8 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import ContactPolygon, GridField, GridSpec
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
 from shoe_floor_ros.core.pressure.stance_contour import SoleOutlineConfig, outline_between
 
