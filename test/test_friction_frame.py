@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from shoe_floor_ros.core.friction.material import HARD_SOLE
-from shoe_floor_ros.core.friction.network import BadInputError, build_network
+from shoe_floor_ros.core.friction.network import build_network
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
 from shoe_floor_ros.core.friction.solver import FrictionSolverConfig, StatefulFrictionSolver
 from shoe_floor_ros.core.friction.synthetic import footprint_field, gait_profiles, stance
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import BadInputError, GridField, GridSpec
 
 MU = 0.5
 FIELDS = [footprint_field(0.10, 0.07, 0.008, 300.0), footprint_field(0.24, 0.09, 0.005, 700.0, 0.4),

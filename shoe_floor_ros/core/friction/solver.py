@@ -25,7 +25,7 @@ import numpy as np
 from shoe_floor_ros.core.friction import frame_numba, solver_numba, solver_numpy
 from shoe_floor_ros.core.friction.material import SoleMaterial
 from shoe_floor_ros.core.friction.network import BeamNetwork, build_network
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import GridField, GridSpec
 
 BACKENDS = {"numba": solver_numba, "numpy": solver_numpy}
 
