@@ -1,5 +1,6 @@
-"""The offline analysis fed bag columns (offline/column_feed.py) gives exactly what it gives fed
-decoded messages (which test_live_equals_offline.py holds equal to the live graph)."""
+"""The offline analysis fed bag columns (offline/column_feed.py, the default of
+``Pipeline.run_bag``), whole or in chunks, gives exactly what it gives fed decoded messages
+(test_live_equals_offline.py holds the default feed equal to the live graph)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import pytest
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.core.friction.floors import floor_overrides
-from shoe_floor_ros.offline.column_feed import column_envelopes
+from shoe_floor_ros.offline.column_feed import iter_column_envelopes
 from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
 from shoe_floor_ros.offline.stages import build_stages
 
@@ -38,19 +39,22 @@ def _run(feed: str) -> dict[str, list]:
         params.setdefault(fqn, {}).update(values)   # an exact entry over /*/<node>
     cap = Capture()
     pipe = Pipeline([*build_stages(params, ["left"], ["rcof", "pressure", "slip"]), cap])
-    if feed == "messages":
-        pipe.run_bag(BAG, progress=False)
-    else:
+    if feed in ("messages", "columns"):
+        pipe.run_bag(BAG, progress=False, feed=feed)
+    else:                                 # columns in small chunks (the layout checked per chunk)
         with BagReader(BAG) as r:
             topics = [t for t in r.topics if t not in pipe.produced]
-        pipe.run_envelopes(column_envelopes(BAG, topics))
+            for chunk in iter_column_envelopes(r, topics, chunk_messages=37):
+                assert len(chunk) <= 37
+                pipe.run_envelopes(chunk)
     pipe.finish(None)
     return cap.got
 
 
 @pytest.mark.skipif(not BAG.exists(), reason="committed bag missing")
-def test_column_feed_equals_message_feed() -> None:
-    a, b = _run("messages"), _run("columns")
+@pytest.mark.parametrize("feed", ["columns", "chunks"])
+def test_column_feed_equals_message_feed(feed: str) -> None:
+    a, b = _run("messages"), _run(feed)
     for t in OUTPUTS:
         assert len(a[t]) == len(b[t]) > 0, t
     for x, y in zip(a["/left/friction/field"], b["/left/friction/field"], strict=True):

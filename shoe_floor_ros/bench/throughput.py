@@ -1,14 +1,24 @@
 """``shoe-floor bench throughput``: offline analysis speed as x real time, with and without the
-camera.
+camera, and where the time goes.
 
-The whole offline pipeline (``shoe-floor analyze`` stages: RCOF, pressure, friction/slip, and the
-vision stage on ``/camera/image_compressed`` when the camera is on) runs over a bag repeated
-``--repeat`` times in memory, after one warm-up pass (numba compilation and caches are not
-counted). x real time = recorded duration / wall time. The report stage (figures) is timed
-separately. Baseline in the same run: the bag's decode-only time (reading + deserialising every
-message with no stage), so the figure shows what the models cost over just reading the bag.
+The whole offline pipeline (``shoe-floor analyze`` stages: RCOF, pressure, friction/slip, the
+alerts file, and the vision stage on ``/camera/image_compressed`` when the camera is on) runs
+over a bag read into memory once, after one warm-up pass (numba compilation and caches are not
+counted). Its input is what ``shoe-floor analyze`` feeds (:meth:`Pipeline.run_bag`): the sensor
+topics as NumPy columns turned into core values (``offline/column_feed.py``), other topics
+(camera) as decoded messages. x real time = recorded duration / wall time of the best of
+``--repeat`` passes. Per stage, the exclusive wall time (a stage's ``on_message`` minus the
+stages it hands outputs to) in ms per shoe sample (per total-wrench message) and per pass;
+``bus`` is the rest (dispatch, envelopes, ``finish``). The vision stage's time is split into
+the image decode + resize and the contour pipeline.
 
-Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` and the rest.
+Baselines in the same run: decode-only, the bag read and every message deserialised (no stage),
+also per message vs as columns for the sensor topics; and end to end (read + decode + analyse, no
+camera) per message vs columns. The report stage (figures) is timed separately.
+
+Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera``,
+``decode_x_realtime``, ``stages_no_camera_ms_per_sample``, ``stages_camera_ms_per_sample`` and
+the rest.
 """
 
 from __future__ import annotations
@@ -17,54 +27,94 @@ import argparse
 import json
 import tempfile
 import time
+from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.offline.column_feed import column_envelopes
-from shoe_floor_ros.offline.pipeline import Envelope, Pipeline
+from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
 from shoe_floor_ros.resources import bags_dir, config_file
 
 DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
 CAMERA_TOPICS = ("/camera/image_raw", "/camera/image_compressed")
+ANALYSIS = ["rcof", "vision", "pressure", "slip"]      # + alerts (always)
 
 
-def _decoded(bag: Path) -> tuple[list[Envelope], float]:
-    """Every message of the bag decoded once (the pipeline input), and the bag duration [s]."""
+class StageClock:
+    """Exclusive wall time per stage of a pipeline: each stage's ``on_message`` is wrapped; the
+    time of the stages it dispatches to (nested calls) is subtracted from its own."""
+
+    def __init__(self, pipe: Pipeline) -> None:
+        self.seconds: dict[str, float] = defaultdict(float)
+        self._stack: list[float] = []
+        for st in pipe.stages:
+            st.on_message = self._wrap(st.name, st.on_message)  # type: ignore[method-assign,assignment]
+
+    def _wrap(self, name: str, fn: Callable[[Envelope], None]) -> Callable[[Envelope], None]:
+        def timed(env: Envelope) -> None:
+            t0 = time.perf_counter()
+            self._stack.append(0.0)
+            fn(env)
+            elapsed = time.perf_counter() - t0
+            self.seconds[name] += elapsed - self._stack.pop()
+            if self._stack:
+                self._stack[-1] += elapsed
+        return timed
+
+
+def _read(bag: Path, topics: list[str]) -> tuple[list[Envelope], float]:
+    """The pipeline's input for ``topics`` (as :meth:`Pipeline.run_bag` feeds it) and the bag's
+    duration [s]."""
     with BagReader(bag) as r:
-        envs = [Envelope(m.topic, m.log_time_ns, r.decode(m)) for m in r.messages()]
-        return envs, r.duration_ns / 1e9
+        duration_s = r.duration_ns / 1e9
+    return column_envelopes(bag, topics), duration_s
 
 
-def _time_pass(stages_fn, envs: list[Envelope], camera: bool) -> float:
-    pipe = Pipeline(stages_fn())
-    produced = pipe.produced
-    feed = [e for e in envs if e.topic not in produced
-            and (camera or e.topic not in CAMERA_TOPICS)]
+def _time_pass(stages_fn: Callable[[], list[Stage]], envs: list[Envelope]
+               ) -> tuple[float, dict[str, float], list[Stage]]:
+    """One timed pass: (wall s incl. ``finish``, exclusive s per stage, the stages)."""
+    stages = stages_fn()
+    pipe = Pipeline(stages)
+    clock = StageClock(pipe)
     t0 = time.perf_counter()
-    pipe.run_envelopes(feed)
+    pipe.run_envelopes(envs)
     pipe.finish(None)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, dict(clock.seconds), stages
 
 
-def _sensor_topics(bag: Path) -> list[str]:
-    with BagReader(bag) as r:
-        return [t for t in r.topics if t not in CAMERA_TOPICS]
-
-
-def _end_to_end(stages_fn, bag: Path, feed: str) -> float:  # type: ignore[no-untyped-def]
-    """Read, decode (per message or as columns) and analyse the bag without its camera topics."""
+def _end_to_end(stages_fn: Callable[[], list[Stage]], bag: Path, topics: list[str],
+                feed: str) -> float:
+    """Read, decode (per message or as columns) and analyse the bag's ``topics``."""
     t0 = time.perf_counter()
     pipe = Pipeline(stages_fn())
-    topics = [t for t in _sensor_topics(bag) if t not in pipe.produced]
     if feed == "columns":
         pipe.run_envelopes(column_envelopes(bag, topics))
     else:
         with BagReader(bag) as r:
-            pipe.run_envelopes(Envelope(m.topic, m.log_time_ns, r.decode(m)) for m in r.messages(topics))
+            pipe.run_envelopes(Envelope(m.topic, m.log_time_ns, r.decode(m))
+                               for m in r.messages(topics))
     pipe.finish(None)
     return time.perf_counter() - t0
+
+
+def _decode_s(bag: Path, topics: list[str] | None = None) -> float:
+    t0 = time.perf_counter()
+    with BagReader(bag) as r:
+        for m in r.messages(topics):
+            r.decode(m)
+    return time.perf_counter() - t0
+
+
+def _vision_split(stages: list[Stage]) -> tuple[int, float]:
+    """(frames, seconds in the contour pipeline) of the vision stage, if one ran."""
+    for st in stages:
+        proc = getattr(st, "proc", None)
+        if st.name == "vision" and proc is not None:
+            return int(proc.frames), float(proc.process_s)
+    return 0, 0.0
 
 
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput") -> int:
@@ -82,68 +132,99 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
 
     params = load_params_file(args.config)
     with BagReader(args.bag) as r:
-        feet = sorted({t.split("/")[1] for t in r.topics if t.split("/")[1] in ("left", "right")})
-    envs, duration_s = _decoded(args.bag)
-    has_camera = any(e.topic in CAMERA_TOPICS for e in envs)
+        all_topics = list(r.topics)
+        n_messages = sum(r.message_counts.values())
+    feet = sorted({t.split("/")[1] for t in all_topics if t.split("/")[1] in ("left", "right")})
 
-    t0 = time.perf_counter()
-    with BagReader(args.bag) as r:
-        for m in r.messages():
-            r.decode(m)
-    decode_s = time.perf_counter() - t0
+    def analysis() -> list[Stage]:
+        return build_stages(params, feet, ANALYSIS)
 
-    def analysis() -> list:
-        return build_stages(params, feet, ["rcof", "vision", "pressure", "slip"])
+    produced = Pipeline(analysis()).produced
+    wanted = {t for st in analysis() for t in st.inputs}
+    inputs = [t for t in all_topics if t in wanted and t not in produced]
+    sensor = [t for t in inputs if t not in CAMERA_TOPICS]
+    has_camera = any(t in CAMERA_TOPICS for t in inputs)
 
-    rows = []
+    decode_s = _decode_s(args.bag)
+    envs_all, duration_s = _read(args.bag, inputs)
+    samples = sum(1 for e in envs_all if e.topic.endswith("/ft/total_wrench")) or 1
+
+    rows: list[tuple[str, float, float]] = []
     figures: dict[str, Any] = {}
+    breakdown: dict[str, dict[str, float]] = {}
+    vision: dict[str, float] = {}
     for label, camera in (("no camera", False), ("camera", True)):
         if camera and not has_camera:
             rows.append((label, float("nan"), float("nan")))
             continue
-        _time_pass(analysis, envs, camera)  # warm-up: numba compile, caches
-        best = min(_time_pass(analysis, envs, camera) for _ in range(args.repeat))
-        x = duration_s / best
-        rows.append((label, 1e3 * best, x))
-        figures["x_realtime_camera" if camera else "x_realtime_no_camera"] = round(x, 2)
+        envs = [e for e in envs_all if camera or e.topic not in CAMERA_TOPICS]
+        _time_pass(analysis, envs)  # warm-up: numba compile, caches
+        best = min((_time_pass(analysis, envs) for _ in range(args.repeat)), key=lambda r: r[0])
+        wall, per_stage, stages = best
+        key = "camera" if camera else "no_camera"
+        rows.append((label, 1e3 * wall, duration_s / wall))
+        figures[f"x_realtime_{key}"] = round(duration_s / wall, 2)
+        per_stage["bus"] = max(wall - sum(per_stage.values()), 0.0)
+        frames, process_s = _vision_split(stages)
+        if frames and "vision" in per_stage:
+            vision = {"frames": frames,
+                      "decode_resize_ms_per_frame": 1e3 * (per_stage["vision"] - process_s) / frames,
+                      "pipeline_ms_per_frame": 1e3 * process_s / frames}
+        breakdown[key] = per_stage
+        figures[f"stages_{key}_ms_per_sample"] = {k: round(1e3 * v / samples, 4)
+                                                  for k, v in per_stage.items()}
 
     # end to end without camera: read + decode + analyse, messages vs columns
-    e2e: dict[str, float] = {}
-    for feed in ("messages", "columns"):
-        e2e[feed] = min(_end_to_end(analysis, args.bag, feed) for _ in range(args.repeat))
-        figures[f"x_realtime_no_camera_end_to_end_{feed}"] = round(duration_s / e2e[feed], 2)
-    sensor = _sensor_topics(args.bag)
+    e2e = {feed: min(_end_to_end(analysis, args.bag, sensor, feed) for _ in range(args.repeat))
+           for feed in ("messages", "columns")}
+    for feed, s in e2e.items():
+        figures[f"x_realtime_no_camera_end_to_end_{feed}"] = round(duration_s / s, 2)
     t0 = time.perf_counter()
     column_envelopes(args.bag, sensor)
     col_decode_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    with BagReader(args.bag) as r:
-        for m in r.messages(sensor):
-            r.decode(m)
-    msg_decode_s = time.perf_counter() - t0
+    msg_decode_s = _decode_s(args.bag, sensor)
+    cam_decode_s = _decode_s(args.bag, [t for t in inputs if t in CAMERA_TOPICS]) if has_camera else 0.0
 
     with tempfile.TemporaryDirectory() as tmp:
         pipe = Pipeline(build_stages(params, feet))
-        pipe.run_envelopes(e for e in envs if e.topic not in pipe.produced)
+        pipe.run_envelopes(e for e in envs_all if e.topic not in pipe.produced)
         t0 = time.perf_counter()
         pipe.finish(Path(tmp))
         report_s = time.perf_counter() - t0
 
-    print(f"bag: {args.bag} ({duration_s:.2f} s recorded, {len(envs)} messages, feet {feet})")
-    print(f"baseline, decode only: {1e3 * decode_s:.1f} ms = {duration_s / decode_s:.1f} x real time")
-    print(f"{'configuration':<12} {'ms per pass':>12} {'x real time':>12}")
+    print(f"bag: {args.bag} ({duration_s:.2f} s recorded, {n_messages} messages, "
+          f"{samples} shoe samples, feet {feet})")
+    print(f"baseline, decode only (read + deserialise every message): {1e3 * decode_s:.1f} ms = "
+          f"{duration_s / decode_s:.1f} x real time")
+    print(f"{'configuration':<12} {'ms per pass':>12} {'x real time':>12} {'x decode-only':>14}")
     for label, ms, x in rows:
-        print(f"{label:<12} {ms:>12.1f} {x:>12.2f}")
-    print(f"report (figures + CSV): {1e3 * report_s:.0f} ms")
+        print(f"{label:<12} {ms:>12.1f} {x:>12.2f} {x * decode_s / duration_s:>14.2f}")
+    names = sorted({k for b in breakdown.values() for k in b},
+                   key=lambda k: (k == "bus", k))
+    print("\nwhere the time goes (exclusive wall time per stage; ms per pass, us per shoe sample)")
+    print(f"{'stage':<16}" + "".join(f"{k + ' ms':>16}{'us/sample':>11}" for k in breakdown))
+    for name in names:
+        cells = "".join(f"{1e3 * b.get(name, 0.0):>16.2f}{1e6 * b.get(name, 0.0) / samples:>11.1f}"
+                        for b in breakdown.values())
+        print(f"{name:<16}{cells}")
+    if vision:
+        print(f"vision: {vision['frames']:.0f} frames, image decode + resize "
+              f"{vision['decode_resize_ms_per_frame']:.2f} ms/frame, contour pipeline "
+              f"{vision['pipeline_ms_per_frame']:.2f} ms/frame; camera messages deserialised "
+              f"{1e3 * cam_decode_s / vision['frames']:.2f} ms/frame (not in the pass)")
+    print(f"\nreport (figures + CSV): {1e3 * report_s:.0f} ms")
     print(f"sensor topics decoded: per message {1e3 * msg_decode_s:.1f} ms "
           f"({duration_s / msg_decode_s:.1f} x real time), as columns {1e3 * col_decode_s:.1f} ms "
           f"({duration_s / col_decode_s:.1f} x real time)")
     print("end to end, no camera (read + decode + analyse): "
           + ", ".join(f"{k} {1e3 * v:.1f} ms = {duration_s / v:.2f} x real time" for k, v in e2e.items()))
-    figures.update({"bag": str(args.bag), "recorded_s": round(duration_s, 3),
+    figures.update({"bag": str(args.bag), "recorded_s": round(duration_s, 3), "samples": samples,
                     "decode_x_realtime": round(duration_s / decode_s, 2),
                     "sensor_decode_messages_x_realtime": round(duration_s / msg_decode_s, 2),
                     "sensor_decode_columns_x_realtime": round(duration_s / col_decode_s, 2),
                     "report_ms": round(1e3 * report_s, 1)})
+    if vision:
+        figures.update({f"vision_{k}": round(v, 3) for k, v in vision.items() if k != "frames"})
+        figures["camera_deserialise_ms_per_frame"] = round(1e3 * cam_decode_s / vision["frames"], 3)
     print(json.dumps(figures))
     return 0

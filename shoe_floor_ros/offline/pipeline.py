@@ -95,8 +95,16 @@ class Pipeline:
             if i > start:
                 self.stages[i].on_message(env)
 
-    def run_bag(self, bag: str | Path, progress: bool = True) -> int:
-        """Feed every bag message that a stage consumes (and no stage produces). Returns count."""
+    def run_bag(self, bag: str | Path, progress: bool = True, feed: str = "columns") -> int:
+        """Feed every bag message that a stage consumes (and no stage produces). Returns count.
+
+        ``feed="columns"`` (default): the sensor topics decoded as NumPy columns into the core
+        values their decoders make (:mod:`shoe_floor_ros.offline.column_feed`), no Python
+        message per sample; ``"messages"``: every message decoded by rosbags. Same outputs."""
+        from shoe_floor_ros.offline.column_feed import iter_column_envelopes
+
+        if feed not in ("columns", "messages"):
+            raise ValueError(f"feed must be columns or messages, got {feed!r}")
         produced = self.produced
         wanted = [t for t in self._routes if t not in produced]
         n = 0
@@ -104,10 +112,17 @@ class Pipeline:
             topics = [t for t in wanted if t in reader.topics]
             total = sum(n for t, n in reader.message_counts.items() if t in topics)
             bar = _progress(total, f"analyze {Path(bag).name}", progress)
-            for msg in reader.messages(topics):
-                self.dispatch(Envelope(msg.topic, msg.log_time_ns, reader.decode(msg)))
-                n += 1
-                bar.update(1)
+            if feed == "columns":
+                for chunk in iter_column_envelopes(reader, topics):
+                    for env in chunk:
+                        self.dispatch(env)
+                    n += len(chunk)
+                    bar.update(len(chunk))
+            else:
+                for msg in reader.messages(topics):
+                    self.dispatch(Envelope(msg.topic, msg.log_time_ns, reader.decode(msg)))
+                    n += 1
+                    bar.update(1)
             bar.close()
         return n
 

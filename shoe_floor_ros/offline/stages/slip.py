@@ -28,6 +28,8 @@ from shoe_floor_ros.processors.slip import ALERTS, FrictionFrame, SlipProcessor
 FRAME_COLUMNS = ("stamp_s", "beam_count", "slip_fraction", "global_slip", "mu", "demand_n",
                  "capacity_n", "iterations", "residual_n", "converged", "max_deflection_m",
                  "solve_ms")
+FRAME_FORMATS = ("{:.6f}", "{}", "{:.4f}", "{}", "{:.4g}", "{:.4f}", "{:.4f}", "{}", "{:.3e}", "{}",
+                 "{:.4e}", "{:.3f}")
 
 
 def predictor_config(params: dict[str, dict[str, Any]], foot: str) -> SlipPredictorConfig:
@@ -42,7 +44,7 @@ class SlipStage(ProcessorStage):
     def __init__(self, foot: str, cfg: SlipPredictorConfig) -> None:
         super().__init__(SlipProcessor(cfg, foot, live=False))
         self.alerts: list[Alert] = []
-        self.frames: list[list[Any]] = []
+        self.frames: list[tuple[Any, ...]] = []
 
     @property
     def core(self) -> Any:
@@ -58,19 +60,19 @@ class SlipStage(ProcessorStage):
             return
         f: FrictionFrame = out
         r = f.result
-        if r is not None:
-            self.frames.append([f"{f.stamp_ns / 1e9:.6f}", r.beam_count, f"{r.slip_fraction:.4f}",
-                                int(r.global_slip), f"{r.mu:.4g}", f"{r.demand_n:.4f}",
-                                f"{r.capacity_n:.4f}", r.iterations, f"{r.residual_n:.3e}",
-                                int(r.converged), f"{r.max_deflection_m():.4e}",
-                                f"{1e3 * f.solve_s:.3f}"])
+        if r is not None:   # numbers now, formatted when written (finish)
+            self.frames.append((f.stamp_ns / 1e9, r.beam_count, r.slip_fraction,
+                                int(r.global_slip), r.mu, r.demand_n, r.capacity_n, r.iterations,
+                                r.residual_n, int(r.converged), r.max_deflection_m(),
+                                1e3 * f.solve_s))
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         if out_dir is not None:
             with (out_dir / f"friction_{self.foot}.csv").open("w", newline="") as fh:
                 w = csv.writer(fh)
                 w.writerow(FRAME_COLUMNS)
-                w.writerows(self.frames)
+                w.writerows([f.format(v) for f, v in zip(FRAME_FORMATS, row, strict=True)]
+                            for row in self.frames)
         c = self.proc.core.counters
         return {"frames": len(self.frames), "alerts": len(self.alerts), "bad_input": c.bad_input,
                 "unconverged": c.unconverged, "malformed": self.proc.malformed.count,
