@@ -13,9 +13,10 @@ runs over the stance; per configuration:
 - peak location error [mm] (highest cell) and peak pressure ratio (estimate / reference).
 
 Sweeps: Legendre order 1-5, cell size, section interpolation (linear / nearest), each with the
-others at the default; plus, as the baseline measured in the same run, the default with the NumPy
-references of the numba kernels (fit residuals, LM loop, section field: ``use_numba = False``).
-Target: <= 1 ms per frame at the default.
+others at the default; plus, as the baseline measured in the same run, the default through the
+NumPy reference of the whole per-frame estimate (``use_numba = False``: vectorised NumPy lateral
+fit, LM and field), with the largest difference of the two paths' fields over the stance.
+Target: <= 0.15 ms per frame at the default (the per-frame estimate in numba).
 
 Last stdout line: JSON with ``ms_per_frame_default``, ``cop_error_mm_default`` and the rest.
 """
@@ -36,7 +37,7 @@ from shoe_floor_ros.core.pressure.estimator import PressureEstimator, PressureEs
 from shoe_floor_ros.core.pressure.model import default_grid, field_cop
 from shoe_floor_ros.core.pressure.synthetic import SyntheticCase, synthetic_case
 
-TARGET_MS = 1.0
+TARGET_MS = 0.15
 REFERENCE_CELL_M = 0.001
 
 
@@ -53,7 +54,8 @@ def resample_to(est: GridField, ref: GridField) -> np.ndarray:
 
 
 def run_config(cases: list[SyntheticCase], cfg: PressureEstimatorConfig,
-               repeats: int) -> dict[str, Any]:
+               repeats: int, keep: list[GridField] | None = None) -> dict[str, Any]:
+    """The figures of one configuration; ``keep``: gets the last pass's fields."""
     grids = [default_grid(c.polygon, cfg.cell_size_m) for c in cases]
     frame_s = np.full(len(cases), np.inf)
     results = []
@@ -66,6 +68,8 @@ def run_config(cases: list[SyntheticCase], cfg: PressureEstimatorConfig,
             res.append(est.estimate(c.polygon, c.forces, c.psecr, c.stance_fraction, grid=g))
             frame_s[i] = min(frame_s[i], time.perf_counter() - t0)
         results = res
+    if keep is not None:
+        keep.extend(r.field for r in results)
     # per frame the best of the passes (the machine is shared: preemption only adds time)
     best = float(frame_s.mean())
     cop, l1, peak_mm, peak_ratio = [], [], [], []
@@ -136,14 +140,17 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pressure")
            f"{'peak mm':>9}{'peak ratio':>11}{'valid':>7}")
     print(hdr)
     print("-" * len(hdr))
+    fields: dict[str, list[GridField]] = {"default": [], "baseline_numpy": []}
     for name, cfg in rows:
-        r = run_config(cases, cfg, a.repeats)
+        r = run_config(cases, cfg, a.repeats, fields.get(name))
         out[name] = r
         print(f"{name:<20}{r['ms_per_frame']:>10.3f}{r['cop_error_mm_mean']:>9.3f}"
               f"{r['cop_error_mm_max']:>9.3f}{r['field_rel_l1_mean']:>10.3f}"
               f"{r['peak_error_mm_mean']:>9.2f}{r['peak_ratio_mean']:>11.3f}"
               f"{r['valid']:>4}/{r['frames']}", flush=True)
     d, b = out["default"], out["baseline_numpy"]
+    diff = max(float(np.abs(x.values - y.values).max() / max(np.abs(y.values).max(), 1e-300))
+               for x, y in zip(fields["default"], fields["baseline_numpy"]))
     summary = {
         "ms_per_frame_default": round(d["ms_per_frame"], 4),
         "cop_error_mm_default": round(d["cop_error_mm_mean"], 4),
@@ -153,13 +160,15 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench pressure")
         "target_ms": TARGET_MS, "meets_target": d["ms_per_frame"] <= TARGET_MS,
         "ms_per_frame_numpy_baseline": round(b["ms_per_frame"], 4),
         "speedup_vs_numpy": round(b["ms_per_frame"] / d["ms_per_frame"], 3),
+        "max_field_rel_diff_vs_numpy": float(f"{diff:.3g}"),
         "frames": a.frames, "noise_rel": a.noise,
         "sweep": {k: {kk: (round(vv, 4) if isinstance(vv, float) else vv) for kk, vv in v.items()}
                   for k, v in out.items()},
     }
     print(f"default: {d['ms_per_frame']:.3f} ms/frame (target <= {TARGET_MS} ms), "
           f"COP error {d['cop_error_mm_mean']:.3f} mm; NumPy baseline "
-          f"{b['ms_per_frame']:.3f} ms/frame")
+          f"{b['ms_per_frame']:.3f} ms/frame (numba {b['ms_per_frame'] / d['ms_per_frame']:.1f}x), "
+          f"largest field difference numba vs NumPy {diff:.2g} of the peak")
     print(json.dumps(summary))
     return 0
 

@@ -36,15 +36,21 @@ from numpy.polynomial import legendre as npleg
 
 from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
 from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.pressure import estimate_numba as enb
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
-from shoe_floor_ros.core.pressure.legendre import MAX_ORDER, fit_sections
+from shoe_floor_ros.core.pressure.field_numba import INTERP_LINEAR, INTERP_NEAREST
+from shoe_floor_ros.core.pressure.frame_numba import POLYGON_NON_FINITE, polygon_check_nb
+from shoe_floor_ros.core.pressure.legendre import (
+    MAX_ORDER,
+    default_coefficients,
+    edge_constraints,
+    fit_sections,
+)
 from shoe_floor_ros.core.pressure.lognormal import longitudinal_profile
 from shoe_floor_ros.core.pressure.longitudinal_fit import (
     decode_theta,
-    lm_nb,
     lm_numpy,
     longitudinal_residuals,
-    residuals_nb,
 )
 from shoe_floor_ros.core.pressure.model import (
     INTERPOLATIONS,
@@ -94,7 +100,7 @@ class PressureEstimatorConfig:
     max_iterations: int = 12
     step_tolerance: float = 1e-4              # stop when the parameter step is below this
     restart_cost: float = 1.0                 # warm fit worse than this: also try a cold start
-    use_numba: bool = True                    # False: the NumPy reference of the fit residuals
+    use_numba: bool = True                    # False: the NumPy reference of the whole frame
     min_total_force_n: float = 20.0           # below: no contact
     max_abs_force_n: float = 20_000.0         # above: not a shoe load (sensor fault, bad frame)
     max_abs_moment_nm: float = 2_000.0
@@ -187,6 +193,13 @@ class PressureEstimator:
         self._sigma_held: float | None = None        # ... and the held value (theta units)
         self._group_key: tuple[bytes, bytes] | None = None
         self._group: tuple[np.ndarray, np.ndarray] | None = None
+        self._default_theta = self._theta_default()
+        order = int(self.cfg.legendre_order)
+        ec = edge_constraints(order)
+        self._a_p = np.ascontiguousarray(ec.particular, float)
+        self._z_basis = np.ascontiguousarray(ec.null_basis, float)
+        self._default_coeffs = default_coefficients(order)
+        self._info = np.zeros(enb.N_INFO)           # the numba kernel's scalars, reused
 
     def reset(self) -> None:
         """New stance (no contact): forget the warm start and a held sigma."""
@@ -228,6 +241,8 @@ class PressureEstimator:
             self.reset()
             return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
                                  "normal force below the contact threshold")
+        if cfg.use_numba:
+            return self._estimate_nb(polygon, forces, psecr, flags, src, grid)
         if len(polygon.x_m) and not (np.all(np.isfinite(polygon.x_m))
                                      and np.all(np.isfinite(polygon.y_m))):
             return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
@@ -250,10 +265,83 @@ class PressureEstimator:
             return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
                                  f"fit failed: {exc}")
 
+    def _estimate_nb(self, polygon: ContactPolygon, forces: ForceInput, psecr: PsecrFrame,
+                     flags: int, src: int, grid: GridSpec | None) -> PressureEstimate:
+        """The numba path (:func:`.estimate_numba.estimate_frame_nb`) for a checked wrench."""
+        cfg = self.cfg
+        px = np.ascontiguousarray(polygon.x_m, np.float64)
+        py = np.ascontiguousarray(polygon.y_m, np.float64)
+        st, x0, x1, y0, y1 = polygon_check_nb(px, py)
+        if st:
+            if st == POLYGON_NON_FINITE:
+                return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                     "non-finite contour")
+            return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
+                                 "no contact contour")
+        if grid is None:
+            grid = GridSpec.covering(x0, x1, y0, y1, cfg.cell_size_m)
+        free, prior, warm = self._lm_start()
+        info = self._info
+        try:
+            p, mask, sec_x, coeffs, theta = enb.estimate_frame_nb(
+                px, py, float(polygon.origin_in_shoe_x_m), float(polygon.origin_in_shoe_y_m),
+                float(polygon.heading_in_shoe_rad), float(forces.normal_force_n),
+                float(forces.moment_x_nm), float(forces.moment_y_nm), float(forces.heel_force_n),
+                float(forces.toe_force_n), np.ascontiguousarray(psecr.unit_x_m, np.float64),
+                np.ascontiguousarray(psecr.unit_y_m, np.float64),
+                np.ascontiguousarray(psecr.force_n, np.float64),
+                np.ascontiguousarray(psecr.status, np.int64),
+                np.ascontiguousarray(psecr.section_index, np.int64),
+                grid.origin_x_m, grid.origin_y_m, grid.cell_size_m, grid.nx, grid.ny,
+                self._a_p, self._z_basis, self._default_coeffs,
+                float(cfg.legendre_regularisation), int(cfg.lateral_refinements),
+                float(cfg.max_abs_force_n),
+                INTERP_NEAREST if cfg.section_interpolation == "nearest" else INTERP_LINEAR,
+                free, prior, self._default_theta, warm, int(cfg.max_iterations),
+                float(cfg.step_tolerance), float(cfg.restart_cost), float(cfg.cop_tolerance_m),
+                float(cfg.prior_weight), float(cfg.sigma_min), float(cfg.sigma_max),
+                bool(cfg.tie_peaks), float(cfg.peak_margin_fraction), info)
+        except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError,
+                OverflowError) as exc:
+            self.reset()
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 f"fit failed: {exc}")
+        status = int(info[enb.INFO_STATUS])
+        if status == enb.STATUS_SINGULAR:
+            self.reset()
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 "fit failed: singular lateral system")
+        if info[enb.INFO_UNDER] > 0:
+            flags |= PressureFlags.UNDERDETERMINED
+        notes = ["no heel/toe split: s_H = s_T = F_z / 2"] if info[enb.INFO_NO_SPLIT] else []
+        if free.size:
+            self._record_sigma(theta)
+        self._theta_prev = theta
+        if status == enb.STATUS_NON_FINITE_FIELD:
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 "non-finite field")
+        if info[enb.INFO_FORCED]:
+            notes.append("patch smaller than one cell: nearest cell carries the load")
+        if info[enb.INFO_UNIFORM]:
+            notes.append("model integrates to 0 over the patch: uniform load")
+        sig = float(info[enb.INFO_SIGMA])
+        params = PressureModelParams(float(info[enb.INFO_S_H]), float(info[enb.INFO_S_T]),
+                                     float(info[enb.INFO_MU_H]), sig, float(info[enb.INFO_MU_T]),
+                                     sig, int(cfg.legendre_order), sec_x, coeffs,
+                                     cfg.section_interpolation)
+        return PressureEstimate(
+            True, int(flags), GridField(grid, p, mask), float(info[enb.INFO_TOTAL]),
+            float(info[enb.INFO_COP_X]), float(info[enb.INFO_COP_Y]),
+            float(info[enb.INFO_LENGTH]), params, src, float(info[enb.INFO_COP_MEAS_X]),
+            float(info[enb.INFO_COP_MEAS_Y]), int(info[enb.INFO_USED]),
+            int(info[enb.INFO_DROPPED]), int(info[enb.INFO_UNDER]),
+            float(info[enb.INFO_CLAMPED]), int(info[enb.INFO_ITERATIONS]), notes)
+
     def _fit(self, polygon: ContactPolygon, frame: ContactFrame, grid: GridSpec,
              forces: ForceInput, psecr: PsecrFrame, flags: int, src: int, cop_meas_x: float,
              cop_meas_y: float) -> PressureEstimate:
-        """Lateral (Eq. 2) and longitudinal (Eq. 1) fit and the field, for validated input."""
+        """Lateral (Eq. 2) and longitudinal (Eq. 1) fit and the field, for validated input:
+        the NumPy reference of :meth:`_estimate_nb` (``use_numba = False``)."""
         cfg = self.cfg
         order = int(cfg.legendre_order)
         fz = float(forces.normal_force_n)
@@ -280,7 +368,7 @@ class PressureEstimator:
         self._theta_prev = theta
         params = self._params(theta, frame.length_m, s_h, s_t, order, sec_x, coeffs)
         p, mask, info = evaluate_on_frame(params, frame, grid, total_force_n=fz, mask_u=mask_u,
-                                          use_numba=cfg.use_numba)
+                                          use_numba=False)
         fieldv = GridField(grid, p, mask)
         tot = float(p.sum()) * grid.cell_area_m2
         if not (np.all(np.isfinite(p)) and math.isfinite(tot)):
@@ -347,7 +435,7 @@ class PressureEstimator:
         # are moved onto C+ with zero force, where they add no area
         ys = np.where(V, Y, y_plus[:, None])
         fs = np.where(V, F, 0.0)
-        o = np.argsort(ys, axis=1)
+        o = np.argsort(ys, axis=1, kind="stable")   # ties: array order (as the numba twin)
         ys = np.take_along_axis(ys, o, axis=1)
         fs = np.take_along_axis(fs, o, axis=1)
         ys = np.concatenate([y_minus[:, None], ys, y_plus[:, None]], axis=1)
@@ -401,13 +489,10 @@ class PressureEstimator:
         return np.array([inv(c.heel_peak_fraction_default), inv(c.toe_peak_fraction_default),
                          _logit(sig)])
 
-    def _fit_longitudinal(self, length: float, s_h: float, s_t: float, xk: np.ndarray,
-                          qk: np.ndarray, xcol: np.ndarray, wcol: np.ndarray,
-                          cop_meas: float) -> tuple[np.ndarray, int]:
-        """Fit theta; warm start from the previous frame, and a cold restart from the defaults
-        when the warm fit stays poor (cost > ``restart_cost``, e.g. stuck after a phase change)."""
+    def _lm_start(self) -> tuple[np.ndarray, np.ndarray, bool]:
+        """(free parameter indices, prior = start, warm) of this frame's longitudinal fit."""
         cfg = self.cfg
-        default = self._theta_default()
+        default = self._default_theta
         warm = self._theta_prev is not None
         prior = self._theta_prev if self._theta_prev is not None else default
         free = [0, 1, 2]
@@ -421,38 +506,43 @@ class PressureEstimator:
             free.remove(2)
             prior = prior.copy()
             prior[2] = self._sigma_held
+        return np.array(free, dtype=np.int64), prior, warm
+
+    def _record_sigma(self, theta: np.ndarray) -> None:
+        """sigma_mode stance: collect this stance's sigma fits, hold their median."""
+        cfg = self.cfg
+        if cfg.fit_sigma and cfg.sigma_mode == "stance" and self._sigma_held is None:
+            self._sigma_fits.append(float(theta[2]))
+            if len(self._sigma_fits) >= int(cfg.sigma_stance_frames):
+                self._sigma_held = float(np.median(self._sigma_fits))
+
+    def _fit_longitudinal(self, length: float, s_h: float, s_t: float, xk: np.ndarray,
+                          qk: np.ndarray, xcol: np.ndarray, wcol: np.ndarray,
+                          cop_meas: float) -> tuple[np.ndarray, int]:
+        """Fit theta; warm start from the previous frame, and a cold restart from the defaults
+        when the warm fit stays poor (cost > ``restart_cost``, e.g. stuck after a phase change)."""
+        cfg = self.cfg
+        fr, prior, warm = self._lm_start()
+        free = [int(i) for i in fr]
         if not free:
             return prior.copy(), 0
         qmax = float(np.max(qk)) if qk.size and np.max(qk) > 0 else 0.0
-        fr = np.array(free, dtype=np.int64)
-        kern = residuals_nb if cfg.use_numba else longitudinal_residuals
         args = (fr, prior, float(length), float(s_h), float(s_t),
                 np.ascontiguousarray(xk, float), np.ascontiguousarray(qk, float), qmax,
                 np.ascontiguousarray(xcol, float), np.ascontiguousarray(wcol, float),
                 float(cop_meas), float(cfg.cop_tolerance_m), float(cfg.prior_weight),
                 float(cfg.sigma_min), float(cfg.sigma_max), bool(cfg.tie_peaks),
                 float(cfg.peak_margin_fraction))
-        theta, cost, it = self._solve(kern, args, prior.copy(), free)
+        theta, cost, it = lm_numpy(longitudinal_residuals, args, prior.copy(), free,
+                                   cfg.max_iterations, cfg.step_tolerance)
         if warm and cost > cfg.restart_cost:
-            start = default.copy()
-            t2, c2, i2 = self._solve(kern, args, start, free)
+            t2, c2, i2 = lm_numpy(longitudinal_residuals, args, self._default_theta.copy(), free,
+                                  cfg.max_iterations, cfg.step_tolerance)
             it += i2
             if c2 < cost:
                 theta, cost = t2, c2
-        if cfg.fit_sigma and cfg.sigma_mode == "stance" and self._sigma_held is None:
-            self._sigma_fits.append(float(theta[2]))
-            if len(self._sigma_fits) >= int(cfg.sigma_stance_frames):
-                self._sigma_held = float(np.median(self._sigma_fits))
+        self._record_sigma(theta)
         return theta, it
-
-    def _solve(self, kern, args, theta: np.ndarray, free: list[int]  # type: ignore[no-untyped-def]
-               ) -> tuple[np.ndarray, float, int]:
-        cfg = self.cfg
-        if cfg.use_numba:
-            th, cost, it = lm_nb(np.ascontiguousarray(theta, float), int(cfg.max_iterations),
-                                 float(cfg.step_tolerance), *args)
-            return th, float(cost), int(it)
-        return lm_numpy(kern, args, theta, free, cfg.max_iterations, cfg.step_tolerance)
 
     def _params(self, theta: np.ndarray, length: float, s_h: float, s_t: float, order: int,
                 sec_x: np.ndarray, coeffs: np.ndarray) -> PressureModelParams:

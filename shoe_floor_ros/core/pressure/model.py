@@ -69,7 +69,7 @@ class PressureModelParams:
             return np.tile(default_coefficients(self.legendre_order), (xq.size, 1))
         if sx.size == 1:
             return np.tile(c[0], (xq.size, 1))
-        order = np.argsort(sx)
+        order = np.argsort(sx, kind="stable")
         sx, c = sx[order], c[order]
         if self.section_interpolation == "nearest":
             idx = np.clip(np.searchsorted(sx, xq), 1, sx.size - 1)
