@@ -19,15 +19,18 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from shoe_floor_ros.core.contour import ContactPolygon, ContourSource
-from shoe_floor_ros.core.grid import GridSpec
+from shoe_floor_ros.core.interfaces import (
+    CalibratedPsecrFrame,
+    ContactPolygon,
+    ContourSource,
+    ForceInput,
+    GridSpec,
+)
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
 from shoe_floor_ros.core.pressure.estimator import (
-    ForceInput,
     PressureEstimate,
     PressureEstimator,
     PressureEstimatorConfig,
-    PsecrFrame,
 )
 from shoe_floor_ros.core.pressure.lateral_numba import solve_small_nb
 from shoe_floor_ros.core.pressure.model import contact_mask, evaluate_on_frame, grid_axes
@@ -37,7 +40,7 @@ REL = 1e-8             # the fit's result, converged solves (measured worst 1.6e
 REL_EXACT = 1e-12      # lateral fit, mask, field for given parameters
 REL_CAPPED = 1e-4      # the fit's result when a solve ended on its iteration cap
 STATUS_SATURATED, STATUS_DEAD = 1, 2
-Frame = tuple[ContactPolygon, ForceInput, PsecrFrame, float | None, GridSpec | None]
+Frame = tuple[ContactPolygon, ForceInput, CalibratedPsecrFrame, float | None, GridSpec | None]
 
 
 def close(a: float, b: float, scale: float = 1.0, rel: float = REL) -> bool:
@@ -144,13 +147,13 @@ def hard_frames() -> Iterator[tuple[str, Frame]]:
     case = synthetic_case(0.46)
     ps, poly, forces, grid = case.psecr, case.polygon, case.forces, case.truth.grid
 
-    def with_ps(**kw: object) -> PsecrFrame:
+    def with_ps(**kw: object) -> CalibratedPsecrFrame:
         return dataclasses.replace(ps, **{k: np.asarray(v).copy() for k, v in kw.items()})
 
     keep = np.zeros(len(ps.force_n), bool)
     for s in np.unique(ps.section_index):
         keep[np.flatnonzero(ps.section_index == s)[0]] = True
-    yield "one unit per section", (poly, forces, PsecrFrame(
+    yield "one unit per section", (poly, forces, CalibratedPsecrFrame(
         ps.force_n[keep], ps.status[keep], ps.unit_x_m[keep], ps.unit_y_m[keep],
         ps.section_index[keep]), 0.46, grid)
     fr = ContactFrame.from_polygon(poly)
@@ -174,12 +177,12 @@ def hard_frames() -> Iterator[tuple[str, Frame]]:
     x[7] = np.nan
     yield "NaN unit position", (poly, forces, with_ps(unit_x_m=x), 0.46, grid)
     perm = np.random.default_rng(4).permutation(len(ps.force_n))
-    yield "units in shuffled order", (poly, forces, PsecrFrame(
+    yield "units in shuffled order", (poly, forces, CalibratedPsecrFrame(
         ps.force_n[perm], ps.status[perm], ps.unit_x_m[perm], ps.unit_y_m[perm],
         ps.section_index[perm]), 0.46, grid)
     yield "empty PSECR, no split", (poly, dataclasses.replace(forces, heel_force_n=0.0,
                                                               toe_force_n=0.0),
-                                    PsecrFrame.empty(), 0.46, grid)
+                                    CalibratedPsecrFrame.empty(), 0.46, grid)
     tiny = ContactPolygon(np.array([0.0, 0.002, 0.002, 0.0]),
                           np.array([-0.001, -0.001, 0.001, 0.001]), ContourSource.VISION)
     yield "one-cell patch at heel strike", (tiny, ForceInput(60.0, 0.0, -0.06, 60.0, 0.0),
