@@ -88,7 +88,7 @@ def _run(bag: Path, overrides: dict[str, Any]) -> tuple[list[Any], float]:
     pipe = Pipeline(stages)
     pipe.run_bag(bag, progress=False)
     slip = next(s for s in stages if s.name == "slip_left")
-    return slip.alerts, 1e3 * slip.compute_s / max(len(slip.frames), 1)
+    return slip.alerts, 1e3 * slip.proc.solve_s / max(len(slip.frames), 1)   # solve per solved frame
 
 
 def _score(eps: list[Any], alerts: list[Any]) -> dict[str, Any]:
@@ -125,7 +125,7 @@ def run_sweep(steps: int, sweep: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     alerts, ms = _run(bag, cfg)
                     rows.append({"scene": name, "force_noise_n": noise, **cfg,
                                  "setting": _label(cfg), **_score(eps, alerts),
-                                 "slip_ms_per_frame": round(ms, 3)})
+                                 "slip_solve_ms_per_frame": round(ms, 3)})
     return rows
 
 
@@ -154,7 +154,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench alerts") -
     rows = run_sweep(args.steps, sweep)
     print(f"{prog}: slip alerts vs the simulator's truth, {args.steps} stances per scene, soap COF 0.1")
     print(f"{'scene':<19} {'noise N':>7} {'setting':<36} {'found':>6} {'false':>5} {'seen p50':>9} "
-          f"{'seen max':>9} {'trigger p50':>11} {'term p50':>9} {'ms/frame':>8}")
+          f"{'seen max':>9} {'trigger p50':>11} {'term p50':>9} {'solve ms':>8}")
 
     def fmt(v: Any, w: int) -> str:
         return f"{v:>{w}.1f}" if isinstance(v, float) else f"{v!s:>{w}}"
@@ -164,7 +164,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench alerts") -
               f"{r['detected']:>3d}/{r['episodes']:<2d} {r['false_onsets']:>5d} "
               f"{fmt(r['seen_delay_ms_median'], 9)} {fmt(r['seen_delay_ms_max'], 9)} "
               f"{fmt(r['trigger_delay_ms_median'], 11)} {fmt(r['termination_delay_ms_median'], 9)} "
-              f"{r['slip_ms_per_frame']:>8.3f}")
+              f"{r['slip_solve_ms_per_frame']:>8.3f}")
     by_setting = per_setting(rows)
     print("per setting, all scenes and noise levels:")
     for label, s in by_setting.items():

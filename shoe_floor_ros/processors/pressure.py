@@ -52,6 +52,7 @@ class PressureProcessor(Processor):
         self.outputs = (OUTPUT,)
         self.fields = 0
         self.valid_fields = 0
+        #: time in :meth:`step`, every input (filing, matching, the estimate): ``ms_per_frame``
         self.compute_s = 0.0
 
     def step(self, topic: str, value: Any, now_ns: int | None) -> list[Output]:
@@ -64,8 +65,8 @@ class PressureProcessor(Processor):
             w: StampedWrench = value
             results = self.core.add_wrench(WRENCH_STREAMS[topic], w.stamp_ns,
                                            Wrench3(w.fz_n, w.tx_nm, w.ty_nm))
+        self.compute_s += time.perf_counter() - t0
         if results:
-            self.compute_s += time.perf_counter() - t0
             self.fields += len(results)
             self.valid_fields += sum(1 for _, e in results if e.valid)
         return [(OUTPUT, Stamped(stamp, est)) for stamp, est in results]

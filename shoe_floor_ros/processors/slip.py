@@ -77,12 +77,22 @@ class SlipProcessor(Processor):
         self.frames = 0
         self.alerts = 0
         self.fused_alerts = 0
+        #: time in :meth:`step` (pairing, the fused detector on every wrench, the friction solve)
+        #: and in the friction solve alone (``ms_per_frame`` / ``solve_ms_*`` on /diagnostics)
         self.compute_s = 0.0
-        self.max_compute_s = 0.0
+        self.solve_s = 0.0
+        self.max_solve_s = 0.0
         #: publish time - sample stamp (live): friction field per sample, alert per decision
         self.latency, self.alert_latency = LatencyStats(), LatencyStats()
 
     def step(self, topic: str, value: Any, now_ns: int | None) -> list[Output]:
+        t0 = time.perf_counter()
+        try:
+            return self._step(topic, value)
+        finally:
+            self.compute_s += time.perf_counter() - t0
+
+    def _step(self, topic: str, value: Any) -> list[Output]:
         if topic == "pressure/field":
             pairs = self.pairer.add_item(value.stamp_ns, value.value)
             out: list[Output] = []
@@ -109,8 +119,8 @@ class SlipProcessor(Processor):
         t0 = time.perf_counter()
         res, alerts = self.core.update(stamp, fld, w.fx_n, w.fy_n, w.fz_n, vis)
         dt = time.perf_counter() - t0
-        self.compute_s += dt
-        self.max_compute_s = max(self.max_compute_s, dt)
+        self.solve_s += dt
+        self.max_solve_s = max(self.max_solve_s, dt)
         self.frames += 1
         self.alerts += len(alerts)
         out: list[Output] = [(FIELD, FrictionFrame(stamp, res, None if fld is None else fld.grid,
@@ -149,7 +159,8 @@ class SlipProcessor(Processor):
         h.values.update(unpaired_dropped=self.pairer.dropped, malformed=self.malformed.count,
                         alerts=self.alerts,
                         ms_per_frame=1e3 * self.compute_s / max(self.frames, 1),
-                        max_ms_per_frame=1e3 * self.max_compute_s,
+                        solve_ms_mean=1e3 * self.solve_s / max(self.frames, 1),
+                        solve_ms_max=1e3 * self.max_solve_s,
                         sliding=self.core.machine.sliding)
         if self.fused is not None:
             fc = self.fused.counters

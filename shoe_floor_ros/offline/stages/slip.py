@@ -74,7 +74,8 @@ class SlipStage(ProcessorStage):
         c = self.proc.core.counters
         return {"frames": len(self.frames), "alerts": len(self.alerts), "bad_input": c.bad_input,
                 "unconverged": c.unconverged, "malformed": self.proc.malformed.count,
-                "ms_per_frame": round(1e3 * self.proc.compute_s / max(len(self.frames), 1), 3)}
+                "ms_per_frame": round(1e3 * self.proc.compute_s / max(self.proc.frames, 1), 3),
+                "solve_ms_mean": round(1e3 * self.proc.solve_s / max(self.proc.frames, 1), 3)}
 
 
 def build(params: dict[str, dict[str, Any]], feet: list[str]) -> list[Stage]:
