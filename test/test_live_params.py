@@ -53,17 +53,17 @@ def test_read_only_and_invalid_changes_are_refused_with_the_reason(nodes) -> Non
     assert not ok and "read-only" in why
     for bad in (-0.2, 0.0, math.nan, math.inf):
         ok, why = _set(client, SP, "mu_static", bad)
-        assert not ok and "mu_static must be > 0" in why, (bad, why)
+        assert not ok and "mu_static must be a finite number > 0" in why, (bad, why)
     ok, why = _set(client, SP, "mu_static", "soap")            # wrong type
     assert not ok and "type" in why.lower()
     ok, why = _set(client, SP, "alerts.debounce_samples", 0)
     assert not ok and "debounce_samples must be >= 1" in why
     ok, why = _set(client, RM, "available_cof", 0.0)
-    assert not ok and "available_cof must be > 0" in why
+    assert not ok and "available_cof must be a finite number > 0" in why
     # nothing was applied: the nodes still use their start-up floor
     assert client.values(SP, ["mu_static", "mu_dynamic"]) == {"mu_static": 1.05, "mu_dynamic": 0.75}
     assert client.values(RM, ["available_cof"]) == {"available_cof": 0.88}
-    sp.wait_for("refused: SlipPredictorConfig: bad parameter: mu_static must be > 0")
+    sp.wait_for("refused: SlipPredictorConfig: bad parameter: mu_static must be a finite number > 0")
     assert "set mu_static" not in sp.output
 
 

@@ -15,6 +15,7 @@ import pytest
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.cli.main import main as cli
 from shoe_floor_ros.resources import gait_data_dir
+from shoe_floor_ros.sim.truth.runs import merged_runs
 
 DATA = gait_data_dir()
 pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason="shared gait data not present")
@@ -35,7 +36,8 @@ TRIALS: dict[str, tuple[str, dict[str, str]]] = {
 
 
 def reference_steps(trial: str) -> list[dict]:
-    """README definitions, computed independently with plain loops over the CSV of one trial:
+    """README definitions, computed independently of the detector over the CSV of one trial (plain
+    loops, the truth side's run finder :func:`merged_runs`):
     contact = run of Fz > 20 N (dips < 20 ms merged, contacts < 0.10 s dropped), HS/TO = 20 N
     crossings (linear interpolation), partial = touches the file start or end,
     RCOF = sqrt(Fx^2 + Fy^2) / Fz, WA peak where Fz > 50 N and t <= HS + 0.3 (TO - HS)."""
@@ -46,20 +48,8 @@ def reference_steps(trial: str) -> list[dict]:
         fx = [float(r[f"{ch}_Fx"]) for r in rows]
         fy = [float(r[f"{ch}_Fy"]) for r in rows]
         fz = [float(r[f"{ch}_Fz"]) for r in rows]
-        runs: list[list[int]] = []
-        i, n = 0, len(t)
-        while i < n:
-            if fz[i] > 20.0:
-                j = i
-                while j + 1 < n and fz[j + 1] > 20.0:
-                    j += 1
-                if runs and t[i - 1] - t[runs[-1][1] + 1] < 0.020:
-                    runs[-1][1] = j
-                else:
-                    runs.append([i, j])
-                i = j + 1
-            else:
-                i += 1
+        n = len(t)
+        runs = merged_runs([f > 20.0 for f in fz], lambda end, start: t[start - 1] - t[end + 1] < 0.020)
         def cross(k0: int, k1: int, fz: list[float] = fz) -> float:
             return t[k0] + (20.0 - fz[k0]) / (fz[k1] - fz[k0]) * (t[k1] - t[k0])
 

@@ -29,12 +29,13 @@ agrees with the plain-Python reference ``step_heel``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numba import njit
+
+from shoe_floor_ros.core import checks
 
 G_M_S2 = 9.81
 
@@ -232,13 +233,9 @@ class HeelSlipParams:
     load_rise_s: float = 0.1               # vertical load rises to 1.15 BW (weight acceptance)
 
     def __post_init__(self) -> None:
-        for name in ("body_mass_kg", "heel_mass_fraction", "leg_height_m", "duration_s", "dt_s",
-                     "load_rise_s"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"heel_contact: {name} must be > 0, got {v}")
-        if not (math.isfinite(self.cof_a) and self.cof_a >= 0):
-            raise ValueError(f"heel_contact: cof_a must be >= 0, got {self.cof_a}")
+        checks.positive(self, "body_mass_kg", "heel_mass_fraction", "leg_height_m", "duration_s",
+                        "dt_s", "load_rise_s", label="heel_contact: ")
+        checks.non_negative(self, "cof_a", label="heel_contact: ")
 
 
 @dataclass

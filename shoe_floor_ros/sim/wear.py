@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from shoe_floor_ros.core import checks
 from shoe_floor_ros.core.friction.material import shore_a_to_youngs_pa
 from shoe_floor_ros.core.pressure.stance_contour import SoleOutlineConfig, sole_half_width
 
@@ -45,13 +46,10 @@ class WearParams:
     max_iterations: int = 100000
 
     def __post_init__(self) -> None:
-        for name in ("wear_coefficient_m3_per_n_m", "normal_load_n", "max_wear_per_iteration_m",
-                     "cell_size_m", "thickness_m", "sole_length_m"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"wear: {name} must be > 0, got {v}")
-        if not (math.isfinite(self.sliding_distance_m) and self.sliding_distance_m >= 0):
-            raise ValueError(f"wear: sliding_distance_m must be >= 0, got {self.sliding_distance_m}")
+        checks.positive(self, "wear_coefficient_m3_per_n_m", "normal_load_n",
+                        "max_wear_per_iteration_m", "cell_size_m", "thickness_m", "sole_length_m",
+                        label="wear: ")
+        checks.non_negative(self, "sliding_distance_m", label="wear: ")
         if not self.angles_deg or any(not (0 <= a < 80) for a in self.angles_deg):
             raise ValueError("wear: angles_deg must be a non-empty list in [0, 80)")
 

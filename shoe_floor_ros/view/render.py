@@ -19,6 +19,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from shoe_floor_ros.core import checks
 from shoe_floor_ros.core.grid import GridSpec
 
 RGB = NDArray[np.uint8]
@@ -45,10 +46,7 @@ class RenderScale:
         if not (self.x_max_m > self.x_min_m and self.y_max_m > self.y_min_m):
             raise ValueError(f"empty render window x {self.x_min_m}..{self.x_max_m}, "
                              f"y {self.y_min_m}..{self.y_max_m}")
-        for name in ("px_per_m", "pressure_max_kpa", "friction_max_kpa"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be > 0, got {v}")
+        checks.positive(self, "px_per_m", "pressure_max_kpa", "friction_max_kpa")
 
     @property
     def map_size(self) -> tuple[int, int]:

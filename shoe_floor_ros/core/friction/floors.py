@@ -18,6 +18,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from shoe_floor_ros.core import checks
+
 TABLE_1_COF: dict[str, tuple[float, float]] = {"dry": (1.05, 0.75), "soap": (0.55, 0.10)}
 
 FLOORS: dict[str, dict[str, float]] = {
@@ -74,9 +76,7 @@ def floor_kind(cfg: Any) -> str | None:
 
 def check_mu(v: Any, what: str = "COF") -> float:
     """A COF must be a finite number > 0 (ValueError naming ``what`` otherwise)."""
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{what} must be a finite number > 0, got {v!r}")
-    return float(v)
+    return checks.positive_value(v, what)
 
 
 def floor_name(mu_static: float, mu_kinetic: float) -> str:

@@ -43,6 +43,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from shoe_floor_ros.core import checks
 from shoe_floor_ros.core.friction.alerts import (
     ONSET,
     PARTIAL_SLIP,
@@ -96,25 +97,12 @@ class FusedConfig:
     gate_threshold: float = 0.7
 
     def __post_init__(self) -> None:
-        for name in ("mu_static", "mu_kinetic"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {v!r}")
-        for name in ("margin", "margin_learned", "flat_tol", "rise_tol", "curv_tol",
-                     "fz_change_min", "term_drop", "drop_min", "early_s"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and 0.0 <= v < 1.0):
-                raise ValueError(f"{name} must be in [0, 1), got {v!r}")
+        checks.positive(self, "mu_static", "mu_kinetic", "gate_n", "partial_ratio")
+        checks.fraction(self, "margin", "margin_learned", "flat_tol", "rise_tol", "curv_tol",
+                        "fz_change_min", "term_drop", "drop_min", "early_s")
         if not (math.isfinite(self.learn_rate) and 0.0 < self.learn_rate <= 1.0):
             raise ValueError(f"learn_rate must be in (0, 1], got {self.learn_rate!r}")
-        for name in ("window", "debounce", "term_debounce", "learn_min_samples"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
-        if not (math.isfinite(self.gate_n) and self.gate_n > 0):
-            raise ValueError(f"gate_n must be > 0, got {self.gate_n!r}")
-        if not (math.isfinite(self.partial_ratio) and self.partial_ratio > 0):
-            raise ValueError(f"partial_ratio must be > 0, got {self.partial_ratio!r}")
+        checks.count(self, "window", "debounce", "term_debounce", "learn_min_samples")
         UnloadingGate(self.unloading_fraction)
         self.gate = tuple(float(w) for w in self.gate)
         if self.gate and (len(self.gate) != len(FEATURES) + 1

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from shoe_floor_ros.core import checks
 from shoe_floor_ros.core.friction.alerts import Alert, AlertConfig, Evidence, SlipAlertMachine
 from shoe_floor_ros.core.friction.material import SoleMaterial, shore_a_to_youngs_pa
 from shoe_floor_ros.core.friction.network import BadInputError, build_network
@@ -64,10 +65,7 @@ class SlipPredictorConfig:
     def __post_init__(self) -> None:
         if self.mode not in ("stateful", "ramp"):
             raise ValueError(f"mode must be stateful or ramp, got {self.mode!r}")
-        for name in ("mu_static", "mu_dynamic"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be > 0, got {v}")
+        checks.positive(self, "mu_static", "mu_dynamic")
         UnloadingGate(self.unloading_fraction)  # validates it
 
 

@@ -8,11 +8,12 @@ Pure Python on the hot path (a 6x6 product is faster than NumPy's call overhead 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from shoe_floor_ros.core import checks
 
 Vec6 = tuple[float, float, float, float, float, float]
 IDENTITY_6X6: tuple[float, ...] = tuple(1.0 if i == j else 0.0 for i in range(6) for j in range(6))
@@ -31,10 +32,7 @@ class FtCalibration:
             raise ValueError(f"calibration matrix needs 36 finite values, got {m.size}")
         if np.linalg.matrix_rank(m.reshape(6, 6)) < 6:
             raise ValueError("calibration matrix is singular")
-        for name in ("counts_per_force", "counts_per_torque"):
-            v = float(getattr(self, name))
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {v}")
+        checks.positive(self, "counts_per_force", "counts_per_torque")
         scale = [1.0 / self.counts_per_force] * 3 + [1.0 / self.counts_per_torque] * 3
         self._rows = [[float(m[i * 6 + j]) * scale[i] for j in range(6)] for i in range(6)]
 

@@ -16,6 +16,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from shoe_floor_ros.core import checks
 from shoe_floor_ros.core.rcof.filters import CausalLowpass
 from shoe_floor_ros.core.rcof.gait_events import GaitEvent, GaitEventConfig, GaitEventDetector, Stance
 from shoe_floor_ros.core.rcof.rcof import UnloadingGate, at_or_above, gate_from_config, rcof_gated
@@ -61,12 +62,8 @@ class RcofMonitorConfig:
     max_stance_samples: int = 200000        # stance buffer bound (a longer stance ends partial)
 
     def __post_init__(self) -> None:
-        for name in ("gate_n", "available_cof", "contact_threshold_n", "confirm_threshold_n"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-        if self.available_cof <= 0:
-            raise ValueError(f"available_cof must be > 0 (a COF), got {self.available_cof!r}")
+        checks.non_negative(self, "gate_n", "contact_threshold_n", "confirm_threshold_n")
+        checks.positive(self, "available_cof")
         if not 0.0 < self.weight_acceptance_fraction <= 1.0:
             raise ValueError("weight_acceptance_fraction must be in (0, 1]")
         UnloadingGate(self.unloading_fraction)  # validates it

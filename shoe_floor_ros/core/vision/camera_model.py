@@ -20,6 +20,8 @@ from typing import Any
 import cv2
 import numpy as np
 
+from shoe_floor_ros.core import checks
+
 # lens error ~0.07 mm = 0.23 px in the image corners at fx = 2000 px (SFI Sec. 2)
 DEFAULT_DISTORTION: tuple[float, ...] = (0.0025, 0.0, 0.0, 0.0, 0.0)
 
@@ -40,10 +42,7 @@ class CameraModel:
     def __post_init__(self) -> None:
         if self.width_px <= 0 or self.height_px <= 0:
             raise ValueError(f"image size must be > 0, got {self.width_px}x{self.height_px}")
-        for name in ("fx_px", "fy_px", "scale_m_per_px"):
-            v = float(getattr(self, name))
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {v}")
+        checks.positive(self, "fx_px", "fy_px", "scale_m_per_px")
         self.distortion = tuple(float(d) for d in self.distortion)
         if len(self.distortion) not in (4, 5, 8) or not all(np.isfinite(self.distortion)):
             raise ValueError(f"distortion must be 4, 5 or 8 finite OpenCV coefficients, got "

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shoe_floor_ros.sim.truth.runs import merged_runs
 from shoe_floor_ros.sim.truth.stance import SLIDING_SPEED_M_S, StanceTruth
 
 
@@ -43,20 +44,8 @@ def slip_events(tr: StanceTruth, min_duration_s: float = 0.02, min_travel_m: flo
     speed = tr.speed_ms
     slide = speed > SLIDING_SPEED_M_S
     n = slide.size
-    runs: list[list[int]] = []
-    i = 0
-    while i < n:
-        if slide[i]:
-            j = i
-            while j + 1 < n and slide[j + 1]:
-                j += 1
-            if runs and i - runs[-1][1] - 1 <= round(merge_gap_s * 1000):
-                runs[-1][1] = j
-            else:
-                runs.append([i, j])
-            i = j + 1
-        else:
-            i += 1
+    gap_ms = round(merge_gap_s * 1000)
+    runs = merged_runs(slide.tolist(), lambda end, start: start - end - 1 <= gap_ms)
     events: list[SlipEvent] = []
     micro = 0
     prev_end = 0

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from shoe_floor_ros.core import checks
 from shoe_floor_ros.sim.truth import brush_numba, brush_numpy
 from shoe_floor_ros.sim.truth.foundation import (
     Elements,
@@ -73,15 +74,9 @@ class StanceParams:
         pos = ("body_mass_kg", "speed_m_s", "sole_thickness_m", "mu_static", "mu_kinetic",
                "mu_speed_ref_m_s", "fz_peak1_bw", "fz_valley_bw", "fz_peak2_bw",
                "leg_stiffness_n_m", "follow_tau_s", "react_disp_m")
-        for name in pos:
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"StanceParams.{name} must be finite and > 0, got {v!r}")
-        for name in ("braking_rcof", "push_rcof", "lateral_rcof", "heel_velocity_m_s",
-                     "leg_damping_n_s_m", "react_delay_s", "react_gain"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"StanceParams.{name} must be finite and >= 0, got {v!r}")
+        checks.positive(self, *pos, label="StanceParams.")
+        checks.non_negative(self, "braking_rcof", "push_rcof", "lateral_rcof", "heel_velocity_m_s",
+                            "leg_damping_n_s_m", "react_delay_s", "react_gain", label="StanceParams.")
         if self.mu_kinetic > self.mu_static:
             raise ValueError(f"mu_kinetic {self.mu_kinetic} > mu_static {self.mu_static}")
         if not 0.0 < self.shore_a < 100.0:
