@@ -33,6 +33,13 @@ INPUTS = ["/left/ft/forefoot/wrench", "/left/ft/hindfoot/wrench", "/left/ft/tota
 RENDERED = ["/view/left/pressure", "/view/left/friction", "/view/left/stick_slip",
             "/view/left/rcof", "/view/events", "/view/floor"]
 FRAME_TOPICS = {"/camera/image_compressed"}
+#: node -> its outputs -> matched readers in the live test (the viewer, + the slip predictor)
+GRAPH_OUTPUTS = {
+    "pressure_estimator": {"/left/pressure/field": 2},
+    "slip_predictor": {"/left/friction/field": 1, "/left/slip/alerts": 1},
+    "rcof_monitor": {"/left/rcof/state": 1, "/left/gait/events": 1, "/left/gait/steps": 1,
+                     "/left/rcof/alerts": 1},
+}
 
 
 def _soap_config(tmp_path: Path) -> Path:
@@ -126,16 +133,20 @@ def test_bag_mode_serves_every_message_and_renders(tmp_path: Path, spawn, shoe_f
 
 
 @pytest.mark.skipif(not BAG.exists(), reason="committed bag missing")
-@pytest.mark.xfail(strict=False, reason="known flaky (about 1 run in 3 on a clean clone): an advertised "
-                   "channel without a frame, or no ONSET among the relayed events; under investigation")
 def test_live_mode_relays_the_graph(tmp_path: Path, spawn, shoe_floor) -> None:
     cfg = _soap_config(tmp_path)
     server = spawn(*shoe_floor, "view", "--feet", "left", "--port", "0", "--nice", "0", "--no-sched-idle",
                    "--params-file", str(cfg))
     url = _url(server)
-    for n in ("pressure_estimator", "slip_predictor", "rcof_monitor"):
-        spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args", "-r", f"__node:={n}",
-              "-r", "__ns:=/left", "--params-file", str(cfg))
+    nodes = {n: spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args", "-r", f"__node:={n}",
+                      "-r", "__ns:=/left", "--params-file", str(cfg)) for n in GRAPH_OUTPUTS}
+    # every output of the graph matched by its readers (the viewer; the slip predictor also reads
+    # the pressure field) before anything streams: heel strike is in the bag's first samples, and
+    # a volatile or best-effort sample sent before the viewer matched is lost to it
+    for n, outputs in GRAPH_OUTPUTS.items():
+        for t, k in outputs.items():
+            nodes[n].wait_for(f"{t} matched {k} subscriber(s)", timeout_s=90)   # writer side
+            server.wait_for(f"[view] {t} matched 1 publisher(s)", timeout_s=90)  # reader side
     with FoxgloveClient(url) as cl:
         assert cl.pump(lambda c: "/view/floor" in c.by_topic(), 30), "no floor channel advertised"
         # replay once the viewer and the nodes are matched on every input (view + >= 1 node)
@@ -150,7 +161,8 @@ def test_live_mode_relays_the_graph(tmp_path: Path, spawn, shoe_floor) -> None:
 
         ok = cl.pump(every_channel, 120)
         assert player.wait(30) == 0, player.output
-        assert ok, (sorted((c.topic, c.count) for c in cl.channels.values() if not c.count), server.output)
+        seen = sorted((c.topic, c.count) for c in cl.channels.values() if c.topic != "/diagnostics")
+        assert ok, (f"channel counts: {seen}", server.output, {n: p.output for n, p in nodes.items()})
         got = _check_decoded(cl)
         counts = {c.topic: c.count for c in cl.channels.values()}
     assert set(INPUTS) <= set(counts)

@@ -10,8 +10,9 @@ docs/pressure.md); one ``pressure/field`` (PressureField, frame ``<foot>_contact
 PSECR stamp) is published per matched PSECR frame. Without a vision contour the configured sole
 outline clipped by the stance phase is used (``contour_source`` = STANCE_MODEL). Bad frames are
 published with ``valid = false``, ``FLAG_BAD_INPUT`` and zeros; malformed messages are counted
-and dropped. Parameters: :class:`~shoe_floor_ros.core.pressure.stream.PressureStreamConfig`
-(``estimator.*``, ``sync.*``, ``outline.*``, ``stance.*``) and ``foot``.
+and dropped. Logs its output's matched-subscriber count when it changes (tools wait on it).
+Parameters: :class:`~shoe_floor_ros.core.pressure.stream.PressureStreamConfig` (``estimator.*``,
+``sync.*``, ``outline.*``, ``stance.*``) and ``foot``.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from shoe_floor_ros.ros.runner import run_node
 class PressureEstimatorNode(ProcessorNode):
     processor_class = PressureProcessor
     config_class = PressureStreamConfig
+    report_matches = True
 
     def __init__(self, node_name: str = "pressure_estimator", namespace: str = "") -> None:
         super().__init__(node_name, namespace)

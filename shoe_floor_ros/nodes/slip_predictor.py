@@ -8,7 +8,8 @@ frame, force on the shoe: friction demand = (F_x, F_y), RCOF from F_z) and, opti
 paired with the wrench of the same stamp (it was computed from it). Publishes ``friction/field``
 (FrictionField, stamp = the input sample's) and ``slip/alerts`` (SlipAlert on the alert QoS:
 reliable, transient local, depth 1000; ``trigger_stamp`` = triggering sample, ``header.stamp`` =
-publish time). Bad input is counted, dropped, reported on ``/diagnostics``.
+publish time). Bad input is counted, dropped, reported on ``/diagnostics``. Logs each output's
+matched-subscriber count when it changes (tools wait on it).
 Parameters: :class:`~shoe_floor_ros.core.friction.predictor.SlipPredictorConfig` (``sole.*``,
 ``solver.*``, ``alerts.*``); docs/friction.md.
 """
@@ -24,6 +25,7 @@ from shoe_floor_ros.ros.runner import run_node
 class SlipPredictorNode(ProcessorNode):
     processor_class = SlipProcessor
     config_class = SlipPredictorConfig
+    report_matches = True
 
     def __init__(self, node_name: str = "slip_predictor", namespace: str = "") -> None:
         super().__init__(node_name, namespace)
