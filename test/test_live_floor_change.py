@@ -3,16 +3,21 @@ is replayed into real slip_predictor and rcof_monitor processes while ``shoe-flo
 after the first stance ``shoe-floor floor set`` (the ROS 2 parameter services) lowers the COF.
 The RCOF alerts follow the new COF from the next stance (exactly the alerts the core gives with
 the COF switched between the stances), the step summaries carry the COF of their stance, and
-the recording holds the floor at its start (custom_data) and the change (``/floor/condition``)."""
+the recording holds the floor at its start (custom_data) and the change (``/floor/condition``).
+``shoe-floor analyze`` of that recording applies each recorded change from its stamp on, to the
+stage of the node that made it: the offline steps and RCOF alerts follow the new COF from the
+same stance, and the report names each segment's floor."""
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import pytest
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.bag.writer import BagWriter
+from shoe_floor_ros.cli.main import main as cli
 from shoe_floor_ros.config import config_from_dict, load_params_file, node_params
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
@@ -21,7 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "normal_dry_hard"          # two stances, peak RCOF 0.32 and 0.28
 CONFIG = ROOT / "config" / "graph.yaml"          # RCOF monitor ACOF 0.88, slip predictor dry
 NEW = (0.2, 0.15)              # the second stance's RCOF passes 0.2 twice (weight acceptance, push-off)
-TOPICS = ["/floor/condition", "/left/rcof/alerts", "/left/gait/steps", "/left/rcof/state"]
+TOPICS = ["/floor/condition", "/left/rcof/alerts", "/left/gait/steps", "/left/rcof/state",
+          "/left/ft/total_wrench"]
 
 
 def _wrenches() -> list[tuple[int, float, float, float]]:
@@ -71,7 +77,7 @@ def _split_in_swing(out_dir: Path) -> tuple[Path, Path]:
 
 @pytest.mark.skipif(not BAG.exists(), reason="committed bag missing")
 def test_floor_set_mid_stream_applies_from_the_next_stance_and_is_recorded(
-        tmp_path: Path, spawn, shoe_floor) -> None:
+        tmp_path: Path, spawn, shoe_floor, capsys) -> None:
     out = tmp_path / "rec"
     nodes = {n: spawn(*shoe_floor[:2], f"shoe_floor_ros.nodes.{n}", "--ros-args",
                       "-r", f"__node:={n}", "-r", "__ns:=/left", "--params-file", str(CONFIG))
@@ -80,12 +86,12 @@ def test_floor_set_mid_stream_applies_from_the_next_stance_and_is_recorded(
         p.wait_for("ready", timeout_s=60)
     rm = nodes["rcof_monitor"]
     rec = spawn(*shoe_floor, "record", str(out), "--topics", *TOPICS)
-    for t in TOPICS:
+    for t in TOPICS[:-1]:            # the recorder subscribes to the wrench once replay offers it
         rec.wait_for(f"subscribed {t}", timeout_s=60)
     rm.wait_for("/left/gait/steps matched 1 subscriber", timeout_s=60)
     rec.wait_for("[record] floor dry (mu_s 1.05, mu_k 0.75)", timeout_s=30)   # latched, ranked
     part0, part1 = _split_in_swing(tmp_path)
-    replay = [*shoe_floor, "replay", "--rate", "0.5", "--expect", "/left/ft/total_wrench=2",
+    replay = [*shoe_floor, "replay", "--rate", "0.5", "--expect", "/left/ft/total_wrench=3",  # + record
               "--wait-timeout", "60"]
     player = spawn(*replay, str(part0))                          # stance 0 and half the swing
     rm.wait_for("left step 0 ", timeout_s=120)                # first toe-off: the foot swings
@@ -130,3 +136,23 @@ def test_floor_set_mid_stream_applies_from_the_next_stance_and_is_recorded(
     assert all(hs1 <= t <= stamp_to_ns(steps[1].toe_off) for t in trig)
     assert len(trig) == 2 and trig == _expected_alerts(max(before)), rm.output
     assert _expected_alerts(10**20) == []                    # without the change: no alert at all
+
+    # the offline analysis of the recording: the bag's floor (dry, metadata) until the change,
+    # then each node's own change from its stamp on
+    an = tmp_path / "analysis"
+    capsys.readouterr()
+    assert cli(["analyze", str(out), "--out", str(an), "--feet", "left", "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("applied from that stamp on") == 2, printed      # the two nodes' changes
+    for name in ("steps.csv", "steps_online.csv"):
+        with (an / name).open() as fh:
+            cofs = [float(r["available_cof"]) for r in csv.DictReader(fh)]
+        assert cofs == [1.05, NEW[0]], (name, cofs)          # dry's static COF, then the new one
+    with (an / "alerts.csv").open() as fh:
+        offline_us = [round(float(r["stamp_s"]) * 1e6) for r in csv.DictReader(fh)
+                      if r["emitter"] == "rcof_monitor"]
+    assert offline_us == [t // 1000 for t in trig]             # the live RCOF alerts, stance 1 only
+    report = (an / "report.html").read_text()
+    assert "from the start: dry (mu_s 1.05, mu_k 0.75)" in report
+    assert "custom (mu_s 0.2, mu_k 0.15) (/left/slip_predictor: parameter set" in report
+    assert "custom (mu_s 0.2, mu_k 0.2) (/left/rcof_monitor: parameter set" in report

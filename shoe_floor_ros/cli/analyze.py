@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shoe_floor_ros.offline.floor import ANALYSIS_KEY, resolve
+    from shoe_floor_ros.offline.floor import resolve
     from shoe_floor_ros.offline.pipeline import Pipeline
 
     cfg = args.config or str(config_file("graph.yaml"))
@@ -38,14 +38,10 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"shoe-floor analyze: --floor: {exc}", file=sys.stderr)
         return 2
-    if not floor.origin.startswith("the params file"):
-        for fqn, values in floor.floor.overrides(args.feet).items():
-            params[fqn] = {**params.get(fqn, {}), **values}
-    params[ANALYSIS_KEY] = floor.as_params()
+    params = floor.params_for(params, args.feet)
     print(f"floor: {floor.describe()}")
-    for ns, fc in floor.changes:
-        print(f"note: the recording's floor changed at stamp {ns / 1e9:.3f} s to {fc.describe()} "
-              f"({fc.source}); this analysis uses one floor throughout")
+    for line in floor.notes():
+        print(f"note: {line}")
     pipe = Pipeline(build_stages(params, args.feet, args.stages))
     n = pipe.run_bag(args.bag, progress=not args.no_progress)
     out = Path(args.out) if args.out else None

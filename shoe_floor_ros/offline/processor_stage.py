@@ -6,6 +6,9 @@ an earlier processor stage handed on is used as it is. Each core output is emitt
 :class:`~shoe_floor_ros.offline.pipeline.Envelope` carrying the hand-over value (for topics a
 processor consumes) and the message, built only if a later stage reads it. Model stages
 subclass it to keep per-sample rows (``record``) and write their CSV files (``finish``).
+
+``floor_changes`` (``offline.floor.changes_for``): recorded floor changes, each applied before
+the first message logged at or after its stamp, as the live node took the parameter change.
 """
 
 from __future__ import annotations
@@ -13,13 +16,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from shoe_floor_ros.core.friction.floors import FloorCondition
+from shoe_floor_ros.offline.floor import apply_floor
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
 from shoe_floor_ros.processors.base import Processor
 from shoe_floor_ros.topics import strip_foot
 
 
 class ProcessorStage(Stage):
-    def __init__(self, proc: Processor, name: str | None = None) -> None:
+    def __init__(self, proc: Processor, name: str | None = None,
+                 floor_changes: list[tuple[int, FloorCondition]] | None = None) -> None:
         super().__init__()
         self.proc = proc
         self.foot = proc.foot
@@ -28,8 +34,21 @@ class ProcessorStage(Stage):
         self._out = {t: proc.resolve(t) for t in proc.outputs}
         self.inputs = tuple(self._rel)
         self.outputs = tuple(self._out.values())
+        self._floors = sorted(floor_changes or [], key=lambda c: c[0])
+        #: the floor changes applied: (stamp, condition)
+        self.floors_applied: list[tuple[int, FloorCondition]] = []
+
+    def _floor_due(self, log_ns: int) -> None:
+        while self._floors and self._floors[0][0] <= log_ns:
+            ns, fc = self._floors.pop(0)
+            changed = apply_floor(self.proc.cfg, self.proc.node_name, fc)
+            if changed:
+                self.proc.reconfigure(changed)
+                self.floors_applied.append((ns, fc))
 
     def on_message(self, env: Envelope) -> None:
+        if self._floors and self._floors[0][0] <= env.log_time_ns:
+            self._floor_due(env.log_time_ns)
         topic = self._rel.get(env.topic) or strip_foot(env.topic)[1]
         value = env.value if env.value is not None else self.proc.decode(topic, env.payload)
         if value is not None:

@@ -10,6 +10,9 @@ Files written into the output directory:
 - ``steps_online.csv``: the same from the streaming monitor (what the live node publishes);
 - ``rcof_<foot>.csv``: per sample (``SAMPLE_COLUMNS``), offline and online values side by side.
 
+After a recorded floor change (:mod:`shoe_floor_ros.offline.floor`) each step carries the COF of
+the floor at its heel strike, in both step files.
+
 Times in the CSVs are header stamps in seconds (for imported recordings: the recording's own time
 base, see ``shoe_floor_ros.gaitdata.importer``).
 """
@@ -17,17 +20,20 @@ base, see ``shoe_floor_ros.gaitdata.importer``).
 from __future__ import annotations
 
 import csv
+import dataclasses
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from shoe_floor_ros.config import config_from_dict, node_params
+from shoe_floor_ros.core.friction.floors import FloorCondition
 from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig, RcofSample
 from shoe_floor_ros.core.rcof.offline import RecordAnalysis, analyze_record
 from shoe_floor_ros.core.rcof.steps import StepSummaryData
 from shoe_floor_ros.msgconv.rcof import to_ns
+from shoe_floor_ros.offline.floor import changes_for
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
 from shoe_floor_ros.offline.processor_stage import ProcessorStage
 from shoe_floor_ros.processors.rcof import STATE, STEPS, RcofProcessor
@@ -76,9 +82,14 @@ class RcofFootStage(ProcessorStage):
 
     proc: RcofProcessor
 
-    def __init__(self, foot: str, cfg: RcofMonitorConfig) -> None:
-        super().__init__(RcofProcessor(cfg, foot, live=False))
+    def __init__(self, foot: str, cfg: RcofMonitorConfig,
+                 floor_changes: list[tuple[int, FloorCondition]] | None = None) -> None:
+        super().__init__(RcofProcessor(cfg, foot, live=False), floor_changes=floor_changes)
         self.cfg = cfg
+        #: the COF before any recorded floor change; (first sample stamp, available COF) of each
+        #: segment after one
+        self.initial_cof = cfg.available_cof
+        self.cof_segments: list[tuple[int, float]] = []
         self.stamps: list[int] = []
         self.forces: list[tuple[float, float, float]] = []
         self.online: list[tuple[float, bool, float]] = []
@@ -87,6 +98,8 @@ class RcofFootStage(ProcessorStage):
 
     def consume(self, topic: str, value: Any, log_ns: int) -> None:
         w: StampedWrench = value
+        if len(self.floors_applied) > len(self.cof_segments):    # a floor change since the last
+            self.cof_segments.append((w.stamp_ns, self.cfg.available_cof))
         self.stamps.append(w.stamp_ns)
         self.forces.append((w.fx_n, w.fy_n, w.fz_n))
         super().consume(topic, value, log_ns)
@@ -123,9 +136,27 @@ class RcofFootStage(ProcessorStage):
         if self.stamps:
             st = np.array(self.stamps, dtype=np.int64)
             f = np.array(self.forces, dtype=np.float64)
-            self.record_analysis = analyze_record((st - self.t0_ns) * 1e-9, f[:, 0], f[:, 1],
-                                                  f[:, 2], self.cfg, "offline")
+            t = (st - self.t0_ns) * 1e-9
+            self.record_analysis = analyze_record(t, f[:, 0], f[:, 1], f[:, 2], self.cfg, "offline")
+            if self.cof_segments:
+                self.record_analysis = self._steps_per_floor(t, f)
         return {}          # reported by RcofSummary, in one entry for all feet
+
+    def _steps_per_floor(self, t: np.ndarray, f: np.ndarray) -> RecordAnalysis:
+        """After floor changes: each step summarised with the COF of the floor at its heel strike
+        (the streaming monitor's rule: a change applies from the next stance); the stances and
+        samples do not depend on the COF."""
+        rec = self.record_analysis
+        assert rec is not None
+        cofs = [(-np.inf, self.initial_cof),
+                *(((ns - self.t0_ns) * 1e-9, c) for ns, c in self.cof_segments)]
+        by_cof = {c: analyze_record(t, f[:, 0], f[:, 1], f[:, 2],
+                                    dataclasses.replace(self.cfg, available_cof=c), "offline")
+                  for _, c in cofs}
+        same = {c: {s.step_index: s for s in a.steps} for c, a in by_cof.items()}
+        steps = [same[[c for t0, c in cofs if t0 <= s.heel_strike_s][-1]][s.step_index]
+                 for s in rec.steps]
+        return dataclasses.replace(rec, steps=steps)
 
 
 class RcofSummary(Stage):
@@ -179,7 +210,8 @@ def _write_samples(path: Path, t0_ns: int, rec: RecordAnalysis,
 
 
 def build(params: dict[str, dict[str, Any]], feet: list[str]) -> list[Stage]:
-    stages = [RcofFootStage(foot, monitor_config(params, foot)) for foot in feet]
+    stages = [RcofFootStage(foot, monitor_config(params, foot), changes_for(params, "rcof_monitor", foot))
+              for foot in feet]
     return [*stages, RcofSummary(stages)]
 
 

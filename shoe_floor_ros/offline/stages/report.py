@@ -9,8 +9,9 @@ Writes, when the bag has ground truth (:mod:`shoe_floor_ros.report.scoring`),
 delays; ``alert_scores.csv``: per alert emitter, a verdict first (a missed true slip leads),
 detected / missed episodes and false onsets.
 The report opens with what was missed, then the floor the detector used and where it came from
-(:mod:`shoe_floor_ros.offline.floor`); the RCOF plots draw that COF; its tables give times in
-seconds since the recording's first sample.
+(:mod:`shoe_floor_ros.offline.floor`), each segment's floor when the recording changed it; the
+RCOF plots draw the (first) COF; its tables give times in seconds since the recording's first
+sample.
 """
 
 from __future__ import annotations
@@ -216,12 +217,21 @@ class ReportStage(Stage):
         if not f:
             return Section("Floor condition", "The detector used the COF of the params file "
                            "(this pipeline was built without a floor choice).")
-        text = (f"The detector used floor {f['floor_name']} (mu_s {f['floor_mu_static']:g}, mu_k "
-                f"{f['floor_mu_kinetic']:g}) from {f['floor_origin']}. The RCOF plots draw this COF.")
-        for ch in f.get("floor_changes", []):
-            text += (f" The recording's /floor/condition changed at stamp {ch}; this analysis "
-                     "used one floor throughout.")
-        return Section("Floor condition", text)
+        first = (f"{f['floor_name']} (mu_s {f['floor_mu_static']:g}, mu_k "
+                 f"{f['floor_mu_kinetic']:g}) from {f['floor_origin']}")
+        changes = [str(ch).split(" ", 1) for ch in f.get("floor_changes", [])]
+        if not changes:
+            return Section("Floor condition", f"The detector used floor {first}. The RCOF plots "
+                           "draw this COF.")
+        if not f.get("floor_changes_applied", False):
+            return Section("Floor condition", f"The detector used floor {first} throughout. The "
+                           "recording's /floor/condition changed at stamp " + "; at stamp ".join(
+                               f"{ns} s to {what}" for ns, what in changes) + ": not applied.")
+        segments = [f"from the start: {first}"] + [f"from stamp {ns} s: {what}" for ns, what in changes]
+        return Section("Floor condition", "The floor changed during the recording; the detector "
+                       "used, segment by segment (each node from its own change on): "
+                       + "; ".join(segments) + ". Each step's available_cof is its stance's floor; "
+                       "the RCOF plots draw the first segment's COF.")
 
     def _pressure_at_stance(self, foot: str, col: dict[str, np.ndarray]) -> list[tuple]:
         fields = self.pressure[foot]

@@ -9,7 +9,8 @@ offline). Writes ``friction_<foot>.csv``: one row per solved frame (``FRAME_COLU
 from the ``slip/alerts`` this stage emits: the predictor's decision, ``source`` model / rcof /
 vision, and the fused wrench detector's, ``source`` fused.)
 
-Parameters: the ``/<foot>/slip_predictor`` entry of the params file.
+Parameters: the ``/<foot>/slip_predictor`` entry of the params file; the recording's floor
+changes from their stamps on (:mod:`shoe_floor_ros.offline.floor`).
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ from typing import Any
 
 from shoe_floor_ros.config import config_from_dict, node_params
 from shoe_floor_ros.core.friction.alerts import Alert
+from shoe_floor_ros.core.friction.floors import FloorCondition
 from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+from shoe_floor_ros.offline.floor import changes_for
 from shoe_floor_ros.offline.pipeline import Stage
 from shoe_floor_ros.offline.processor_stage import ProcessorStage
 from shoe_floor_ros.processors.slip import ALERTS, FrictionFrame, SlipProcessor
@@ -39,8 +42,9 @@ def predictor_config(params: dict[str, dict[str, Any]], foot: str) -> SlipPredic
 class SlipStage(ProcessorStage):
     proc: SlipProcessor
 
-    def __init__(self, foot: str, cfg: SlipPredictorConfig) -> None:
-        super().__init__(SlipProcessor(cfg, foot, live=False))
+    def __init__(self, foot: str, cfg: SlipPredictorConfig,
+                 floor_changes: list[tuple[int, FloorCondition]] | None = None) -> None:
+        super().__init__(SlipProcessor(cfg, foot, live=False), floor_changes=floor_changes)
         self.alerts: list[Alert] = []
         self.frames: list[list[Any]] = []
 
@@ -79,4 +83,5 @@ class SlipStage(ProcessorStage):
 
 
 def build(params: dict[str, dict[str, Any]], feet: list[str]) -> list[Stage]:
-    return [SlipStage(foot, predictor_config(params, foot)) for foot in feet]
+    return [SlipStage(foot, predictor_config(params, foot), changes_for(params, "slip_predictor", foot))
+            for foot in feet]
