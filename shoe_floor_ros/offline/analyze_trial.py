@@ -68,20 +68,6 @@ def _stages(params: dict[str, dict[str, Any]], feet: tuple[str, ...]) -> list[An
     return build_stages(params, list(feet))
 
 
-def _floor(floor: str | None, custom: dict[str, str], notes: list[str]) -> Any:
-    """The floor condition to analyse with: ``floor`` if given, else the bag's (custom_data),
-    else None (the params file's COF). A bag's unreadable floor entries are noted and ignored."""
-    from shoe_floor_ros.core.friction.floors import from_custom_data, named_floor
-
-    if floor:
-        return named_floor(floor, "--floor")
-    try:
-        return from_custom_data(custom)
-    except ValueError as exc:
-        notes.append(f"bag floor condition ignored ({exc}); the params file's COF used")
-        return None
-
-
 def _read_rows(path: Path) -> list[dict[str, Any]]:
     if not path.is_file():
         return []
@@ -105,10 +91,12 @@ def analyze_trial(input_path: str | Path, out_dir: str | Path,
     """Analyse one trial into ``out_dir``; raises (BagError, GaitImportError, ...) on bad input.
 
     ``config``: a loaded params file (:func:`shoe_floor_ros.config.load_params_file`);
-    ``floor``: ``dry`` / ``soap`` sets the available COF as ``analyze --floor`` does; without it
-    a bag's floor condition (``custom_data`` ``floor_name``, ``floor_mu_static``,
-    ``floor_mu_kinetic``) does, else the params file's values stand.
+    ``floor``: ``dry`` / ``soap`` / ``MU_S,MU_K`` sets the available COF as ``analyze --floor``
+    does; without it the bag's floor (metadata, else its ``/floor/condition``, with later changes
+    applied from their stamps on) does, else the params file's values stand: one resolver,
+    :func:`shoe_floor_ros.offline.floor.resolve` (a bag's unreadable floor metadata is a BagError).
     """
+    from shoe_floor_ros.offline.floor import resolve
     from shoe_floor_ros.offline.pipeline import Pipeline
 
     t0 = time.perf_counter()
@@ -132,10 +120,10 @@ def analyze_trial(input_path: str | Path, out_dir: str | Path,
             bag = Path(tmp) / "bag"
             write_bag(rec, bag)
             custom = {}
-        fc = _floor(floor, custom, notes)
-        params = dict(config)
-        for fqn, values in (fc.overrides(feet) if fc is not None else {}).items():
-            params[fqn] = {**params.get(fqn, {}), **values}
+        af = resolve(floor, bag, config, None, list(feet))
+        notes += af.notes()
+        params = af.params_for(config, feet)
+        fc = None if af.from_params_file else af.floor
         pipe = Pipeline(_stages(params, feet))
         n = pipe.run_bag(bag, progress=False)
         summary = pipe.finish(out)
