@@ -16,7 +16,7 @@ from typing import ClassVar
 from shoe_floor_ros.core import checks
 from shoe_floor_ros.core.friction.alerts import Alert, AlertConfig, Evidence, SlipAlertMachine
 from shoe_floor_ros.core.friction.material import SoleMaterial, shore_a_to_youngs_pa
-from shoe_floor_ros.core.friction.network import BadInputError, build_network
+from shoe_floor_ros.core.friction.network import build_network
 from shoe_floor_ros.core.friction.solver import (
     FrictionResult,
     FrictionSolverConfig,
@@ -24,7 +24,7 @@ from shoe_floor_ros.core.friction.solver import (
     solve_ramp_frame,
     warm_up,
 )
-from shoe_floor_ros.core.grid import GridField
+from shoe_floor_ros.core.interfaces import BadInputError, GridField
 from shoe_floor_ros.core.rcof.rcof import UnloadingGate, rcof_gated  # gated RCOF (MODELS Sec. 4)
 
 
@@ -119,7 +119,7 @@ class SlipPredictor:
         if pressure is not None and fz_n >= self.cfg.min_normal_force_n and pressure.mask.any():
             try:
                 net = build_network(pressure, self.material, self.cfg.spring_scale,
-                                    self.cfg.beam_cell_size_m or None)
+                                    self.cfg.beam_cell_size_m or None, self.cfg.solver.backend)
                 if net.n_beams == 0 or net.total_normal_n <= 0.0:
                     raise BadInputError("pressure field carries no load")
                 mu = self.machine.mu

@@ -19,8 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from shoe_floor_ros.core.contour import ContactPolygon
-from shoe_floor_ros.core.grid import GridField, GridSpec
+from shoe_floor_ros.core.interfaces import ContactPolygon, GridField, GridSpec
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
 from shoe_floor_ros.core.pressure.legendre import default_coefficients, evaluate_shape
 from shoe_floor_ros.core.pressure.lognormal import longitudinal_profile, mu_for_peak
@@ -69,7 +68,7 @@ class PressureModelParams:
             return np.tile(default_coefficients(self.legendre_order), (xq.size, 1))
         if sx.size == 1:
             return np.tile(c[0], (xq.size, 1))
-        order = np.argsort(sx)
+        order = np.argsort(sx, kind="stable")
         sx, c = sx[order], c[order]
         if self.section_interpolation == "nearest":
             idx = np.clip(np.searchsorted(sx, xq), 1, sx.size - 1)
