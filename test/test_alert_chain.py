@@ -92,8 +92,9 @@ def test_fused_chain_equals_separate_nodes(bag: Path) -> None:
     params = _params("soap")
     want, got = _separate(bag, params), _fused(bag, params)
     def alerts(d: dict) -> list:
-        return [(stamp_to_ns(a.trigger_stamp), stamp_to_ns(a.decision_stamp), a.type, a.source)
-                for a in d["slip/alerts"]]
+        # sorted: offline, the fused detector's alerts of the record come at its end
+        return sorted((stamp_to_ns(a.trigger_stamp), stamp_to_ns(a.decision_stamp), a.type,
+                       a.source, a.sequence) for a in d["slip/alerts"])
 
     assert alerts(want), "the bag's separate chain raised no slip alert: nothing to compare"
     assert alerts(got) == alerts(want)

@@ -35,7 +35,9 @@ def _parse(lines: list[str]) -> list[tuple[str, str, int, float, float]]:
 
 def _offline(bag: Path) -> list[tuple[str, int, str]]:
     stages = build({"/left/slip_predictor": {"mu_static": 0.1, "mu_dynamic": 0.1}}, ["left"])
-    Pipeline(stages).run_bag(bag, progress=False)
+    pipe = Pipeline(stages)
+    pipe.run_bag(bag, progress=False)
+    pipe.finish(None)           # the fused detector's alerts of the record come at its end
     return [(a.type, a.stamp_ns, a.source_name) for a in stages[0].alerts]
 
 

@@ -87,6 +87,7 @@ def _run(bag: Path, overrides: dict[str, Any]) -> tuple[list[Any], float]:
     stages = build_stages(params, ["left"], ["pressure", "slip"])
     pipe = Pipeline(stages)
     pipe.run_bag(bag, progress=False)
+    pipe.finish(None)           # the fused detector's alerts of the record come at its end
     slip = next(s for s in stages if s.name == "slip_left")
     return slip.alerts, 1e3 * slip.proc.solve_s / max(len(slip.frames), 1)   # solve per solved frame
 

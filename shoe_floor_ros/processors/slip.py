@@ -21,8 +21,11 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from shoe_floor_ros.core.friction.alerts import Alert
 from shoe_floor_ros.core.friction.fused import FusedConfig, FusedSlipDetector
+from shoe_floor_ros.core.friction.fused_batch import detect_record
 from shoe_floor_ros.core.friction.predictor import SlipPredictor, SlipPredictorConfig
 from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.interfaces import GridField, GridSpec, Stamped, StampedWrench
@@ -59,7 +62,8 @@ class SlipProcessor(Processor):
     diag_name = "slip"
     config_class = SlipPredictorConfig
 
-    def __init__(self, cfg: SlipPredictorConfig, foot: str, live: bool = True) -> None:
+    def __init__(self, cfg: SlipPredictorConfig, foot: str, live: bool = True,
+                 fused_record: bool = False) -> None:
         super().__init__(cfg, foot, live)
         cfg.foot = foot
         self.cfg = cfg
@@ -73,6 +77,11 @@ class SlipProcessor(Processor):
         self.outputs = (FIELD, ALERTS)
         self.fused = (FusedSlipDetector(foot, FusedConfig(cfg.mu_static, cfg.mu_dynamic))
                       if cfg.fused else None)
+        #: offline (``fused_record``): the fused detector's wrenches, run as one record at
+        #: :meth:`flush` (:func:`~shoe_floor_ros.core.friction.fused_batch.detect_record`)
+        self.fused_samples: list[tuple[int, float, float, float]] | None = (
+            [] if fused_record and self.fused is not None else None)
+        self._fused_pending: list[Alert] = []
         self.frames = 0
         self.alerts = 0
         self.fused_alerts = 0
@@ -109,6 +118,9 @@ class SlipProcessor(Processor):
         """The fused detector's alerts of one total wrench (none when ``fused`` is off)."""
         if self.fused is None:
             return []
+        if self.fused_samples is not None:
+            self.fused_samples.append((w.stamp_ns, w.fx_n, w.fy_n, w.fz_n))
+            return []
         alerts = self.fused.update(w.stamp_ns, w.fx_n, w.fy_n, w.fz_n)
         self.fused_alerts += len(alerts)
         return [(ALERTS, a) for a in alerts]
@@ -126,9 +138,27 @@ class SlipProcessor(Processor):
                                                    dt))]
         return out + [(ALERTS, a) for a in alerts]
 
+    def flush(self) -> list[Output]:
+        """End of the record: with ``fused_record``, the fused detector's alerts of the whole
+        record (what it gives sample by sample, in one compiled pass)."""
+        alerts, self._fused_pending = self._fused_pending, []
+        if self.fused_samples and self.fused is not None:
+            cols = list(zip(*self.fused_samples, strict=True))
+            self.fused_samples = []
+            alerts += detect_record(self.fused, np.array(cols[0], dtype=np.int64),
+                                    *(np.array(c, dtype=np.float64) for c in cols[1:]))
+        self.fused_alerts += len(alerts)
+        return [(ALERTS, a) for a in alerts]
+
     def reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
         self.core.reconfigure()
         if self.fused is not None:
+            if self.fused_samples is not None:
+                # a floor change mid-record: the samples so far go through the streaming
+                # detector (their alerts still at flush), which then takes the rest one by one
+                for w in self.fused_samples:
+                    self._fused_pending += self.fused.update(*w)
+                self.fused_samples = None
             self.fused.reconfigure(self.cfg.mu_static, self.cfg.mu_dynamic)
 
     def encode(self, topic: str, out: Any, now_ns: int | None) -> Any:

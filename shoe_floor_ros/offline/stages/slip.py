@@ -7,7 +7,9 @@ Consumes ``/<foot>/pressure/field`` (from the pressure stage as a field, or a ba
 offline). Writes ``friction_<foot>.csv``: one row per solved frame (``FRAME_COLUMNS``).
 (``alerts.csv``, every emitter's alerts, is written by :mod:`shoe_floor_ros.offline.stages.alerts`
 from the ``slip/alerts`` this stage emits: the predictor's decision, ``source`` model / rcof /
-vision, and the fused wrench detector's, ``source`` fused.)
+vision, and the fused wrench detector's, ``source`` fused. The fused detector runs over the
+whole record in one compiled pass, :mod:`shoe_floor_ros.core.friction.fused_batch`; its alerts
+go out at ``finish``, each with the log time of the sample that decided it.)
 
 Parameters: the ``/<foot>/slip_predictor`` entry of the params file; the recording's floor
 changes from their stamps on (:mod:`shoe_floor_ros.offline.floor`).
@@ -16,8 +18,11 @@ changes from their stamps on (:mod:`shoe_floor_ros.offline.floor`).
 from __future__ import annotations
 
 import csv
+from array import array
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from shoe_floor_ros.config import config_from_dict, node_params
 from shoe_floor_ros.core.friction.alerts import Alert
@@ -46,8 +51,10 @@ class SlipStage(ProcessorStage):
 
     def __init__(self, foot: str, cfg: SlipPredictorConfig,
                  floor_changes: list[tuple[int, FloorCondition]] | None = None) -> None:
-        super().__init__(SlipProcessor(cfg, foot, live=False), floor_changes=floor_changes)
+        super().__init__(SlipProcessor(cfg, foot, live=False, fused_record=True),
+                         floor_changes=floor_changes)
         self.alerts: list[Alert] = []
+        self._wrench_ns, self._wrench_log_ns = array("q"), array("q")   # stamp, log time
         self.frames: list[tuple[Any, ...]] = []
 
     @property
@@ -57,6 +64,25 @@ class SlipStage(ProcessorStage):
     @property
     def compute_s(self) -> float:
         return self.proc.compute_s
+
+    def consume(self, topic: str, value: Any, log_ns: int) -> None:
+        if topic == "ft/total_wrench" and self.proc.fused is not None:
+            self._wrench_ns.append(value.stamp_ns)
+            self._wrench_log_ns.append(log_ns)
+        super().consume(topic, value, log_ns)
+
+    def _emit_fused(self) -> None:
+        """The fused detector's alerts of the record, each at the log time of the sample that
+        decided it (where the live node publishes it)."""
+        outs = self.proc.flush()
+        stamps = np.frombuffer(self._wrench_ns, dtype=np.int64)
+        order = np.argsort(stamps, kind="stable")
+        for t, a in outs:
+            k = int(np.searchsorted(stamps[order], a.decided_ns)) if len(stamps) else 0
+            found = k < len(stamps) and stamps[order[k]] == a.decided_ns
+            self.record(t, a)
+            self._emit_one(t, a, self._wrench_log_ns[order[k]] if found else a.decided_ns)
+        self._wrench_ns, self._wrench_log_ns = array("q"), array("q")
 
     def record(self, topic: str, out: Any) -> None:
         if topic == ALERTS:
@@ -71,6 +97,7 @@ class SlipStage(ProcessorStage):
                                 1e3 * f.solve_s))
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
+        self._emit_fused()
         if out_dir is not None:
             with (out_dir / f"friction_{self.foot}.csv").open("w", newline="") as fh:
                 w = csv.writer(fh)
