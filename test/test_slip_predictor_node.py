@@ -64,8 +64,12 @@ def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> N
     got_all = _parse(listener.lines)
     got = [g for g in got_all if g[1] != "fused"]
     assert [g[0] for g in got] == [k for k, _ in want]               # live == offline
-    got_fused = sorted((g[0], round(g[3] * 1e6)) for g in got_all if g[1] == "fused")
-    assert got_fused == sorted((k, round(s / 1e3)) for k, s in fused)
+    # trigger stamps as printed (s, 6 decimals: a float of ~1.8e9 s is good to 0.24 us, so not
+    # compared to the microsecond: within 2 us, as the predictor's below)
+    got_fused = sorted((g[0], g[3]) for g in got_all if g[1] == "fused")
+    want_fused = sorted((k, s / 1e9) for k, s in fused)
+    assert [k for k, _ in got_fused] == [k for k, _ in want_fused]
+    assert all(abs(a - b) < 2e-6 for (_, a), (_, b) in zip(got_fused, want_fused, strict=True))
     assert all(abs(g[3] - s / 1e9) < 2e-6 for g, (_k, s) in zip(got, want, strict=True))
     onset = next(g for g in got if g[0] == "onset")
     assert onset[1] == "model" and 0.055 <= onset[3] - t0 / 1e9 <= 0.085   # paper: ~70 ms
