@@ -22,15 +22,19 @@ class StanceEstimator:
     def __init__(self, default_stance_s: float = DEFAULT_STANCE_S, history: int = 3) -> None:
         self.default_stance_s = float(default_stance_s) if default_stance_s > 0 else DEFAULT_STANCE_S
         self._durations: deque[float] = deque(maxlen=max(1, int(history)))
+        self._expected_s = self.default_stance_s
 
     @property
     def expected_stance_s(self) -> float:
-        return float(np.median(self._durations)) if self._durations else self.default_stance_s
+        """The median of the stances kept (computed when one is added, not per sample: at 1 kHz
+        NumPy's median per sample was 2 % of the fused chain's reader thread)."""
+        return self._expected_s
 
     def add_stance(self, duration_s: float) -> None:
         """Record a complete (non-partial) stance duration."""
         if np.isfinite(duration_s) and duration_s > 0:
             self._durations.append(float(duration_s))
+            self._expected_s = float(np.median(self._durations))
 
     def percent(self, t_s: float, heel_strike_s: float) -> float:
         """Estimated S at ``t_s`` of a stance that began at ``heel_strike_s``, clamped to 0..100."""
