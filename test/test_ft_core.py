@@ -8,11 +8,11 @@ import pytest
 
 from shoe_floor_ros.core.ft import shoe_protocol as shoe
 from shoe_floor_ros.core.ft.calibration import FtCalibration, Tare
-from shoe_floor_ros.core.ft.clock_sync import ClockSync
 from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore
 from shoe_floor_ros.core.ft.pairing import WrenchPairer
-from shoe_floor_ros.core.ft.sequence import SeqKind, SequenceTracker
 from shoe_floor_ros.core.ft.wrench_transform import SensorPose, center_of_pressure, sum_wrenches
+from shoe_floor_ros.core.stream.clock_sync import ClockSync
+from shoe_floor_ros.core.stream.sequence import SeqKind, SequenceTracker
 
 T0 = 1_700_000_000_000_000_000
 

@@ -18,9 +18,9 @@ from shoe_floor_ros.bag.writer import BagWriter
 from shoe_floor_ros.core.ft import rdt_protocol as rdt
 from shoe_floor_ros.core.ft import shoe_protocol as shoe
 from shoe_floor_ros.core.ft.calibration import FtCalibration
-from shoe_floor_ros.core.ft.errors import ProtocolError
 from shoe_floor_ros.core.psecr import protocol as psecr
 from shoe_floor_ros.core.psecr.calibration import PsecrCalibration
+from shoe_floor_ros.core.stream.errors import ProtocolError
 
 
 def _drain(sock: socket.socket, quiet_s: float = 0.2, timeout_s: float = 20.0) -> list[bytes]:

@@ -15,9 +15,9 @@ from hypothesis import strategies as st
 from shoe_floor_ros.core.ft import rdt_protocol as rdt
 from shoe_floor_ros.core.ft import shoe_protocol as shoe
 from shoe_floor_ros.core.ft.driver import FtDriverConfig, FtDriverCore
-from shoe_floor_ros.core.ft.errors import ProtocolError
 from shoe_floor_ros.core.psecr import protocol as psecr
 from shoe_floor_ros.core.psecr.reader import PsecrReaderConfig, PsecrReaderCore
+from shoe_floor_ros.core.stream.errors import ProtocolError
 
 i32 = st.integers(-(2**31), 2**31 - 1)
 u32 = st.integers(0, 2**32 - 1)

@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 
 from shoe_floor_ros.core.ft import rdt_protocol, shoe_protocol
 from shoe_floor_ros.core.ft.calibration import IDENTITY_6X6, FtCalibration, Tare
-from shoe_floor_ros.core.ft.clock_sync import ClockSync
-from shoe_floor_ros.core.ft.errors import ProtocolError
 from shoe_floor_ros.core.ft.pairing import WrenchPairer
-from shoe_floor_ros.core.ft.sequence import SequenceTracker
 from shoe_floor_ros.core.ft.wrench_transform import SensorPose, Vec6
+from shoe_floor_ros.core.stream.clock_sync import ClockSync
+from shoe_floor_ros.core.stream.errors import ProtocolError
+from shoe_floor_ros.core.stream.sequence import SequenceTracker
 
 SENSORS = ("hindfoot", "forefoot")
 PROTOCOLS = ("shoe", "rdt")

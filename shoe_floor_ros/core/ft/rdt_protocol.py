@@ -12,7 +12,7 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
-from shoe_floor_ros.core.ft.errors import ProtocolError
+from shoe_floor_ros.core.stream.errors import ProtocolError
 
 RDT_PORT = 49152
 RDT_HEADER = 0x1234

@@ -22,7 +22,7 @@ import struct
 import zlib
 from dataclasses import dataclass
 
-from shoe_floor_ros.core.ft.errors import ProtocolError
+from shoe_floor_ros.core.stream.errors import ProtocolError
 
 MAGIC = b"SF"
 VERSION = 1

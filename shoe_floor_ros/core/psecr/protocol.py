@@ -20,7 +20,7 @@ import struct
 import zlib
 from dataclasses import dataclass
 
-from shoe_floor_ros.core.ft.errors import ProtocolError
+from shoe_floor_ros.core.stream.errors import ProtocolError
 
 MAGIC = b"SP"
 VERSION = 1

@@ -9,9 +9,6 @@ from pathlib import Path
 
 import numpy as np
 
-from shoe_floor_ros.core.ft.clock_sync import ClockSync
-from shoe_floor_ros.core.ft.errors import ProtocolError
-from shoe_floor_ros.core.ft.sequence import SequenceTracker
 from shoe_floor_ros.core.psecr import protocol
 from shoe_floor_ros.core.psecr.calibration import (
     DEFAULT_CURVE_FORCE_N,
@@ -21,6 +18,9 @@ from shoe_floor_ros.core.psecr.calibration import (
     PsecrCalibration,
 )
 from shoe_floor_ros.core.psecr.layout import PsecrLayout, default_layout, load_layout
+from shoe_floor_ros.core.stream.clock_sync import ClockSync
+from shoe_floor_ros.core.stream.errors import ProtocolError
+from shoe_floor_ros.core.stream.sequence import SequenceTracker
 from shoe_floor_ros.resources import resource
 
 
