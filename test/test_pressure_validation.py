@@ -165,9 +165,7 @@ def test_with_the_driver_psecr_layout(stance: float) -> None:
     """The same recovery with the PSECR driver's 32-unit layout (sections with n_x = 1..4)."""
     from shoe_floor_ros.core.psecr.layout import default_layout
 
-    lay = default_layout("left")
-    case = synthetic_case(stance, layout=(np.array(lay.x_m), np.array(lay.y_m),
-                                          np.array(lay.section_index)))
+    case = synthetic_case(stance, layout=default_layout("left"))
     r = PressureEstimator().estimate(case.polygon, case.forces, case.psecr, stance,
                                      grid=case.truth.grid)
     assert r.valid

@@ -1,7 +1,9 @@
 """Known synthetic pressure cases (validation, benchmark, simulator): SFI Fig. 8 pattern.
 
-A default 32-unit PSECR layout on the default sole outline (10 transverse sections, n_x = 2..4;
-the real layout comes with each ``PsecrReadings`` message), a forward-model field at a given
+A 32-unit validation array on the default sole outline (:func:`validation_layout`: 10 transverse
+sections, n_x = 2..4, so a consistency check tests the fit, not an underdetermined section; the
+device's layout, the one default, is :func:`shoe_floor_ros.core.psecr.layout.default_layout`,
+which ``synthetic_case(layout=...)`` takes as well), a forward-model field at a given
 stance fraction (single heel peak, double heel/toe peak, single toe peak), and the sensor
 readings it implies: PSECR unit forces F_sj = p(x_j, y_j) A_unit, the total wrench of the field and
 the heel/toe split s_H, s_T.
@@ -33,14 +35,16 @@ from shoe_floor_ros.core.pressure.stance_contour import (
     sole_half_width,
     stance_contour,
 )
+from shoe_floor_ros.core.psecr.layout import PsecrLayout
 
 SECTION_X_FRACTIONS = (0.06, 0.14, 0.22, 0.32, 0.42, 0.52, 0.62, 0.72, 0.82, 0.91)
 UNITS_PER_SECTION = (2, 3, 3, 3, 4, 4, 4, 4, 3, 2)     # 32 units
 UNIT_AREA_M2 = 1e-4
 
 
-def default_layout(cfg: SoleOutlineConfig | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(unit_x_m, unit_y_m, section_index) of 32 units in the shoe frame."""
+def validation_layout(cfg: SoleOutlineConfig | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(unit_x_m, unit_y_m, section_index) of the 32-unit validation array in the shoe frame:
+    sections at fixed fractions of the outline's length, units spread over 60 % of its half-width."""
     cfg = cfg or SoleOutlineConfig()
     xs, ys, idx = [], [], []
     for k, (fx, n) in enumerate(zip(SECTION_X_FRACTIONS, UNITS_PER_SECTION)):
@@ -85,10 +89,10 @@ def synthetic_case(stance_fraction: float, cell_size_m: float = 0.005,
                    outline: SoleOutlineConfig | None = None, noise_rel: float = 0.0,
                    rng: np.random.Generator | None = None,
                    polygon: ContactPolygon | None = None, tied: bool = False,
-                   layout: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> SyntheticCase:
+                   layout: PsecrLayout | None = None) -> SyntheticCase:
     """The case at ``stance_fraction``; ``tied``: the toe peak lies as far from C2 as the heel
-    peak from C1 (the paper's tie, as read in docs/pressure.md); ``layout``: (unit x, unit y,
-    section index) in the shoe frame instead of :func:`default_layout`."""
+    peak from C1 (the paper's tie, as read in docs/pressure.md); ``layout``: a PSECR layout in the
+    shoe frame (e.g. the device's ``default_layout``) instead of :func:`validation_layout`."""
     outline = outline or SoleOutlineConfig()
     poly = polygon if polygon is not None else stance_contour(outline, stance_fraction)
     frame = ContactFrame.from_polygon(poly)
@@ -96,8 +100,9 @@ def synthetic_case(stance_fraction: float, cell_size_m: float = 0.005,
     s_h, s_t, xh, xt, sig = fig8_params(stance_fraction, l_s)
     if tied:
         xt = l_s - xh
-    ux, uy, sec = default_layout(outline) if layout is None else (
-        np.asarray(layout[0], float), np.asarray(layout[1], float), np.asarray(layout[2], int))
+    ux, uy, sec = validation_layout(outline) if layout is None else (
+        np.asarray(layout.x_m, float), np.asarray(layout.y_m, float),
+        np.asarray(layout.section_index, int))
     bx, by = frame.shoe_to_contact(ux, uy)
     ids = np.unique(sec)
     sec_x = np.array([bx[sec == k].mean() for k in ids])
