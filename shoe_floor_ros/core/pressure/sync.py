@@ -17,14 +17,17 @@ Policy (docs/pressure.md, "Synchronisation"):
   the ``buffer_depth`` ring.
 - The contour is optional: the newest contour stamped no later than ``stamp + window_s`` and no
   older than ``contour_max_age_s`` is used; otherwise the caller falls back to the stance model.
+
+The matching is :class:`shoe_floor_ros.core.pairing.TriggerMatcher` (in order, give up after the
+window); this module adds the contour and the configuration.
 """
 
 from __future__ import annotations
 
-import bisect
-from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
+
+from shoe_floor_ros.core.pairing import Match, MatchCounters, MatchPolicy, StampRing, TriggerMatcher
 
 REQUIRED = ("total", "fore", "hind")
 
@@ -51,109 +54,38 @@ class Matched:
     contour: Any | None
 
 
-@dataclass
-class SyncCounters:
-    matched: int = 0
-    unmatched: int = 0
-    late: int = 0
-    overflow: int = 0
-    filed: dict[str, int] = field(default_factory=dict)
-
-
-class _Ring:
-    def __init__(self, depth: int) -> None:
-        self.stamps: list[int] = []
-        self.items: list[Any] = []
-        self.depth = depth
-
-    def add(self, stamp: int, item: Any) -> None:
-        i = bisect.bisect_right(self.stamps, stamp)
-        self.stamps.insert(i, stamp)
-        self.items.insert(i, item)
-        if len(self.stamps) > self.depth:
-            del self.stamps[0]
-            del self.items[0]
-
-    def nearest(self, stamp: int, window: int) -> Any | None:
-        i = bisect.bisect_left(self.stamps, stamp)
-        best, bd = None, window + 1
-        for j in (i - 1, i):
-            if 0 <= j < len(self.stamps):
-                d = abs(self.stamps[j] - stamp)
-                if d < bd:
-                    best, bd = self.items[j], d
-        return best
-
-    def newest_at_or_before(self, stamp: int, oldest: int) -> Any | None:
-        i = bisect.bisect_right(self.stamps, stamp) - 1
-        if i >= 0 and self.stamps[i] >= oldest:
-            return self.items[i]
-        return None
-
-    @property
-    def newest(self) -> int | None:
-        return self.stamps[-1] if self.stamps else None
-
-
 class StampSync:
     """Matches PSECR frames with wrench (and optional contour) messages by header stamp."""
 
     def __init__(self, cfg: SyncConfig | None = None) -> None:
         self.cfg = cfg or SyncConfig()
         self._win = round(self.cfg.window_s * 1e9)
-        self._rings = {k: _Ring(self.cfg.buffer_depth) for k in (*REQUIRED, "contour")}
-        self._pending: deque[tuple[int, Any]] = deque()
-        self._last_out: int | None = None
-        self.counters = SyncCounters()
+        self._max_age = round(self.cfg.contour_max_age_s * 1e9)
+        policy = MatchPolicy(self._win, self._win, self.cfg.max_pending, in_order=True)
+        self._m: TriggerMatcher[Any, Any] = TriggerMatcher(REQUIRED, policy, self.cfg.buffer_depth)
+        self._contours: StampRing[Any] = StampRing(self.cfg.buffer_depth)
 
-    def add(self, stream: str, stamp_ns: int, payload: Any) -> list[Matched]:
-        """File a ``total``/``fore``/``hind``/``contour`` message; returns frames now complete."""
-        if stream not in self._rings:
-            raise KeyError(f"unknown stream {stream!r}")
-        self._rings[stream].add(int(stamp_ns), payload)
-        self.counters.filed[stream] = self.counters.filed.get(stream, 0) + 1
-        return self._drain()
-
-    def add_psecr(self, stamp_ns: int, payload: Any) -> list[Matched]:
-        stamp = int(stamp_ns)
-        last_pending = self._pending[-1][0] if self._pending else None
-        if (self._last_out is not None and stamp <= self._last_out) or (
-                last_pending is not None and stamp <= last_pending):
-            self.counters.late += 1
-            return []
-        self._pending.append((stamp, payload))
-        if len(self._pending) > self.cfg.max_pending:
-            self._pending.popleft()
-            self.counters.overflow += 1
-        return self._drain()
+    @property
+    def counters(self) -> MatchCounters:
+        return self._m.counters
 
     @property
     def pending(self) -> int:
-        return len(self._pending)
+        return self._m.pending
 
-    def _drain(self) -> list[Matched]:
-        out: list[Matched] = []
-        while self._pending:
-            stamp, ps = self._pending[0]
-            partners: dict[str, Any] = {}
-            lost = False
-            for k in REQUIRED:
-                ring = self._rings[k]
-                m = ring.nearest(stamp, self._win)
-                if m is not None:
-                    partners[k] = m
-                elif ring.newest is not None and ring.newest > stamp + self._win:
-                    lost = True
-            if lost:
-                self._pending.popleft()
-                self.counters.unmatched += 1
-                continue
-            if len(partners) < len(REQUIRED):
-                break                       # wait (head of line)
-            self._pending.popleft()
-            contour = self._rings["contour"].newest_at_or_before(
-                stamp + self._win, stamp - round(self.cfg.contour_max_age_s * 1e9))
-            self._last_out = stamp
-            self.counters.matched += 1
-            out.append(Matched(stamp, ps, partners, contour))
-        return out
+    def add(self, stream: str, stamp_ns: int, payload: Any) -> list[Matched]:
+        """File a ``total``/``fore``/``hind``/``contour`` message; returns frames now complete."""
+        if stream == "contour":
+            self._contours.add(int(stamp_ns), payload)
+            self.counters.filed[stream] = self.counters.filed.get(stream, 0) + 1
+            return []
+        return self._with_contour(self._m.add_partner(stream, stamp_ns, payload))
+
+    def add_psecr(self, stamp_ns: int, payload: Any) -> list[Matched]:
+        return self._with_contour(self._m.add_trigger(stamp_ns, payload))
+
+    def _with_contour(self, matches: list[Match[Any, Any]]) -> list[Matched]:
+        return [Matched(m.stamp_ns, m.trigger, m.partners,
+                        self._contours.newest_at_or_before(m.stamp_ns + self._win,
+                                                           m.stamp_ns - self._max_age))
+                for m in matches]
