@@ -46,7 +46,7 @@ def _expected_alerts(switch_after_ns: int) -> list[int]:
             cfg.available_cof = NEW[0]
             mon.reconfigure()
             switched = True
-        if mon.update((ns - ws[0][0]) * 1e-9, fx, fy, fz).alert is not None:
+        if mon.update(ns, fx, fy, fz).alert is not None:
             out.append(ns)
     return out
 

@@ -72,7 +72,7 @@ def test_seeded_fuzz_never_raises_and_never_emits_nan() -> None:
                 assert np.all(np.isfinite(res.friction_x_n)) and np.all(np.isfinite(res.friction_y_n))
             for a in alerts:
                 assert np.isfinite([a.rcof, a.available_cof, a.slip_fraction, a.confidence]).all()
-        o = rm.update(k * 0.01 - 0.05 * (rng.random() < 0.05), val(100), val(100), val())
+        o = rm.update(round((k * 0.01 - 0.05 * (rng.random() < 0.05)) * 1e9), val(100), val(100), val())
         if o.sample is not None:
             assert np.isfinite(o.sample.rcof)
         if o.alert is not None:

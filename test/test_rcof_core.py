@@ -16,6 +16,7 @@ from shoe_floor_ros.core.rcof.offline import analyze_record
 from shoe_floor_ros.core.rcof.rcof import UnloadingGate, gate_from_config, rcof_gated, rcof_gated_array
 from shoe_floor_ros.core.rcof.stance import StanceEstimator, exact_stance_percent
 from shoe_floor_ros.core.rcof.steps import SLIP_LOGISTIC_SLOPE, slip_probability
+from shoe_floor_ros.core.timebase import s_to_ns_array as ns
 
 FS = 1000.0
 
@@ -36,10 +37,11 @@ def gait(n_steps: int = 3, stance_s: float = 0.6, swing_s: float = 0.4, peak_n: 
 
 
 def run_stream(cfg: RcofMonitorConfig, t, fx, fy, fz):  # type: ignore[no-untyped-def]
+    """The streaming monitor over a record of ``t`` [s] (fed as stamps [ns])."""
     m = RcofMonitor(cfg)
     samples, events, steps, alerts = [], [], [], []
-    for row in zip(t, fx, fy, fz):
-        o = m.update(*map(float, row))
+    for stamp, *f in zip(ns(t), fx, fy, fz):
+        o = m.update(int(stamp), *map(float, f))
         if o.sample is not None:
             samples.append(o.sample)
         events += o.events
@@ -53,14 +55,14 @@ def run_stream(cfg: RcofMonitorConfig, t, fx, fy, fz):  # type: ignore[no-untype
 
 def assert_stream_matches_offline(cfg, t, fx, fy, fz):  # type: ignore[no-untyped-def]
     m, samples, _, steps, _ = run_stream(cfg, t, fx, fy, fz)
-    rec = analyze_record(t, fx, fy, fz, cfg, "none")
-    assert len(samples) == len(rec.t_s)
+    rec = analyze_record(ns(t), fx, fy, fz, cfg, "none")
+    assert len(samples) == len(rec.stamp_ns)
     np.testing.assert_array_equal([s.valid for s in samples], rec.valid)
     np.testing.assert_allclose([s.rcof for s in samples], rec.rcof, atol=1e-12)
     assert len(steps) == len(rec.steps)
     for a, b in zip(steps, rec.steps):
-        assert a.heel_strike_s == pytest.approx(b.heel_strike_s, abs=1e-9)
-        assert a.toe_off_s == pytest.approx(b.toe_off_s, abs=1e-9)
+        assert a.heel_strike_ns == b.heel_strike_ns
+        assert a.toe_off_ns == b.toe_off_ns
         assert a.peak_rcof_stance == pytest.approx(b.peak_rcof_stance, abs=1e-12)
         assert a.peak_rcof_weight_acceptance == pytest.approx(b.peak_rcof_weight_acceptance, abs=1e-12)
         assert a.partial == b.partial
@@ -119,17 +121,17 @@ def test_normal_gait_events_steps_and_stance_percent() -> None:
     assert len(steps) == 4 and not any(s.partial for s in steps)
     thr_phase = math.asin(20.0 / 800.0) / math.pi * 0.6      # time from onset to the 20 N crossing
     for k, s in enumerate(steps):
-        assert s.heel_strike_s == pytest.approx(0.2 + k * 1.0 + thr_phase, abs=2e-4)
+        assert s.heel_strike_ns * 1e-9 == pytest.approx(0.2 + k * 1.0 + thr_phase, abs=2e-4)
         assert s.stance_duration_s == pytest.approx(0.6 - 2 * thr_phase, abs=4e-4)
         assert s.peak_rcof_stance == pytest.approx(math.hypot(0.2, 0.02), rel=1e-6)
         assert s.margin == pytest.approx(0.88 - s.peak_rcof_stance)
         assert s.peak_rcof_weight_acceptance_time_s <= 0.3 * s.stance_duration_s
     assert not alerts
     # online stance %: after complete stances, the estimate at mid-stance is ~50 %
-    mid = [s for s in samples if s.in_stance and abs(s.t_s - (3.2 + 0.3)) < 5e-4]
+    mid = [s for s in samples if s.in_stance and abs(s.stamp_ns * 1e-9 - (3.2 + 0.3)) < 5e-4]
     assert mid and mid[0].stance_percent == pytest.approx(50.0, abs=1.0)
-    rec = analyze_record(t, fx, fy, fz)
-    j = np.searchsorted(rec.t_s, 3.5)
+    rec = analyze_record(ns(t), fx, fy, fz)
+    j = np.searchsorted(rec.stamp_ns, 3_500_000_000)
     assert rec.stance_percent[j] == pytest.approx(50.0, abs=0.5)
     assert m.stance.expected_stance_s == pytest.approx(steps[0].stance_duration_s, abs=1e-3)
 
@@ -149,9 +151,9 @@ def test_fz_chattering_at_the_contact_threshold() -> None:
     assert [e.kind for e in events] == [HEEL_STRIKE, TOE_OFF]
     assert len(steps) == 1 and not steps[0].partial
     thr_phase = math.asin(20.0 / 800.0) / math.pi * 0.6
-    assert steps[0].heel_strike_s == pytest.approx(0.3 + thr_phase, abs=2e-3)
+    assert steps[0].heel_strike_ns * 1e-9 == pytest.approx(0.3 + thr_phase, abs=2e-3)
     # under chatter the toe-off is resolved to within min_swing_s after the first unloading
-    assert 0.9 - thr_phase - 2e-3 <= steps[0].toe_off_s <= 0.9 - thr_phase + 0.02 + 2e-3
+    assert 0.9 - thr_phase - 2e-3 <= steps[0].toe_off_ns * 1e-9 <= 0.9 - thr_phase + 0.02 + 2e-3
     assert m.detector.subthreshold_contacts > 0                  # chatter contacts seen, rejected
 
 
@@ -177,8 +179,8 @@ def test_rcof_alert_when_above_available_cof_and_rearm() -> None:
     assert len(alerts) == 2
     assert [a.sequence for a in alerts] == [0, 1]
     assert all(s.slip_probability > 0.9 and s.margin < 0 for s in steps)
-    first_valid_above = next(s.t_s for s in samples if s.valid and s.rcof > 0.25)
-    assert alerts[0].t_s == first_valid_above
+    first_valid_above = next(s.stamp_ns for s in samples if s.valid and s.rcof > 0.25)
+    assert alerts[0].stamp_ns == first_valid_above
 
 
 def test_missing_samples_gap_marks_the_stance_partial() -> None:
@@ -218,8 +220,8 @@ def test_recording_starts_and_ends_mid_stance() -> None:
     _m, samples, steps, _ = assert_stream_matches_offline(RcofMonitorConfig(), t[sl], fx[sl], fy[sl], fz[sl])
     _, _, events, _, _ = run_stream(RcofMonitorConfig(), t[sl], fx[sl], fy[sl], fz[sl])
     assert [s.partial for s in steps] == [True, False, True]
-    assert steps[0].heel_strike_s == pytest.approx(t[a])
-    assert steps[-1].toe_off_s == pytest.approx(t[b - 1])
+    assert steps[0].heel_strike_ns == ns(t[a])
+    assert steps[-1].toe_off_ns == ns(t[b - 1])
     # no heel strike reported for the stance already under way, no toe-off for the one cut off
     assert [e.kind for e in events] == [TOE_OFF, HEEL_STRIKE, TOE_OFF, HEEL_STRIKE]
     finite_everywhere(samples, steps)
@@ -260,13 +262,13 @@ def test_random_records_stream_equals_offline() -> None:
 # ------------------------------------------------------------------------------ stance, slip model
 def test_stance_estimator_and_exact_percent() -> None:
     est = StanceEstimator(default_stance_s=0.5, history=3)
-    assert est.percent(0.25, 0.0) == pytest.approx(50.0)
+    assert est.percent(250_000_000, 0) == pytest.approx(50.0)
     for d in (0.6, 0.7, 0.8, 10.0):
         est.add_stance(d)
     assert est.expected_stance_s == pytest.approx(0.8)      # median of the last three
-    assert est.percent(100.0, 0.0) == 100.0 and est.percent(-1.0, 0.0) == 0.0
-    np.testing.assert_allclose(exact_stance_percent(np.array([1.0, 1.5, 2.0]), 1.0, 2.0), [0, 50, 100])
-    assert np.all(exact_stance_percent(np.array([1.0]), 1.0, 1.0) == 0.0)
+    assert est.percent(100 * 10**9, 0) == 100.0 and est.percent(-(10**9), 0) == 0.0
+    np.testing.assert_allclose(exact_stance_percent(ns([1.0, 1.5, 2.0]), 10**9, 2 * 10**9), [0, 50, 100])
+    assert np.all(exact_stance_percent(ns([1.0]), 10**9, 10**9) == 0.0)
 
 
 def test_slip_probability_model() -> None:
@@ -301,7 +303,7 @@ def test_online_filter_reduces_an_impact_transient() -> None:
     fx[hs:hs + 5] -= 60.0                          # 5 ms shear spike at heel strike
     raw = run_stream(RcofMonitorConfig(), t, fx, fy, fz)[3][0]
     filt = run_stream(RcofMonitorConfig(online_cutoff_hz=20.0), t, fx, fy, fz)[3][0]
-    off = analyze_record(t, fx, fy, fz, RcofMonitorConfig(offline_cutoff_hz=20.0)).steps[0]
+    off = analyze_record(ns(t), fx, fy, fz, RcofMonitorConfig(offline_cutoff_hz=20.0)).steps[0]
     assert filt.peak_rcof_weight_acceptance < 0.8 * raw.peak_rcof_weight_acceptance
     assert off.peak_rcof_weight_acceptance < 0.8 * raw.peak_rcof_weight_acceptance
 
@@ -318,7 +320,7 @@ def test_toe_off_noise_gives_no_alert_while_unloading() -> None:
     assert alerts == []
     _, _, _, _, alerts = run_stream(RcofMonitorConfig(available_cof=0.25, unloading_fraction=0.0),
                                     t, fx, fy, fz)
-    assert len(alerts) == 1 and alerts[0].t_s > 0.5
+    assert len(alerts) == 1 and alerts[0].stamp_ns > 500_000_000
 
 
 def test_unloading_gate() -> None:

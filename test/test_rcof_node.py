@@ -30,7 +30,7 @@ def test_node_replays_a_lab_recording(tmp_path: Path, spawn, shoe_floor) -> None
     mon = RcofMonitor(RcofMonitorConfig(available_cof=ACOF))
     want_steps, want_events, want_alerts = [], [], []
     for ns, (fx, fy, fz) in zip(stamps, f):
-        o = mon.update((ns - stamps[0]) * 1e-9, fx, fy, fz)
+        o = mon.update(int(ns), fx, fy, fz)
         want_events += o.events
         want_steps += [o.step] if o.step else []
         want_alerts += [(ns, o.alert)] if o.alert else []
@@ -56,11 +56,10 @@ def test_node_replays_a_lab_recording(tmp_path: Path, spawn, shoe_floor) -> None
         got = {t: [b.decode(m) for m in b.messages([t])] for t in topics}
     steps, events, alerts = got["/left/gait/steps"], got["/left/gait/events"], got["/left/rcof/alerts"]
     assert len(steps) == 2 and len(events) == 4 and len(alerts) == len(want_alerts)
-    t0 = int(stamps[0])
     for s, w in zip(steps, want_steps):
         assert s.foot == "left" and s.header.frame_id == "shoe_left"
-        assert (stamp_to_ns(s.heel_strike) - t0) * 1e-9 == pytest.approx(w.heel_strike_s, abs=3e-3)
-        assert (stamp_to_ns(s.toe_off) - t0) * 1e-9 == pytest.approx(w.toe_off_s, abs=3e-3)
+        assert abs(stamp_to_ns(s.heel_strike) - w.heel_strike_ns) <= 3_000_000
+        assert abs(stamp_to_ns(s.toe_off) - w.toe_off_ns) <= 3_000_000
         assert s.peak_rcof_stance == pytest.approx(w.peak_rcof_stance, abs=0.01)
         assert s.peak_rcof_weight_acceptance == pytest.approx(w.peak_rcof_weight_acceptance, abs=0.01)
         assert s.available_cof == ACOF and s.margin < 0

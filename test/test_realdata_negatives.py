@@ -92,7 +92,7 @@ def test_rcof_alerts_fire_exactly_where_the_rcof_exceeds_the_configured_cof(name
             mon = RcofMonitor(RcofMonitorConfig(available_cof=cof))
             alert_t = []
             for k in range(t.size):
-                o = mon.update(float(t[k]), float(fx[k]), float(fy[k]), float(fz[k]))
+                o = mon.update(round(t[k] * 1e9), float(fx[k]), float(fy[k]), float(fz[k]))
                 if o.alert is not None:
                     assert o.alert.rcof >= cof and math.isfinite(o.alert.rcof)
                     alert_t.append(float(t[k]))

@@ -118,9 +118,8 @@ def run_rcof(st: SimTrial) -> list[Emitted]:
     mon = RcofMonitor(RcofMonitorConfig(available_cof=st.trial.configured_mu_kinetic))
     out: list[Emitted] = []
     w = st.signals.wrench
-    t0 = int(st.signals.stamp_ns[0])
     for k, ns in enumerate(st.signals.stamp_ns):
-        o = mon.update((int(ns) - t0) / 1e9, float(w[k, 0]), float(w[k, 1]), float(w[k, 2]))
+        o = mon.update(int(ns), float(w[k, 0]), float(w[k, 1]), float(w[k, 2]))
         if o.alert is not None:
             out.append(Emitted(ONSET, int(ns)))
     return out

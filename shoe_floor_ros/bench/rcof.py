@@ -22,6 +22,7 @@ import numpy as np
 
 from shoe_floor_ros.core.rcof.monitor import RcofMonitor, RcofMonitorConfig
 from shoe_floor_ros.core.rcof.offline import analyze_record
+from shoe_floor_ros.core.timebase import s_to_ns_array
 from shoe_floor_ros.resources import gait_data_dir
 
 DATA = gait_data_dir() / "raw" / "opensim_rajagopal_grf_walk.mot"
@@ -67,17 +68,18 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench rcof") -> 
     fs = 1.0 / (t[1] - t[0])
     dur = float(t[-1] - t[0] + 1.0 / fs)
     cfg = RcofMonitorConfig()
-    analyze_record(t[:5000], f[:5000, 0], f[:5000, 1], f[:5000, 2], cfg)   # numba compile / cache
-    res = analyze_record(t, f[:, 0], f[:, 1], f[:, 2], cfg)
-    wall_off = best_of(lambda: analyze_record(t, f[:, 0], f[:, 1], f[:, 2], cfg), a.repeat)
+    t_ns = s_to_ns_array(t)
+    analyze_record(t_ns[:5000], f[:5000, 0], f[:5000, 1], f[:5000, 2], cfg)   # numba compile / cache
+    res = analyze_record(t_ns, f[:, 0], f[:, 1], f[:, 2], cfg)
+    wall_off = best_of(lambda: analyze_record(t_ns, f[:, 0], f[:, 1], f[:, 2], cfg), a.repeat)
     cfg_f = RcofMonitorConfig(offline_cutoff_hz=20.0)
-    wall_filt = best_of(lambda: analyze_record(t, f[:, 0], f[:, 1], f[:, 2], cfg_f), a.repeat)
+    wall_filt = best_of(lambda: analyze_record(t_ns, f[:, 0], f[:, 1], f[:, 2], cfg_f), a.repeat)
     n_stream = min(len(t), int(a.stream_seconds * fs))
 
     def stream() -> None:
         m = RcofMonitor(cfg)
         for i in range(n_stream):
-            m.update(t[i], f[i, 0], f[i, 1], f[i, 2])
+            m.update(int(t_ns[i]), f[i, 0], f[i, 1], f[i, 2])
 
     wall_stream = best_of(stream, 1) * len(t) / n_stream
     x_off, x_filt, x_stream = dur / wall_off, dur / wall_filt, dur / wall_stream
@@ -149,17 +151,18 @@ def _filter_table(cutoff_hz: float) -> list[dict]:
                               ("zero_lag", RcofMonitorConfig(offline_cutoff_hz=cutoff_hz)),
                               ("causal", RcofMonitorConfig(online_cutoff_hz=cutoff_hz))):
                 fm = {"raw": "none", "zero_lag": "offline", "causal": "online"}[mode]
-                res[mode] = [s for s in analyze_record(rec.t_s, f[:, 0], f[:, 1], f[:, 2], cfg, fm).steps
+                res[mode] = [s for s in analyze_record(s_to_ns_array(rec.t_s), f[:, 0], f[:, 1], f[:, 2],
+                                                       cfg, fm).steps
                              if not s.partial]
             for s in res["raw"]:
                 def match(lst: list, s=s) -> Any:  # type: ignore[no-untyped-def]
-                    return min(lst, key=lambda x: abs(x.heel_strike_s - s.heel_strike_s))
+                    return min(lst, key=lambda x: abs(x.heel_strike_ns - s.heel_strike_ns))
                 z, c = match(res["zero_lag"]), match(res["causal"])
                 wa = "peak_rcof_weight_acceptance"
                 rows.append({"trial": path.stem[:30], "foot": foot,
                              "wa_raw": getattr(s, wa), "wa_zero_lag": getattr(z, wa),
                              "wa_causal": getattr(c, wa), "st_raw": s.peak_rcof_stance,
                              "st_zero_lag": z.peak_rcof_stance, "st_causal": c.peak_rcof_stance,
-                             "dhs_zero_lag_ms": 1e3 * (z.heel_strike_s - s.heel_strike_s),
-                             "dhs_causal_ms": 1e3 * (c.heel_strike_s - s.heel_strike_s)})
+                             "dhs_zero_lag_ms": 1e-6 * (z.heel_strike_ns - s.heel_strike_ns),
+                             "dhs_causal_ms": 1e-6 * (c.heel_strike_ns - s.heel_strike_ns)})
     return rows

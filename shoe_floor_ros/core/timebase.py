@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 NS_PER_S = 1_000_000_000
 
 
@@ -23,6 +26,11 @@ def s_to_ns(t_s: float) -> int:
     if not math.isfinite(t_s):
         raise ValueError(f"time is not finite: {t_s}")
     return round(t_s * NS_PER_S)
+
+
+def s_to_ns_array(t_s: ArrayLike) -> NDArray[np.int64]:
+    """Float seconds (a recording's own time base, say) -> integer nanoseconds, rounded."""
+    return np.round(np.asarray(t_s, dtype=np.float64) * NS_PER_S).astype(np.int64)
 
 
 def ns_to_s(ns: int) -> float:

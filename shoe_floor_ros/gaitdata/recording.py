@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shoe_floor_ros.core.rcof.gait_events import GaitEventConfig, detect_stances
+from shoe_floor_ros.core.timebase import s_to_ns_array
 
 FEET = ("left", "right")
 CONTACT_N = 20.0
@@ -37,7 +38,8 @@ class Recording:
 def plate_contacts(t_s: NDArray[np.float64], fz_n: NDArray[np.float64]) -> list[tuple[float, float]]:
     """(heel strike, toe-off) of each contact: runs of F_z > 20 N, 20 ms dips merged, >= 0.10 s."""
     cfg = GaitEventConfig(contact_threshold_n=CONTACT_N, confirm_threshold_n=CONTACT_N)
-    return [(s.heel_strike_s, s.toe_off_s) for s in detect_stances(t_s, fz_n, None, cfg) if s.long_enough]
+    return [(s.heel_strike_ns / 1e9, s.toe_off_ns / 1e9)
+            for s in detect_stances(s_to_ns_array(t_s), fz_n, None, cfg) if s.long_enough]
 
 
 def _segment_mask(t_s: NDArray[np.float64], hs: float, to: float) -> NDArray[np.bool_]:

@@ -2,8 +2,7 @@
 
 Builders take a namespace of message classes (``types.RcofState``, ``.GaitEvent``, ``.StepSummary``,
 ``.SlipAlert``, ``.Header``, ``.Time``): rclpy classes in the node, rosbags typestore classes in the
-offline stage (:func:`rosbags_rcof_types`). Times: the core works in seconds relative to a
-reference stamp ``t0_ns``; ``stamp_ns = t0_ns + round(t_s * 1e9)``.
+offline stage (:func:`rosbags_rcof_types`). Times: header stamps [ns], as in the core.
 """
 
 from __future__ import annotations
@@ -22,14 +21,6 @@ TYPE_ONSET = 2      # SlipAlert.TYPE_ONSET: RCOF above ACOF = global slip predic
 SOURCE_RCOF = 2     # SlipAlert.SOURCE_RCOF
 
 
-def to_ns(t0_ns: int, t_s: float) -> int:
-    return int(t0_ns) + round(t_s * 1e9)
-
-
-
-
-
-
 def build_rcof_state(types: Any, stamp_ns: int, frame_id: str, s: RcofSample) -> Any:
     """RcofState stamped with the input sample's stamp; rcof is 0 (never NaN) when not valid."""
     return types.RcofState(header=header_msg(types, stamp_ns, frame_id), valid=bool(s.valid),
@@ -38,17 +29,16 @@ def build_rcof_state(types: Any, stamp_ns: int, frame_id: str, s: RcofSample) ->
                            gait_phase=PHASE_STANCE if s.in_stance else PHASE_SWING)
 
 
-def build_gait_event(types: Any, t0_ns: int, frame_id: str, foot: str, ev: GaitEvent) -> Any:
-    return types.GaitEvent(header=header_msg(types, to_ns(t0_ns, ev.t_s), frame_id), type=int(ev.kind),
+def build_gait_event(types: Any, frame_id: str, foot: str, ev: GaitEvent) -> Any:
+    return types.GaitEvent(header=header_msg(types, ev.stamp_ns, frame_id), type=int(ev.kind),
                            foot=foot, normal_force_n=float(ev.normal_force_n), step_index=int(ev.step_index))
 
 
-def build_step_summary(types: Any, t0_ns: int, frame_id: str, foot: str, st: StepSummaryData) -> Any:
+def build_step_summary(types: Any, frame_id: str, foot: str, st: StepSummaryData) -> Any:
     """StepSummary; header.stamp = the toe-off time."""
-    to_ns_ = to_ns(t0_ns, st.toe_off_s)
     return types.StepSummary(
-        header=header_msg(types, to_ns_, frame_id), foot=foot, step_index=int(st.step_index),
-        heel_strike=time_msg(types, to_ns(t0_ns, st.heel_strike_s)), toe_off=time_msg(types, to_ns_),
+        header=header_msg(types, st.toe_off_ns, frame_id), foot=foot, step_index=int(st.step_index),
+        heel_strike=time_msg(types, st.heel_strike_ns), toe_off=time_msg(types, st.toe_off_ns),
         stance_duration_s=float(st.stance_duration_s),
         peak_rcof_weight_acceptance=float(st.peak_rcof_weight_acceptance),
         peak_rcof_weight_acceptance_time_s=float(st.peak_rcof_weight_acceptance_time_s),

@@ -3,8 +3,7 @@
 SFI Sec. 1, 4 through :class:`~shoe_floor_ros.core.rcof.monitor.RcofMonitor`. Per sample
 ``rcof/state`` (stamp = input stamp); ``gait/events`` (stamp = the interpolated threshold
 crossing); ``gait/steps`` at each toe-off; ``rcof/alerts`` (SlipAlert TYPE_ONSET, SOURCE_RCOF)
-when RCOF exceeds ``available_cof``. The monitor's time base is seconds since the first sample's
-stamp (``t0_ns``); outputs are stamped back in ns.
+when RCOF exceeds ``available_cof``. The monitor works on the header stamps [ns].
 """
 
 from __future__ import annotations
@@ -30,7 +29,6 @@ from shoe_floor_ros.msgconv.rcof import (
     build_step_summary,
     rclpy_rcof_types,
     rosbags_rcof_types,
-    to_ns,
 )
 from shoe_floor_ros.processors.base import Health, Output, Processor
 from shoe_floor_ros.processors.values import decode_wrench
@@ -50,7 +48,6 @@ class RcofProcessor(Processor):
         self.monitor = RcofMonitor(cfg)
         self.types = rclpy_rcof_types() if live else rosbags_rcof_types()
         self.frame = f"shoe_{foot}"
-        self.t0_ns: int | None = None
         self.decoders = {"ft/total_wrench": decode_wrench}
         self.queue_depth = {"ft/total_wrench": WRENCH_QUEUE_DEPTH}
         self.outputs = (STATE, EVENTS, STEPS, ALERTS)
@@ -58,9 +55,7 @@ class RcofProcessor(Processor):
 
     def step(self, topic: str, value: Any, now_ns: int | None) -> list[Output]:
         w: StampedWrench = value
-        if self.t0_ns is None:
-            self.t0_ns = w.stamp_ns
-        out = self.monitor.update((w.stamp_ns - self.t0_ns) * 1e-9, w.fx_n, w.fy_n, w.fz_n)
+        out = self.monitor.update(w.stamp_ns, w.fx_n, w.fy_n, w.fz_n)
         return self._outputs(out, w.stamp_ns)
 
     def flush(self) -> list[Output]:
@@ -75,15 +70,14 @@ class RcofProcessor(Processor):
         if out.step is not None:
             res.append((STEPS, out.step))
         if out.alert is not None:
-            trig = stamp_ns if stamp_ns is not None else to_ns(self.t0_ns or 0, out.alert.t_s)
-            res.append((ALERTS, Stamped(trig, out.alert)))
+            res.append((ALERTS, Stamped(out.alert.stamp_ns, out.alert)))
         return res
 
     def reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
         self.monitor.reconfigure()
 
     def encode(self, topic: str, out: Any, now_ns: int | None) -> Any:
-        t, fr, t0 = self.types, self.frame, self.t0_ns or 0
+        t, fr = self.types, self.frame
         if topic == STATE:
             s: Stamped[RcofSample] = out
             if now_ns is not None:
@@ -91,10 +85,10 @@ class RcofProcessor(Processor):
             return build_rcof_state(t, s.stamp_ns, fr, s.value)
         if topic == EVENTS:
             ev: GaitEvent = out
-            return build_gait_event(t, t0, fr, self.foot, ev)
+            return build_gait_event(t, fr, self.foot, ev)
         if topic == STEPS:
             st: StepSummaryData = out
-            return build_step_summary(t, t0, fr, self.foot, st)
+            return build_step_summary(t, fr, self.foot, st)
         a: Stamped[RcofAlert] = out
         return build_rcof_alert(t, a.stamp_ns if now_ns is None else now_ns, a.stamp_ns, fr,
                                 self.foot, a.value)

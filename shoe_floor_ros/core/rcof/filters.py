@@ -91,13 +91,13 @@ def zero_lag_lowpass(x: NDArray[np.float64], sample_rate_hz: float, cutoff_hz: f
     return y
 
 
-def estimate_sample_rate_hz(t_s: NDArray[np.float64]) -> float:
+def estimate_sample_rate_hz(stamp_ns: NDArray[np.int64]) -> float:
     """Sample rate from the median sample interval (robust to a few gaps); 0 if unknown."""
-    t = np.asarray(t_s, dtype=np.float64)
+    t = np.asarray(stamp_ns, dtype=np.int64)
     if len(t) < 2:
         return 0.0
-    dt = np.diff(t)
-    dt = dt[np.isfinite(dt) & (dt > 0)]
+    dt = np.diff(t) * 1e-9
+    dt = dt[dt > 0]
     if len(dt) == 0:
         return 0.0
     return float(1.0 / np.median(dt))

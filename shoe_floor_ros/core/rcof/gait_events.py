@@ -21,7 +21,8 @@ F_z > 20 N, dips < 20 ms merged, contacts < 0.10 s dropped). Streaming
 (:class:`GaitEventDetector`): the heel strike is reported when ``F_z`` reaches ``high``, the
 toe-off ``min_swing_s`` after the first sample at or below ``low``; both carry the crossing time.
 Offline: :func:`detect_stances` runs the same state machine over arrays (numba; the streaming class
-is its reference, tested equal).
+is its reference, tested equal). Times are header stamps [ns] (crossings rounded to the ns);
+the configured durations are seconds, compared in ns.
 """
 
 from __future__ import annotations
@@ -53,30 +54,38 @@ class GaitEventConfig:
             raise ValueError("min_swing_s, min_stance_s must be >= 0 and max_gap_s > 0")
 
 
+def _ns(duration_s: float) -> int:
+    return round(duration_s * 1e9)
+
+
 @dataclass
 class GaitEvent:
     kind: int              # HEEL_STRIKE or TOE_OFF
-    t_s: float             # crossing time (interpolated)
+    stamp_ns: int          # crossing time (interpolated)
     step_index: int
     normal_force_n: float  # F_z of the sample that confirmed the event
 
 
 @dataclass
 class Stance:
-    """One stance: heel strike, toe-off, flags (in the record's time base)."""
+    """One stance: heel strike, toe-off [ns stamps], flags."""
 
     step_index: int
-    heel_strike_s: float
-    toe_off_s: float
+    heel_strike_ns: int
+    toe_off_ns: int
     partial: bool
     long_enough: bool
 
+    @property
+    def duration_s(self) -> float:
+        return (self.toe_off_ns - self.heel_strike_ns) * 1e-9
 
-def _cross(t0: float, f0: float, t1: float, f1: float, thr: float) -> float:
+
+def _cross(t0: int, f0: float, t1: int, f1: float, thr: float) -> int:
     if f1 == f0:
         return t1
     a = (thr - f0) / (f1 - f0)
-    return t0 + min(max(a, 0.0), 1.0) * (t1 - t0)
+    return t0 + round(min(max(a, 0.0), 1.0) * (t1 - t0))
 
 
 SWING, CANDIDATE, STANCE, PENDING = 0, 1, 2, 3
@@ -91,14 +100,17 @@ class GaitEventDetector:
         self.cfg = cfg or GaitEventConfig()
         self.state = SWING
         self.step_index = 0
-        self._prev_t = 0.0
+        self._min_swing_ns = _ns(self.cfg.min_swing_s)
+        self._max_gap_ns = _ns(self.cfg.max_gap_s)
+        self._min_stance_ns = _ns(self.cfg.min_stance_s)
+        self._prev_t = 0
         self._prev_f = 0.0
         self._first = True
-        self._hs_t = 0.0
+        self._hs_t = 0
         self._flag = False
         self._pend_flag = False
-        self._to_t = 0.0
-        self._pend_first_t = 0.0
+        self._to_t = 0
+        self._pend_first_t = 0
         self._partial_start = False
         self.subthreshold_contacts = 0
 
@@ -113,10 +125,10 @@ class GaitEventDetector:
         return self.state != SWING
 
     @property
-    def heel_strike_s(self) -> float:
+    def heel_strike_ns(self) -> int:
         return self._hs_t
 
-    def update(self, t_s: float, fz_n: float, bad: bool = False) -> tuple[list[GaitEvent], Stance | None]:
+    def update(self, t_ns: int, fz_n: float, bad: bool = False) -> tuple[list[GaitEvent], Stance | None]:
         """One sample. ``bad``: dropped samples precede it or it is flagged (a gap is detected here).
 
         Returns the events it completes and, at a toe-off, the finished stance.
@@ -126,7 +138,7 @@ class GaitEventDetector:
         events: list[GaitEvent] = []
         done: Stance | None = None
         first = self._first
-        if not first and t_s - self._prev_t > cfg.max_gap_s:
+        if not first and t_ns - self._prev_t > self._max_gap_ns:
             bad = True
         st = self.state
         if st == SWING or st == CANDIDATE:
@@ -135,7 +147,7 @@ class GaitEventDetector:
                     self.state = CANDIDATE
                     self._flag = bad
                     self._partial_start = first
-                    self._hs_t = t_s if first else _cross(self._prev_t, self._prev_f, t_s, fz_n, low)
+                    self._hs_t = t_ns if first else _cross(self._prev_t, self._prev_f, t_ns, fz_n, low)
                 else:
                     self._flag = self._flag or bad
                 if fz_n >= high:
@@ -150,10 +162,10 @@ class GaitEventDetector:
             if fz_n <= low:
                 self.state = PENDING
                 self._pend_flag = False
-                self._pend_first_t = t_s
-                self._to_t = _cross(self._prev_t, self._prev_f, t_s, fz_n, low)
-                if cfg.min_swing_s <= 0.0:
-                    done = self._end(events, t_s, fz_n, False)
+                self._pend_first_t = t_ns
+                self._to_t = _cross(self._prev_t, self._prev_f, t_ns, fz_n, low)
+                if self._min_swing_ns <= 0:
+                    done = self._end(events, fz_n, False)
         else:  # PENDING
             if fz_n >= high:
                 self.state = STANCE
@@ -161,24 +173,24 @@ class GaitEventDetector:
             else:
                 self._pend_flag = self._pend_flag or bad
                 if fz_n <= low < self._prev_f:   # unloaded again after a blip: toe-off moves here
-                    self._to_t = _cross(self._prev_t, self._prev_f, t_s, fz_n, low)
-                if t_s - self._pend_first_t >= cfg.min_swing_s:
-                    done = self._end(events, t_s, fz_n, False)
+                    self._to_t = _cross(self._prev_t, self._prev_f, t_ns, fz_n, low)
+                if t_ns - self._pend_first_t >= self._min_swing_ns:
+                    done = self._end(events, fz_n, False)
                     if fz_n > low:   # already above low again: a new candidate from this sample
                         self.state = CANDIDATE
                         self._flag = bad
                         self._partial_start = False
-                        self._hs_t = t_s
-        self._prev_t, self._prev_f, self._first = t_s, fz_n, False
+                        self._hs_t = t_ns
+        self._prev_t, self._prev_f, self._first = t_ns, fz_n, False
         return events, done
 
-    def _end(self, events: list[GaitEvent], t_s: float, fz_n: float, at_end: bool) -> Stance:
+    def _end(self, events: list[GaitEvent], fz_n: float, at_end: bool) -> Stance:
         self.state = SWING
         to_t = self._prev_t if at_end else self._to_t
         if not at_end:
             events.append(GaitEvent(TOE_OFF, to_t, self.step_index, fz_n))
         st = Stance(self.step_index, self._hs_t, to_t, self._partial_start or at_end or self._flag,
-                    to_t - self._hs_t >= self.cfg.min_stance_s)
+                    to_t - self._hs_t >= self._min_stance_ns)
         self.step_index += 1
         return st
 
@@ -186,9 +198,9 @@ class GaitEventDetector:
         """End of record: a pending toe-off is confirmed; an open stance ends partial (no TO event)."""
         events: list[GaitEvent] = []
         if self.state == PENDING:
-            return events, self._end(events, self._prev_t, self._prev_f, False)
+            return events, self._end(events, self._prev_f, False)
         if self.state == STANCE:
-            return events, self._end(events, self._prev_t, self._prev_f, True)
+            return events, self._end(events, self._prev_f, True)
         if self.state == CANDIDATE:
             self.state = SWING
             self.subthreshold_contacts += 1
@@ -196,28 +208,28 @@ class GaitEventDetector:
 
 
 def _detect_loop(t: np.ndarray, fz: np.ndarray, bad: np.ndarray, low: float, high: float,  # pragma: no cover
-                 min_swing_s: float, max_gap_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The :class:`GaitEventDetector` state machine over arrays: (hs, to, flags) per stance,
-    flags bit 0 = partial."""
+                 min_swing_ns: int, max_gap_ns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The :class:`GaitEventDetector` state machine over arrays (stamps [ns]): (hs, to, flags) per
+    stance, flags bit 0 = partial."""
     n = len(t)
-    hs_out = np.empty(n // 2 + 1)
-    to_out = np.empty(n // 2 + 1)
+    hs_out = np.empty(n // 2 + 1, dtype=np.int64)
+    to_out = np.empty(n // 2 + 1, dtype=np.int64)
     fl_out = np.zeros(n // 2 + 1, dtype=np.int8)
     k = 0
     state = 0
-    hs = 0.0
-    to = 0.0
-    pend_first = 0.0
+    hs = np.int64(0)
+    to = np.int64(0)
+    pend_first = np.int64(0)
     flag = False
     pend_flag = False
     partial_start = False
-    pt = 0.0
+    pt = np.int64(0)
     pf = 0.0
     for i in range(n):
         ti = t[i]
         fi = fz[i]
         b = bad[i]
-        if i > 0 and ti - pt > max_gap_s:
+        if i > 0 and ti - pt > max_gap_ns:
             b = True
         if state == 0 or state == 1:
             if fi > low:
@@ -228,7 +240,8 @@ def _detect_loop(t: np.ndarray, fz: np.ndarray, bad: np.ndarray, low: float, hig
                     if i == 0:
                         hs = ti
                     else:
-                        hs = pt + min(max((low - pf) / (fi - pf), 0.0), 1.0) * (ti - pt) if fi != pf else ti
+                        a = min(max((low - pf) / (fi - pf), 0.0), 1.0) if fi != pf else 1.0
+                        hs = pt + round(a * (ti - pt))
                 else:
                     flag = flag or b
                 if fi >= high:
@@ -241,8 +254,9 @@ def _detect_loop(t: np.ndarray, fz: np.ndarray, bad: np.ndarray, low: float, hig
                 state = 3
                 pend_flag = False
                 pend_first = ti
-                to = pt + min(max((low - pf) / (fi - pf), 0.0), 1.0) * (ti - pt) if fi != pf else ti
-                if min_swing_s <= 0.0:
+                a = min(max((low - pf) / (fi - pf), 0.0), 1.0) if fi != pf else 1.0
+                to = pt + round(a * (ti - pt))
+                if min_swing_ns <= 0:
                     hs_out[k] = hs
                     to_out[k] = to
                     fl_out[k] = 1 if (partial_start or flag) else 0
@@ -255,8 +269,9 @@ def _detect_loop(t: np.ndarray, fz: np.ndarray, bad: np.ndarray, low: float, hig
             else:
                 pend_flag = pend_flag or b
                 if fi <= low < pf:
-                    to = pt + min(max((low - pf) / (fi - pf), 0.0), 1.0) * (ti - pt) if fi != pf else ti
-                if ti - pend_first >= min_swing_s:
+                    a = min(max((low - pf) / (fi - pf), 0.0), 1.0) if fi != pf else 1.0
+                    to = pt + round(a * (ti - pt))
+                if ti - pend_first >= min_swing_ns:
                     hs_out[k] = hs
                     to_out[k] = to
                     fl_out[k] = 1 if (partial_start or flag) else 0
@@ -290,17 +305,18 @@ def _detect_loop_jit() -> Any:
     return njit(cache=True)(_detect_loop)
 
 
-def detect_stances(t_s: NDArray[np.float64], fz_n: NDArray[np.float64],
+def detect_stances(stamp_ns: NDArray[np.int64], fz_n: NDArray[np.float64],
                    bad: NDArray[np.bool_] | None = None,
                    cfg: GaitEventConfig | None = None) -> list[Stance]:
     """Offline twin of :class:`GaitEventDetector` over a whole record of finite samples."""
     cfg = cfg or GaitEventConfig()
-    t = np.ascontiguousarray(t_s, dtype=np.float64)
+    t = np.ascontiguousarray(stamp_ns, dtype=np.int64)
     fz = np.ascontiguousarray(fz_n, dtype=np.float64)
     if len(t) == 0:
         return []
     b = np.zeros(len(t), dtype=np.bool_) if bad is None else np.ascontiguousarray(bad, dtype=np.bool_)
     hs, to, fl = _detect_loop_jit()(t, fz, b, float(cfg.contact_threshold_n), float(cfg.confirm_threshold_n),
-                              float(cfg.min_swing_s), float(cfg.max_gap_s))
-    return [Stance(i, float(h), float(o), bool(f & 1), bool(o - h >= cfg.min_stance_s))
+                                    _ns(cfg.min_swing_s), _ns(cfg.max_gap_s))
+    min_stance_ns = _ns(cfg.min_stance_s)
+    return [Stance(i, int(h), int(o), bool(f & 1), bool(o - h >= min_stance_ns))
             for i, (h, o, f) in enumerate(zip(hs, to, fl))]

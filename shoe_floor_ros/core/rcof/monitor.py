@@ -1,8 +1,9 @@
 """Streaming RCOF monitor: gated RCOF, gait events, stance %, step summaries, RCOF alerts.
 
 The core of the ``rcof_monitor`` node and of its offline stage (SFI Sec. 1, 4; MOS):
-one call per total-wrench sample, no rclpy. Bad input (non-finite components, time not increasing)
-is counted and dropped; a saturated sample (a force component at or beyond ``saturation_n``) is
+one call per total-wrench sample (its header stamp [ns]), no rclpy. Bad input (non-finite
+components, time not increasing) is counted and dropped; a saturated sample (a force component
+at or beyond ``saturation_n``) is
 kept for the gait events but its RCOF is invalid; either marks the stance ``partial``. Nothing
 returned is ever NaN.
 """
@@ -81,14 +82,14 @@ class RcofMonitorConfig:
                                self.min_stance_s, self.max_gap_s)
 
     def summarise(self, stance: Stance, t, rcof, valid, fz) -> StepSummaryData:  # type: ignore[no-untyped-def]
-        return summarise_stance(stance.step_index, stance.heel_strike_s, stance.toe_off_s, t, rcof, valid,
+        return summarise_stance(stance.step_index, stance.heel_strike_ns, stance.toe_off_ns, t, rcof, valid,
                                 fz, self.available_cof, stance.partial, self.weight_acceptance_fraction,
                                 self.slip_logistic_slope, self.slip_logistic_offset)
 
 
 @dataclass
 class RcofSample:
-    t_s: float
+    stamp_ns: int
     valid: bool
     rcof: float
     normal_force_n: float
@@ -103,7 +104,7 @@ class RcofSample:
 class RcofAlert:
     """RCOF above the available COF (SlipAlert TYPE_ONSET, SOURCE_RCOF)."""
 
-    t_s: float
+    stamp_ns: int
     rcof: float
     available_cof: float
     confidence: float      # slip probability of this RCOF (steps.slip_probability)
@@ -125,13 +126,14 @@ class RcofMonitor:
     def __init__(self, cfg: RcofMonitorConfig | None = None) -> None:
         self.cfg = cfg or RcofMonitorConfig()
         self.gate_n = self.cfg.effective_gate_n
+        self._max_gap_ns = round(self.cfg.max_gap_s * 1e9)
         self.detector = GaitEventDetector(self.cfg.event_config())
         self.stance = StanceEstimator(self.cfg.default_stance_s, self.cfg.stance_history)
-        self._buf: deque[tuple[float, float, bool, float]] = deque(
+        self._buf: deque[tuple[int, float, bool, float]] = deque(
             maxlen=max(16, self.cfg.max_stance_samples))
         self._overflow = False
         self._bad_next = False
-        self._prev_t: float | None = None
+        self._prev_t: int | None = None
         self._armed = True
         self._alert_seq = 0
         self.unloading = UnloadingGate(self.cfg.unloading_fraction)
@@ -147,7 +149,7 @@ class RcofMonitor:
         self.unloading.fraction = self.cfg.unloading_fraction
 
     # -- filter -------------------------------------------------------------------------------
-    def _filtered(self, t_s: float, f: tuple[float, float, float], gap: bool) -> tuple[float, float, float]:
+    def _filtered(self, t_ns: int, f: tuple[float, float, float], gap: bool) -> tuple[float, float, float]:
         cfg = self.cfg
         if cfg.online_cutoff_hz <= 0:
             return f
@@ -155,7 +157,7 @@ class RcofMonitor:
             fs = cfg.sample_rate_hz
             if fs <= 0:
                 if self._prev_t is not None and not gap:
-                    self._rate_dts.append(t_s - self._prev_t)
+                    self._rate_dts.append((t_ns - self._prev_t) * 1e-9)
                 if len(self._rate_dts) < 16:
                     return f
                 fs = 1.0 / float(np.median(self._rate_dts))
@@ -171,23 +173,24 @@ class RcofMonitor:
         return float(y[0]), float(y[1]), float(y[2])
 
     # -- main entry -------------------------------------------------------------------------------
-    def update(self, t_s: float, fx_n: float, fy_n: float, fz_n: float) -> MonitorOutput:
+    def update(self, stamp_ns: int, fx_n: float, fy_n: float, fz_n: float) -> MonitorOutput:
         out = MonitorOutput()
         cfg = self.cfg
-        if not (math.isfinite(t_s) and math.isfinite(fx_n) and math.isfinite(fy_n) and math.isfinite(fz_n)):
+        t_ns = int(stamp_ns)
+        if not (math.isfinite(fx_n) and math.isfinite(fy_n) and math.isfinite(fz_n)):
             self.counts["dropped_nonfinite"] += 1
             self._bad_next = True
             return out
-        if self._prev_t is not None and t_s <= self._prev_t:
+        if self._prev_t is not None and t_ns <= self._prev_t:
             self.counts["dropped_time"] += 1
             self._bad_next = True
             return out
         self.counts["samples"] += 1
-        gap = self._prev_t is not None and t_s - self._prev_t > cfg.max_gap_s
+        gap = self._prev_t is not None and t_ns - self._prev_t > self._max_gap_ns
         if gap:
             self.counts["gaps"] += 1
-        fx, fy, fz = self._filtered(t_s, (fx_n, fy_n, fz_n), gap)
-        self._prev_t = t_s
+        fx, fy, fz = self._filtered(t_ns, (fx_n, fy_n, fz_n), gap)
+        self._prev_t = t_ns
         sat = cfg.saturation_n > 0 and max(abs(fx_n), abs(fy_n), abs(fz_n)) >= cfg.saturation_n
         if sat:
             self.counts["saturated"] += 1
@@ -199,7 +202,7 @@ class RcofMonitor:
         if valid:
             self.counts["valid"] += 1
         was_contact = self.detector.in_contact
-        events, done = self.detector.update(t_s, fz, bad)
+        events, done = self.detector.update(t_ns, fz, bad)
         out.events = events
         if done is not None:
             out.step = self._close(done)
@@ -211,18 +214,18 @@ class RcofMonitor:
                 self.unloading.reset()
             if len(self._buf) == self._buf.maxlen:
                 self._overflow = True
-            self._buf.append((t_s, rcof, valid, fz))
+            self._buf.append((t_ns, rcof, valid, fz))
         in_stance = self.detector.in_stance
-        pct = self.stance.percent(t_s, self.detector.heel_strike_s) if in_stance else 0.0
+        pct = self.stance.percent(t_ns, self.detector.heel_strike_ns) if in_stance else 0.0
         shear = math.hypot(fx, fy)
-        out.sample = RcofSample(t_s, valid, rcof, fz, shear, pct, in_stance, fx, fy)
+        out.sample = RcofSample(t_ns, valid, rcof, fz, shear, pct, in_stance, fx, fy)
         # alert: RCOF at or above the available COF (rising edge, re-armed below a fraction of it), not
         # while the foot unloads at toe-off
         unloading = self.detector.in_contact and self.unloading.update(fz)
         if valid and at_or_above(rcof, cfg.available_cof) and self._armed and not unloading:
             self._armed = False
             self.counts["alerts"] += 1
-            out.alert = RcofAlert(t_s, rcof, cfg.available_cof,
+            out.alert = RcofAlert(t_ns, rcof, cfg.available_cof,
                                   slip_probability(rcof, cfg.available_cof, cfg.slip_logistic_slope,
                                                    cfg.slip_logistic_offset),
                                   self.detector.step_index, self._alert_seq)
@@ -238,10 +241,10 @@ class RcofMonitor:
             self.counts["short_stances"] += 1
             return None
         if self._buf:
-            a = np.array([b[0] for b in self._buf]), np.array([b[1] for b in self._buf]), \
+            a = np.array([b[0] for b in self._buf], dtype=np.int64), np.array([b[1] for b in self._buf]), \
                 np.array([b[2] for b in self._buf]), np.array([b[3] for b in self._buf])
         else:
-            a = (np.zeros(0),) * 4
+            a = (np.zeros(0, dtype=np.int64), *(np.zeros(0),) * 3)
         step = self.cfg.summarise(st, *a)
         self.counts["steps"] += 1
         if st.partial:

@@ -19,9 +19,9 @@ from shoe_floor_ros.core.rcof.steps import StepSummaryData
 
 @dataclass
 class RecordAnalysis:
-    """Per-sample arrays (kept samples only) and the per-step summaries."""
+    """Per-sample arrays (kept samples only; header stamps [ns]) and the per-step summaries."""
 
-    t_s: NDArray[np.float64]
+    stamp_ns: NDArray[np.int64]
     fx_n: NDArray[np.float64]
     fy_n: NDArray[np.float64]
     fz_n: NDArray[np.float64]
@@ -35,7 +35,7 @@ class RecordAnalysis:
     sample_rate_hz: float
 
 
-def analyze_record(t_s: ArrayLike, fx_n: ArrayLike, fy_n: ArrayLike, fz_n: ArrayLike,
+def analyze_record(stamp_ns: ArrayLike, fx_n: ArrayLike, fy_n: ArrayLike, fz_n: ArrayLike,
                    cfg: RcofMonitorConfig | None = None, filter_mode: str = "offline") -> RecordAnalysis:
     """Gated RCOF, stances and step summaries of a record.
 
@@ -43,12 +43,13 @@ def analyze_record(t_s: ArrayLike, fx_n: ArrayLike, fy_n: ArrayLike, fz_n: Array
     ``cfg.online_cutoff_hz`` causally (one pass, no gap resets), ``"none"`` no filter.
     """
     cfg = cfg or RcofMonitorConfig()
-    t = np.asarray(t_s, dtype=np.float64)
+    t = np.asarray(stamp_ns, dtype=np.int64)
     f = np.stack([np.asarray(a, dtype=np.float64) for a in (fx_n, fy_n, fz_n)], axis=1)
-    finite = np.isfinite(t) & np.all(np.isfinite(f), axis=1)
+    finite = np.all(np.isfinite(f), axis=1)
     # time must increase: drop samples not later than every kept sample before them
-    tf = np.where(finite, t, -np.inf)
-    prev_max = np.concatenate([[-np.inf], np.maximum.accumulate(tf)[:-1]])
+    lowest = np.iinfo(np.int64).min
+    tf = np.where(finite, t, lowest)
+    prev_max = np.concatenate([[lowest], np.maximum.accumulate(tf)[:-1]])
     keep = finite & (t > prev_max)
     idx = np.flatnonzero(keep)
     dropped_before = np.zeros(len(idx), dtype=bool)
@@ -73,14 +74,13 @@ def analyze_record(t_s: ArrayLike, fx_n: ArrayLike, fy_n: ArrayLike, fz_n: Array
     pct = np.zeros(len(t))
     steps: list[StepSummaryData] = []
     for st in stances:
-        a, b = np.searchsorted(t, [st.heel_strike_s, st.toe_off_s], side="left")
-        b2 = np.searchsorted(t, st.toe_off_s, side="right")
-        sl = slice(a, b2)
+        a = int(np.searchsorted(t, st.heel_strike_ns, side="left"))
+        b = int(np.searchsorted(t, st.toe_off_ns, side="right"))
+        sl = slice(a, b)
         in_stance[sl] = True
-        pct[sl] = exact_stance_percent(t[sl], st.heel_strike_s, st.toe_off_s)
+        pct[sl] = exact_stance_percent(t[sl], st.heel_strike_ns, st.toe_off_ns)
         if st.long_enough:
             steps.append(cfg.summarise(st, t[sl], rcof[sl], valid[sl], f[sl, 2]))
-        del b
     counts = {"samples": len(t), "dropped": int((~keep).sum()), "saturated": int(sat.sum()),
               "valid": int(valid.sum()), "steps": len(steps),
               "partial_steps": sum(s.partial for s in steps),

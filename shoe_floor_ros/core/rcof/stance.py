@@ -32,17 +32,17 @@ class StanceEstimator:
         if np.isfinite(duration_s) and duration_s > 0:
             self._durations.append(float(duration_s))
 
-    def percent(self, t_s: float, heel_strike_s: float) -> float:
-        """Estimated S at ``t_s`` of a stance that began at ``heel_strike_s``, clamped to 0..100."""
-        s = 100.0 * (t_s - heel_strike_s) / self.expected_stance_s
+    def percent(self, stamp_ns: int, heel_strike_ns: int) -> float:
+        """Estimated S at ``stamp_ns`` of a stance that began at ``heel_strike_ns``, clamped to 0..100."""
+        s = 100.0 * (stamp_ns - heel_strike_ns) * 1e-9 / self.expected_stance_s
         return float(min(max(s, 0.0), 100.0))
 
 
-def exact_stance_percent(t_s: NDArray[np.float64], heel_strike_s: float,
-                         toe_off_s: float) -> NDArray[np.float64]:
-    """Exact S (offline) for samples of one stance, clamped to 0..100."""
-    dur = toe_off_s - heel_strike_s
-    t = np.asarray(t_s, dtype=np.float64)
+def exact_stance_percent(stamp_ns: NDArray[np.int64], heel_strike_ns: int,
+                         toe_off_ns: int) -> NDArray[np.float64]:
+    """Exact S (offline) for samples [ns stamps] of one stance, clamped to 0..100."""
+    dur = toe_off_ns - heel_strike_ns
+    t = np.asarray(stamp_ns, dtype=np.int64)
     if not dur > 0:
-        return np.zeros_like(t)
-    return np.clip(100.0 * (t - heel_strike_s) / dur, 0.0, 100.0)
+        return np.zeros(len(t))
+    return np.clip(100.0 * (t - heel_strike_ns) / dur, 0.0, 100.0)

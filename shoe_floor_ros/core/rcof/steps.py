@@ -47,11 +47,11 @@ def slip_probability(rcof: float, available_cof: float, slope: float = SLIP_LOGI
 
 @dataclass
 class StepSummaryData:
-    """Summary of one stance (times in the record's time base, seconds)."""
+    """Summary of one stance (heel strike, toe-off: stamps [ns]; durations [s])."""
 
     step_index: int
-    heel_strike_s: float
-    toe_off_s: float
+    heel_strike_ns: int
+    toe_off_ns: int
     stance_duration_s: float
     peak_rcof_weight_acceptance: float
     peak_rcof_weight_acceptance_time_s: float   # from heel strike
@@ -75,33 +75,36 @@ class StepSummaryData:
         return 100.0 * self.peak_rcof_weight_acceptance_time_s / d if d > 0 else 0.0
 
 
-def _peak(t: NDArray[np.float64], r: NDArray[np.float64], mask: NDArray[np.bool_],
-          hs: float) -> tuple[float, float]:
+def _peak(t: NDArray[np.int64], r: NDArray[np.float64], mask: NDArray[np.bool_],
+          hs: int) -> tuple[float, float]:
+    """(peak, its time from ``hs`` [s])."""
     if not mask.any():
         return 0.0, 0.0
     idx = np.flatnonzero(mask)
     i = idx[int(np.argmax(r[idx]))]
-    return float(r[i]), float(t[i] - hs)
+    return float(r[i]), float(int(t[i]) - hs) * 1e-9
 
 
-def summarise_stance(step_index: int, heel_strike_s: float, toe_off_s: float, t_s: NDArray[np.float64],
-                     rcof: NDArray[np.float64], valid: NDArray[np.bool_], fz_n: NDArray[np.float64],
-                     available_cof: float, partial: bool, wa_fraction: float = 0.30,
-                     slip_slope: float = SLIP_LOGISTIC_SLOPE, slip_offset: float = 0.0) -> StepSummaryData:
+def summarise_stance(step_index: int, heel_strike_ns: int, toe_off_ns: int,
+                     stamp_ns: NDArray[np.int64], rcof: NDArray[np.float64], valid: NDArray[np.bool_],
+                     fz_n: NDArray[np.float64], available_cof: float, partial: bool,
+                     wa_fraction: float = 0.30, slip_slope: float = SLIP_LOGISTIC_SLOPE,
+                     slip_offset: float = 0.0) -> StepSummaryData:
     """Peaks and slip probability of one stance from its samples (any superset of the stance)."""
-    t = np.asarray(t_s, dtype=np.float64)
+    t = np.asarray(stamp_ns, dtype=np.int64)
+    hs, to = int(heel_strike_ns), int(toe_off_ns)
     r = np.asarray(rcof, dtype=np.float64)
     v = np.asarray(valid, dtype=bool)
     fz = np.asarray(fz_n, dtype=np.float64)
-    inside = (t >= heel_strike_s) & (t <= toe_off_s)
-    dur = toe_off_s - heel_strike_s
+    inside = (t >= hs) & (t <= to)
+    dur_ns = to - hs
     in_gate = inside & v
-    wa = in_gate & (t <= heel_strike_s + wa_fraction * dur)
-    p_wa, t_wa = _peak(t, r, wa, heel_strike_s)
-    p_st, t_st = _peak(t, r, in_gate, heel_strike_s)
+    wa = in_gate & (t - hs <= wa_fraction * dur_ns)
+    p_wa, t_wa = _peak(t, r, wa, hs)
+    p_st, t_st = _peak(t, r, in_gate, hs)
     fz_in = fz[inside]
     peak_fz = float(np.max(fz_in)) if len(fz_in) else 0.0
     return StepSummaryData(
-        step_index, float(heel_strike_s), float(toe_off_s), float(dur), p_wa, t_wa, p_st, t_st,
+        step_index, hs, to, dur_ns * 1e-9, p_wa, t_wa, p_st, t_st,
         peak_fz, float(available_cof), float(available_cof - p_st),
         slip_probability(p_wa, available_cof, slip_slope, slip_offset), bool(partial), int(in_gate.sum()))

@@ -27,7 +27,6 @@ from shoe_floor_ros.core.interfaces import Stamped, StampedWrench
 from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig, RcofSample
 from shoe_floor_ros.core.rcof.offline import RecordAnalysis, analyze_record
 from shoe_floor_ros.core.rcof.steps import StepSummaryData
-from shoe_floor_ros.msgconv.rcof import to_ns
 from shoe_floor_ros.offline.pipeline import Envelope, Stage
 from shoe_floor_ros.offline.processor_stage import ProcessorStage
 from shoe_floor_ros.processors.rcof import STATE, STEPS, RcofProcessor
@@ -46,11 +45,11 @@ def monitor_config(params: dict[str, dict[str, Any]], foot: str) -> RcofMonitorC
     return config_from_dict(RcofMonitorConfig, node_params(params, f"/{foot}/rcof_monitor"))
 
 
-def step_record(foot: str, t0_ns: int, s: StepSummaryData) -> dict[str, Any]:
+def step_record(foot: str, s: StepSummaryData) -> dict[str, Any]:
     """One step as a row of ``STEP_COLUMNS`` (typed; times = absolute stamps in seconds)."""
     return {"foot": foot, "step_index": s.step_index,
-            "heel_strike_s": to_ns(t0_ns, s.heel_strike_s) / 1e9,
-            "toe_off_s": to_ns(t0_ns, s.toe_off_s) / 1e9,
+            "heel_strike_s": s.heel_strike_ns / 1e9,
+            "toe_off_s": s.toe_off_ns / 1e9,
             "stance_duration_s": s.stance_duration_s,
             "peak_rcof_weight_acceptance": s.peak_rcof_weight_acceptance,
             "peak_rcof_weight_acceptance_time_s": s.peak_rcof_weight_acceptance_time_s,
@@ -65,9 +64,9 @@ STEP_FORMATS = ("{}", "{}", "{:.6f}", "{:.6f}", "{:.6f}", "{:.6f}", "{:.6f}", "{
                 "{:.6f}", "{:.3f}", "{:.3f}", "{:.4f}", "{:.6f}", "{:.6g}", "{}")
 
 
-def step_row(foot: str, t0_ns: int, s: StepSummaryData) -> list[str]:
+def step_row(foot: str, s: StepSummaryData) -> list[str]:
     """:func:`step_record` formatted for ``steps.csv``."""
-    return [f.format(v) for f, v in zip(STEP_FORMATS, step_record(foot, t0_ns, s).values(),
+    return [f.format(v) for f, v in zip(STEP_FORMATS, step_record(foot, s).values(),
                                         strict=True)]
 
 
@@ -98,17 +97,13 @@ class RcofFootStage(ProcessorStage):
         elif topic == STEPS:
             self.online_steps.append(out)
 
-    @property
-    def t0_ns(self) -> int:
-        return self.proc.t0_ns or 0
-
     def samples(self) -> dict[str, np.ndarray] | None:
         """The record analysis per sample (the columns of ``rcof_<foot>.csv`` the report plots;
         ``t_s`` = absolute stamp in seconds), or None before :meth:`finish` / without samples."""
         rec = self.record_analysis
         if rec is None:
             return None
-        return {"t_s": (self.t0_ns + np.round(rec.t_s * 1e9)) / 1e9, "fx_n": rec.fx_n,
+        return {"t_s": rec.stamp_ns / 1e9, "fx_n": rec.fx_n,
                 "fy_n": rec.fy_n, "fz_n": rec.fz_n, "rcof": rec.rcof,
                 "valid": rec.valid.astype(float), "in_stance": rec.in_stance.astype(float),
                 "stance_percent": rec.stance_percent}
@@ -116,15 +111,14 @@ class RcofFootStage(ProcessorStage):
     def steps(self) -> list[dict[str, Any]]:
         """The record analysis's steps as :func:`step_record` rows."""
         rec = self.record_analysis
-        return [] if rec is None else [step_record(self.foot, self.t0_ns, s) for s in rec.steps]
+        return [] if rec is None else [step_record(self.foot, s) for s in rec.steps]
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         self.flush(self.stamps[-1] if self.stamps else 0)
         if self.stamps:
             st = np.array(self.stamps, dtype=np.int64)
             f = np.array(self.forces, dtype=np.float64)
-            self.record_analysis = analyze_record((st - self.t0_ns) * 1e-9, f[:, 0], f[:, 1],
-                                                  f[:, 2], self.cfg, "offline")
+            self.record_analysis = analyze_record(st, f[:, 0], f[:, 1], f[:, 2], self.cfg, "offline")
         return {}          # reported by RcofSummary, in one entry for all feet
 
 
@@ -149,13 +143,13 @@ class RcofSummary(Stage):
             rec = ft.record_analysis
             if rec is None:
                 continue
-            rows += [step_row(ft.foot, ft.t0_ns, s) for s in rec.steps]
-            online_rows += [step_row(ft.foot, ft.t0_ns, s) for s in ft.online_steps]
+            rows += [step_row(ft.foot, s) for s in rec.steps]
+            online_rows += [step_row(ft.foot, s) for s in ft.online_steps]
             summary[ft.foot] = {"samples": len(ft.stamps), "steps": len(rec.steps),
                                 "steps_online": len(ft.online_steps), **ft.proc.monitor.counts,
                                 "sample_rate_hz": round(rec.sample_rate_hz, 3)}
             if out_dir is not None:
-                _write_samples(out_dir / f"rcof_{ft.foot}.csv", ft.t0_ns, rec, ft.online)
+                _write_samples(out_dir / f"rcof_{ft.foot}.csv", rec, ft.online)
         if out_dir is not None:
             for name, rr in (("steps.csv", rows), ("steps_online.csv", online_rows)):
                 with (out_dir / name).open("w", newline="") as fh:
@@ -165,13 +159,11 @@ class RcofSummary(Stage):
         return summary
 
 
-def _write_samples(path: Path, t0_ns: int, rec: RecordAnalysis,
-                   online: list[tuple[float, bool, float]]) -> None:
-    n = len(rec.t_s)
+def _write_samples(path: Path, rec: RecordAnalysis, online: list[tuple[float, bool, float]]) -> None:
+    n = len(rec.stamp_ns)
     # the stream drops exactly the samples the offline analysis drops, so the rows align
     on = np.array(online, dtype=np.float64) if len(online) == n else np.zeros((n, 3))
-    t_abs = (t0_ns + np.round(rec.t_s * 1e9)) / 1e9
-    cols = [t_abs, rec.fx_n, rec.fy_n, rec.fz_n, rec.rcof, rec.valid.astype(int),
+    cols = [rec.stamp_ns / 1e9, rec.fx_n, rec.fy_n, rec.fz_n, rec.rcof, rec.valid.astype(int),
             rec.in_stance.astype(int), rec.stance_percent, on[:, 0], on[:, 1], on[:, 2]]
     fmt = ["%.6f", "%.4f", "%.4f", "%.4f", "%.6f", "%d", "%d", "%.3f", "%.6f", "%.0f", "%.3f"]
     np.savetxt(path, np.column_stack(cols), delimiter=",", fmt=fmt, header=",".join(SAMPLE_COLUMNS),
