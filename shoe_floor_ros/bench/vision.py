@@ -6,7 +6,10 @@
    frame, contour at full resolution, per-blob ``cv2.moments`` centroids).
 2. **Accuracy vs time**: downsampling of the contour search (1, 2, 4), region of interest (on /
    off) and sub-pixel method (binary, weighted, moments): ms/frame, contour IoU, median centroid
-   error [px], identified dots [%] against the renderer's ground truth.
+   error [px], identified dots [%] against the renderer's ground truth; the default with the NumPy
+   references of its numba loops (weighted centroids, dots in the contact: ``use_numba = False``)
+   as a same-run baseline, and the default's cost per step (check, contour, blobs, registration,
+   dots) for both.
 3. **DDS at 112 Hz**: a ``camera_source`` process publishes rendered frames at 112 Hz to a
    subscriber process (best effort, as the graph does) with the Fast DDS 16 MiB SHM profile
    (``config/fastdds_shm.xml``) and, as the baseline, with the default profile; loss and latency.
@@ -31,7 +34,7 @@ import numpy as np
 
 from shoe_floor_ros.core.vision.contour import ContourConfig, polygon_iou
 from shoe_floor_ros.core.vision.dots import DotConfig
-from shoe_floor_ros.core.vision.pipeline import DOT_LOST, VisionConfig, VisionPipeline
+from shoe_floor_ros.core.vision.pipeline import DOT_LOST, STEPS, VisionConfig, VisionPipeline
 from shoe_floor_ros.core.vision.render import GroundTruth, walking_sequence
 
 FRAME_HZ = 112.0
@@ -88,6 +91,24 @@ def measure_all(cfgs: list[VisionConfig], frames: list, rounds: int) -> list[dic
         ms = float(np.median(t) * 1e3)
         o.update(ms=ms, fps=1e3 / ms, p99_ms=float(np.percentile(t, 99) * 1e3), frames=len(t))
     return out
+
+
+def step_breakdown(cfgs: list[VisionConfig], frames: list, rounds: int) -> list[dict[str, float]]:
+    """ms of each step of :meth:`VisionPipeline.process`: per frame the best of the rounds
+    (preemption on the shared machine only adds time), mean over the frames."""
+    pipes = [VisionPipeline(config=c) for c in cfgs]
+    best = [np.full((len(frames), len(STEPS)), np.inf) for _ in cfgs]
+    k = 0
+    for r in range(rounds + 1):          # round 0 warms up (numba loading)
+        for p, b in zip(pipes, best):
+            p.reset()
+            for i, (img, _) in enumerate(frames):
+                p.step_s = dict.fromkeys(STEPS, 0.0)
+                p.process(img, k * 8_928_571)
+                k += 1
+                if r:
+                    b[i] = np.minimum(b[i], [p.step_s[s] for s in STEPS])
+    return [{s: 1e3 * float(b[:, j].mean()) for j, s in enumerate(STEPS)} for b in best]
 
 
 def _config(ds: int, roi: bool, sub: str) -> VisionConfig:
@@ -204,10 +225,11 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench vision") -
           f"OpenCV threads {cv2.getNumThreads()}")
     keys = [] if a.no_sweep else [(ds, roi, sub) for ds in (1, 2, 4) for roi in (False, True)
                                   for sub in ("binary", "weighted", "moments")]
-    res = measure_all([VisionConfig(), _config(1, False, "moments")]
+    reference = VisionConfig(dots=DotConfig(use_numba=False))
+    res = measure_all([VisionConfig(), _config(1, False, "moments"), reference]
                       + [_config(*key) for key in keys], frames, a.rounds)
-    default, baseline = res[0], res[1]
-    rows = list(zip(keys, res[2:]))
+    default, baseline, numpy_ref = res[0], res[1], res[2]
+    rows = list(zip(keys, res[3:]))
     harsh_frames = walking_sequence(max(a.frames // 3, 4), seed=100, noise_std=8.0,
                                     blur_sigma_px=1.5, lighting_amplitude=0.3)
     harsh = measure_all([VisionConfig()], harsh_frames, a.rounds)[0]
@@ -222,10 +244,20 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench vision") -
     print(f"{'2':>10} {'on':>5} {'weighted':>9} {m['ms']:9.2f} {m['p99_ms']:7.2f} {m['fps']:7.0f} "
           f"{m['iou']:7.4f} {m['err_px']:7.3f} {100 * m['identified']:8.2f}   harsh: noise 8, "
           "blur 1.5 px, lighting +-30 %")
+    m = numpy_ref
+    print(f"{'2':>10} {'on':>5} {'weighted':>9} {m['ms']:9.2f} {m['p99_ms']:7.2f} {m['fps']:7.0f} "
+          f"{m['iou']:7.4f} {m['err_px']:7.3f} {100 * m['identified']:8.2f}   default with the "
+          "NumPy references of its numba loops")
     print("(* = default configuration; second row = baseline)")
+    steps = step_breakdown([VisionConfig(), reference], frames, a.rounds)
+    print(f"\n{'ms/frame (best of rounds)':<34}" + "".join(f"{s:>13}" for s in STEPS) + f"{'total':>9}")
+    for name, st in (("default (numba loops)", steps[0]), ("default, NumPy references", steps[1])):
+        print(f"{name:<34}" + "".join(f"{st[s]:13.3f}" for s in STEPS)
+              + f"{sum(st.values()):9.3f}")
     print(f"\nfps on one core: {default['fps']:.0f} (needs {FRAME_HZ:.0f}: margin "
           f"{default['fps'] / FRAME_HZ:.2f}x, target 2x); baseline {baseline['fps']:.0f} fps, "
-          f"speed-up {default['fps'] / baseline['fps']:.2f}x")
+          f"speed-up {default['fps'] / baseline['fps']:.2f}x; NumPy references "
+          f"{numpy_ref['ms']:.2f} ms/frame (numba loops {numpy_ref['ms'] / default['ms']:.2f}x)")
     dds: dict = {}
     dds_base: dict = {}
     if not a.no_dds:
@@ -248,6 +280,11 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench vision") -
            "dots_identified": round(default["identified"], 4),
            "baseline_fps_1core": round(baseline["fps"], 1),
            "speedup_vs_baseline": round(default["fps"] / baseline["fps"], 2),
+           "ms_per_frame_numpy_references": round(numpy_ref["ms"], 3),
+           "speedup_vs_numpy_references": round(numpy_ref["ms"] / default["ms"], 3),
+           "numpy_references_dot_error_px_median": round(numpy_ref["err_px"], 4),
+           "ms_per_step": {s: round(steps[0][s], 3) for s in STEPS},
+           "ms_per_step_numpy_references": {s: round(steps[1][s], 3) for s in STEPS},
            "harsh_fps_1core": round(harsh["fps"], 1), "harsh_contour_iou": round(harsh["iou"], 4),
            "harsh_dot_error_px_median": round(harsh["err_px"], 4),
            "harsh_dots_identified": round(harsh["identified"], 4),

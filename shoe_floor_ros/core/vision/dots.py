@@ -10,7 +10,8 @@ SFI Sec. 2 (Figs. 2(d), 10, 11): 3 mm black dots measure the sole's deformation 
    layout and the scale), roundness and aspect, away from the border.
 2. **Sub-pixel centroids** (``subpixel``): ``"binary"`` = the blob outline's centroid; ``"weighted"``
    (default) = intensity-weighted centroid in a circular window, weight = local background (window
-   border mean) - grey level, minus a small floor, vectorised over all blobs; ``"moments"`` =
+   border median) - grey level, minus a small floor (numba, :mod:`.vision_numba`; the NumPy
+   reference vectorised over all blobs: ``use_numba = False``); ``"moments"`` =
    ``cv2.moments`` of the inverted patch per blob (reference, slower).
 3. **Registration**: landmark centres on the floor are matched to the layout's landmarks. With a
    prior pose (last frame) by nearest neighbours; otherwise by pair-distance hypotheses (the
@@ -36,6 +37,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from shoe_floor_ros.core.vision.sole_layout import SoleLayout, transform_points
+from shoe_floor_ros.core.vision.vision_numba import weighted_centroids_nb
 
 SUBPIXEL_METHODS = ("binary", "weighted", "moments")
 
@@ -56,6 +58,7 @@ class DotConfig:
     dot_gate_fraction: float = 0.4      # identification gate = this x dot pitch
     slip_speed_threshold_m_s: float = 5.0e-3
     max_frame_gap_s: float = 0.05       # older previous frame: no slip decision
+    use_numba: bool = True              # False: the NumPy references of the per-blob/dot loops
 
     def __post_init__(self) -> None:
         if self.subpixel not in SUBPIXEL_METHODS:
@@ -111,9 +114,12 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
     is_lm = area > np.pi * (0.5 * (dot_radius_px + landmark_radius_px) - 0.5) ** 2
     if cfg.subpixel != "binary" and len(cents):
         out = cents.copy()
+        if cfg.subpixel == "moments":
+            fn = _moment_centroids
+        else:
+            fn = weighted_centroids_nb if cfg.use_numba else _weighted_centroids
         for sel, r in ((~is_lm, dot_radius_px), (is_lm, landmark_radius_px)):
             if sel.any():
-                fn = _weighted_centroids if cfg.subpixel == "weighted" else _moment_centroids
                 out[sel] = fn(full, cents[sel], r)
         cents = out
     return Blobs(cents, area, is_lm)

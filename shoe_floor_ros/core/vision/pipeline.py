@@ -42,6 +42,10 @@ from shoe_floor_ros.core.vision.sole_layout import (
     points_in_polygon,
     transform_points,
 )
+from shoe_floor_ros.core.vision.vision_numba import points_in_polygon_nb
+
+#: the steps of :meth:`VisionPipeline.process` timed in :attr:`VisionPipeline.step_s`
+STEPS = ("check", "contour", "blobs", "registration", "dots")
 
 DOT_STICK, DOT_SLIP, DOT_LOST, DOT_OUTSIDE = 0, 1, 2, 3   # = DotField.DOT_*
 
@@ -133,6 +137,7 @@ class VisionPipeline:
         s = self.camera.scale_m_per_px
         self.dot_radius_px = self.layout.dot_radius_m / s
         self.landmark_radius_px = self.layout.landmark_radius_m / s
+        self.step_s = dict.fromkeys(STEPS, 0.0)   # seconds per step, summed over the frames
         self.reset()
 
     def reset(self) -> None:
@@ -166,6 +171,19 @@ class VisionPipeline:
     def detect_blobs(self, img: np.ndarray, roi: tuple[int, int, int, int] | None = None) -> Blobs:
         return _detect_blobs(img, self.cfg.dots, self.dot_radius_px, self.landmark_radius_px, roi)
 
+    def _in_polygon(self, pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
+        if not self.cfg.dots.use_numba:
+            return points_in_polygon(pts, poly)
+        inside: np.ndarray = points_in_polygon_nb(
+            np.ascontiguousarray(pts, np.float64).reshape(-1, 2),
+            np.ascontiguousarray(poly, np.float64).reshape(-1, 2))
+        return inside
+
+    def _lap(self, step: str, t: float) -> float:
+        now = time.perf_counter()
+        self.step_s[step] += now - t
+        return now
+
     # ------------------------------------------------------------------ main
     def process(self, img: np.ndarray, stamp_ns: int) -> FrameResult:
         """One frame. Raises ValueError for a malformed image (wrong type/size); a blank or
@@ -178,23 +196,30 @@ class VisionPipeline:
             return _empty_result(f"blank frame (grey std {float(std[0, 0]):.2f})", stamp_ns, t0)
         cam, lay, dcfg = self.camera, self.layout, self.cfg.dots
         roi = self._roi if self.cfg.use_roi else None
+        t = self._lap("check", t0)
         contour = detect_contour(img, self.cfg.contour, roi)
+        t = self._lap("contour", t)
         blobs = self.detect_blobs(img, roi)
+        t = self._lap("blobs", t)
         lm_sel = blobs.is_landmark
         lm_floor = cam.px_to_floor(blobs.centres_px[lm_sel])
         reg = register_landmarks(lm_floor, lay, dcfg, self._pose)
+        t = self._lap("registration", t)
         if reg.pose is None and roi is not None:   # lost the sole out of the region: full frame
             roi = None
             contour = detect_contour(img, self.cfg.contour, None)
+            t = self._lap("contour", t)
             blobs = self.detect_blobs(img, None)
+            t = self._lap("blobs", t)
             lm_sel = blobs.is_landmark
             lm_floor = cam.px_to_floor(blobs.centres_px[lm_sel])
             reg = register_landmarks(lm_floor, lay, dcfg, self._pose)
+            t = self._lap("registration", t)
         contour_floor = cam.px_to_floor(contour.polygon_px) if contour.valid else np.zeros((0, 2))
         pose = reg.pose
         if pose is not None and len(contour_floor) >= 3:
             # landmarks outside the contact are not deformed: prefer them for the rigid motion
-            outside = ~points_in_polygon(lm_floor[reg.detected_index], contour_floor)
+            outside = ~self._in_polygon(lm_floor[reg.detected_index], contour_floor)
             if outside.sum() >= max(dcfg.min_landmarks, 4):
                 pose = rigid_fit(lay.landmarks_m[reg.layout_index[outside]],
                                  lm_floor[reg.detected_index[outside]])
@@ -212,7 +237,9 @@ class VisionPipeline:
             self._prev_floor[:] = np.nan
             res.process_s = time.perf_counter() - t0
             return res
+        t = self._lap("registration", t)
         res = self._dots(blobs, pose, contour_floor, stamp_ns)
+        self._lap("dots", t)
         res.contour, res.contour_floor_m, res.contour_px = polygon, contour_floor, contour.polygon_px
         res.contour_closed = contour.closed
         res.landmarks_found = reg.n_matched
@@ -245,7 +272,7 @@ class VisionPipeline:
         found[li] = True
         keep = found | in_view
         state = np.full(n, DOT_LOST, np.uint8)
-        in_contact = (points_in_polygon(cur, contour_floor) if len(contour_floor) >= 3
+        in_contact = (self._in_polygon(cur, contour_floor) if len(contour_floor) >= 3
                       else np.zeros(n, bool))
         state[found & ~in_contact] = DOT_OUTSIDE
         stick_or_slip = found & in_contact
