@@ -20,16 +20,18 @@ NODE = [sys.executable, "-m", "shoe_floor_ros.nodes.slip_predictor", "--ros-args
         "-r", "__ns:=/left", "-p", "mu_static:=0.1", "-p", "mu_dynamic:=0.1"]
 LISTENER = [sys.executable, "-m", "shoe_floor_ros.nodes.alert_listener", "--ros-args",
             "-p", "feet:=[left]", "-p", "topics:=[slip/alerts]"]
-ALERT = re.compile(r"\[alert\] left (\w+) source=(\w+) seq=(\d+) trigger=([0-9.]+) "
+ALERT = re.compile(r"\[alert\] left (\w+) source=(\w+) seq=(\d+) trigger=([0-9]+)\.([0-9]{9}) "
                    r"latency_ms=(-?[0-9.]+)")
 
 
-def _parse(lines: list[str]) -> list[tuple[str, str, int, float, float]]:
+def _parse(lines: list[str]) -> list[tuple[str, str, int, int, float]]:
+    """(type, source, sequence, trigger stamp [ns], latency [ms]) of each alert line; the listener
+    prints the stamp as exact decimal seconds, so it comes back to the nanosecond."""
     out = []
     for ln in lines:
         m = ALERT.search(ln)
         if m:
-            out.append((m[1], m[2], int(m[3]), float(m[4]), float(m[5])))
+            out.append((m[1], m[2], int(m[3]), int(m[4]) * 1_000_000_000 + int(m[5]), float(m[6])))
     return out
 
 
@@ -62,11 +64,11 @@ def test_node_predicts_delayed_slip_live(tmp_path: Path, spawn, shoe_floor) -> N
     got_all = _parse(listener.lines)
     got = [g for g in got_all if g[1] != "fused"]
     assert [g[0] for g in got] == [k for k, _ in want]               # live == offline
-    got_fused = sorted((g[0], round(g[3] * 1e6)) for g in got_all if g[1] == "fused")
-    assert got_fused == sorted((k, round(s / 1e3)) for k, s in fused)
-    assert all(abs(g[3] - s / 1e9) < 2e-6 for g, (_k, s) in zip(got, want, strict=True))
+    got_fused = sorted((g[0], g[3]) for g in got_all if g[1] == "fused")
+    assert got_fused == sorted(fused)                                  # stamps to the ns
+    assert [g[3] for g in got] == [s for _k, s in want]
     onset = next(g for g in got if g[0] == "onset")
-    assert onset[1] == "model" and 0.055 <= onset[3] - t0 / 1e9 <= 0.085   # paper: ~70 ms
+    assert onset[1] == "model" and 55_000_000 <= onset[3] - t0 <= 85_000_000   # paper: ~70 ms
     assert [g[2] for g in got] == list(range(1, len(want) + 1))      # sequence, in order
     assert all(g[4] > 0 for g in got)                                  # latency after trigger
     assert player.wait(60) == 0, player.output

@@ -37,6 +37,13 @@ def ns_to_s(ns: int) -> float:
     return ns / NS_PER_S
 
 
+def format_stamp_s(ns: int) -> str:
+    """Integer nanoseconds as exact decimal seconds (``1765752000.123456789``) for log lines: no
+    float rounding, so a reader parsing the line gets the stamp back to the nanosecond."""
+    sec, nsec = divmod(int(ns), NS_PER_S)
+    return f"{sec}.{nsec:09d}"
+
+
 def stamp_to_ns(stamp: object) -> int:
     """Nanoseconds of anything with ``sec`` and ``nanosec`` (rclpy or rosbags Time)."""
     return sec_nsec_to_ns(stamp.sec, stamp.nanosec)  # type: ignore[attr-defined]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from rclpy.node import Node
 from shoe_floor_msgs.msg import SlipAlert
 
-from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.core.timebase import format_stamp_s, stamp_to_ns
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.runner import run_node
@@ -49,7 +49,7 @@ class AlertListener(Node):
         self.count += 1
         print(f"[alert] {msg.foot} {TYPE_NAMES.get(msg.type, msg.type)} "
               f"source={SOURCE_NAMES.get(msg.source, msg.source)} seq={msg.sequence} "
-              f"trigger={stamp_to_ns(msg.trigger_stamp) / 1e9:.6f} latency_ms={latency_ms:.3f} "
+              f"trigger={format_stamp_s(stamp_to_ns(msg.trigger_stamp))} latency_ms={latency_ms:.3f} "
               f"since_trigger_ms={since_trigger_ms:.3f} "
               f"rcof={msg.rcof:.3f} slip_fraction={msg.slip_fraction:.2f}", flush=True)
 

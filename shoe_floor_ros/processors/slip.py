@@ -28,6 +28,7 @@ from shoe_floor_ros.core.friction.solver import FrictionResult
 from shoe_floor_ros.core.interfaces import GridField, GridSpec, Stamped, StampedWrench
 from shoe_floor_ros.core.latency import LatencyStats
 from shoe_floor_ros.core.pairing import StampPairer, VisionLatch
+from shoe_floor_ros.core.timebase import format_stamp_s
 from shoe_floor_ros.msgconv.friction import (
     build_friction_field,
     build_slip_alert,
@@ -149,7 +150,7 @@ class SlipProcessor(Processor):
             return None
         a: Alert = out
         return (f"{self.foot} {a.type} source={a.source_name} seq={a.sequence} "
-                f"trigger={a.stamp_ns / 1e9:.6f}")
+                f"trigger={format_stamp_s(a.stamp_ns)}")
 
     def health(self) -> Health:
         c = self.core.counters
