@@ -6,6 +6,7 @@ Stamps in this project are host-clock sample times (see docs/topics.md, "Clocks"
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -44,10 +45,20 @@ def format_stamp_s(ns: int) -> str:
     return f"{sec}.{nsec:09d}"
 
 
-def stamp_to_ns(stamp: object) -> int:
+class RosTime(Protocol):
+    """What a ROS ``Time`` stamp (rclpy message or rosbags) has: ``sec`` and ``nanosec``."""
+
+    @property
+    def sec(self) -> int: ...
+
+    @property
+    def nanosec(self) -> int: ...
+
+
+def stamp_to_ns(stamp: RosTime) -> int:
     """Nanoseconds of anything with ``sec`` and ``nanosec`` (rclpy or rosbags Time)."""
-    return sec_nsec_to_ns(stamp.sec, stamp.nanosec)  # type: ignore[attr-defined]
+    return sec_nsec_to_ns(stamp.sec, stamp.nanosec)
 
 
-def stamp_to_s(stamp: object) -> float:
+def stamp_to_s(stamp: RosTime) -> float:
     return ns_to_s(stamp_to_ns(stamp))

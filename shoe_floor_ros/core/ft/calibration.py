@@ -38,8 +38,9 @@ class FtCalibration:
 
     def apply(self, raw: Sequence[float]) -> Vec6:
         r = self._rows
-        return tuple(r[i][0] * raw[0] + r[i][1] * raw[1] + r[i][2] * raw[2] + r[i][3] * raw[3]
-                     + r[i][4] * raw[4] + r[i][5] * raw[5] for i in range(6))  # type: ignore[return-value]
+        c = [r[i][0] * raw[0] + r[i][1] * raw[1] + r[i][2] * raw[2] + r[i][3] * raw[3]
+             + r[i][4] * raw[4] + r[i][5] * raw[5] for i in range(6)]
+        return (c[0], c[1], c[2], c[3], c[4], c[5])
 
     def invert(self, wrench: Sequence[float] | np.ndarray) -> np.ndarray:
         """Raw channels that calibrate to ``wrench`` (emulators streaming recorded wrenches)."""

@@ -128,7 +128,7 @@ class SensorState:
         self.cfg = cfg
         self.calibration = FtCalibration(tuple(cfg.calibration_matrix), cfg.counts_per_force,
                                          cfg.counts_per_torque)
-        self.pose = SensorPose(tuple(cfg.position_m), tuple(cfg.rpy_rad))  # type: ignore[arg-type]
+        self.pose = SensorPose(tuple(cfg.position_m), tuple(cfg.rpy_rad))
         self.tare = Tare()
         self.seq = SequenceTracker()
         self.clock = ClockSync()

@@ -27,8 +27,8 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 @dataclass
 class SensorPose:
-    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rpy_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)  # fixed-axis roll, pitch, yaw (REP 103)
+    position_m: tuple[float, ...] = (0.0, 0.0, 0.0)     # 3 values (checked in __post_init__)
+    rpy_rad: tuple[float, ...] = (0.0, 0.0, 0.0)  # fixed-axis roll, pitch, yaw (REP 103), 3 values
     _r: list[list[float]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -57,7 +57,8 @@ class SensorPose:
 
 
 def sum_wrenches(parts: Sequence[Sequence[float]]) -> Vec6:
-    return tuple(sum(p[i] for p in parts) for i in range(6))  # type: ignore[return-value]
+    s = [sum(p[i] for p in parts) for i in range(6)]
+    return (s[0], s[1], s[2], s[3], s[4], s[5])
 
 
 def center_of_pressure(w: Sequence[float], min_fz_n: float = 1.0) -> tuple[float, float] | None:

@@ -32,7 +32,8 @@ N_INFO = 20
 
 
 @njit(cache=True)
-def decode_theta_nb(t0, t1, t2, length, sigma_min, sigma_max, tie, margin):  # type: ignore[no-untyped-def]
+def decode_theta_nb(t0: float, t1: float, t2: float, length: float, sigma_min: float,
+                    sigma_max: float, tie: bool, margin: float) -> tuple[float, float, float]:
     """numba twin of :func:`~shoe_floor_ros.core.pressure.longitudinal_fit.decode_theta`."""
     sig = sigma_min + (sigma_max - sigma_min) / (1.0 + math.exp(-t2))
     ls = max(length, 1e-6)
@@ -45,14 +46,19 @@ def decode_theta_nb(t0, t1, t2, length, sigma_min, sigma_max, tie, margin):  # t
 
 
 @njit(cache=True)
-def estimate_frame_nb(px, py, ox, oy, heading,  # type: ignore[no-untyped-def]
-                      fz, mx, my, heel, toe,
-                      unit_x, unit_y, force, status, section_index,
-                      gox, goy, cell, nx, ny,
-                      a_p, z_basis, default_coeffs, reg, refinements, max_abs_force,
-                      interpolation,
-                      free, prior, default_theta, warm, max_iterations, step_tolerance,
-                      restart_cost, cop_tol, prior_w, sigma_min, sigma_max, tie, margin, info):
+def estimate_frame_nb(px: np.ndarray, py: np.ndarray, ox: float, oy: float, heading: float,
+                      fz: float, mx: float, my: float, heel: float, toe: float,
+                      unit_x: np.ndarray, unit_y: np.ndarray, force: np.ndarray,
+                      status: np.ndarray, section_index: np.ndarray,
+                      gox: float, goy: float, cell: float, nx: int, ny: int,
+                      a_p: np.ndarray, z_basis: np.ndarray, default_coeffs: np.ndarray,
+                      reg: float, refinements: int, max_abs_force: float,
+                      interpolation: int,
+                      free: np.ndarray, prior: np.ndarray, default_theta: np.ndarray, warm: bool,
+                      max_iterations: int, step_tolerance: float, restart_cost: float,
+                      cop_tol: float, prior_w: float, sigma_min: float, sigma_max: float,
+                      tie: bool, margin: float, info: np.ndarray,
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One frame; returns ``(p, mask, sec_x, coeffs, theta)`` and fills ``info``."""
     info[:] = 0.0
     x_rear = px.min()

@@ -386,7 +386,8 @@ class PressureEstimator:
                                 0.0, float(length), _zero_params(int(self.cfg.legendre_order)),
                                 src, notes=[note])
 
-    def _lateral(self, frame: ContactFrame, psecr: CalibratedPsecrFrame, order: int):  # type: ignore[no-untyped-def]
+    def _lateral(self, frame: ContactFrame, psecr: CalibratedPsecrFrame, order: int,
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int, int]:
         cfg = self.cfg
         n = len(psecr.force_n)
         if n == 0:

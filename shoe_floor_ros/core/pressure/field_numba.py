@@ -25,7 +25,9 @@ INTERP_NEAREST = 1
 
 
 @njit(cache=True)
-def contact_mask_nb(px, py, x_rear, length, ox, oy, cell, nx, ny):  # type: ignore[no-untyped-def]
+def contact_mask_nb(px: np.ndarray, py: np.ndarray, x_rear: float, length: float, ox: float,
+                    oy: float, cell: float, nx: int, ny: int,
+                    ) -> tuple[np.ndarray, np.ndarray, bool]:
     """(mask (ny, nx), u (ny, nx), forced) of :func:`contact_mask`."""
     mask = np.zeros((ny, nx), np.bool_)
     u = np.empty((ny, nx))
@@ -55,7 +57,7 @@ def contact_mask_nb(px, py, x_rear, length, ox, oy, cell, nx, ny):  # type: igno
 
 
 @njit(cache=True)
-def _lognormal_nb(x, mu, sigma):  # type: ignore[no-untyped-def]
+def _lognormal_nb(x: float, mu: float, sigma: float) -> float:
     """:func:`lognormal_pdf` at one x."""
     s = max(sigma, SIGMA_MIN) if np.isfinite(sigma) else SIGMA_MIN
     if not (np.isfinite(x) and x > 0.0 and np.isfinite(mu)):
@@ -65,7 +67,8 @@ def _lognormal_nb(x, mu, sigma):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def coefficients_at_nb(sec_x, coeffs, default, x, interpolation, out):  # type: ignore[no-untyped-def]
+def coefficients_at_nb(sec_x: np.ndarray, coeffs: np.ndarray, default: np.ndarray, x: np.ndarray,
+                       interpolation: int, out: np.ndarray) -> None:
     """a_0..a_N at each x into ``out`` (len(x), N+1): :meth:`PressureModelParams.coefficients_at`."""
     n_sec = sec_x.size
     nc = out.shape[1]
@@ -111,9 +114,11 @@ def coefficients_at_nb(sec_x, coeffs, default, x, interpolation, out):  # type: 
 
 
 @njit(cache=True)
-def field_nb(px, py, x_rear, length, ox, oy, cell, nx, ny, mask, u, forced,  # type: ignore[no-untyped-def]
-             s_h, mu_h, sig_h, s_t, mu_t, sig_t, sec_x, coeffs, default, interpolation,
-             total_force):
+def field_nb(px: np.ndarray, py: np.ndarray, x_rear: float, length: float, ox: float, oy: float,
+             cell: float, nx: int, ny: int, mask: np.ndarray, u: np.ndarray, forced: bool,
+             s_h: float, mu_h: float, sig_h: float, s_t: float, mu_t: float, sig_t: float,
+             sec_x: np.ndarray, coeffs: np.ndarray, default: np.ndarray, interpolation: int,
+             total_force: float) -> tuple[np.ndarray, float, bool, float, float, float, bool]:
     """Pressure [Pa] of ``evaluate_on_frame`` with ``total_force_n``, and what the estimator
     reports of it: ``(p, clamped_fraction, uniform_fallback, total, cop_x, cop_y, finite)``."""
     xc = np.empty(nx)

@@ -17,7 +17,7 @@ POLYGON_DEGENERATE = 2      # fewer than 3 vertices or zero area
 
 
 @njit(cache=True)
-def polygon_check_nb(x, y):  # type: ignore[no-untyped-def]
+def polygon_check_nb(x: np.ndarray, y: np.ndarray) -> tuple[int, float, float, float, float]:
     """(status, x_min, x_max, y_min, y_max) of a polygon; status one of ``POLYGON_*``."""
     n = x.size
     if y.size != n:
@@ -45,7 +45,7 @@ def polygon_check_nb(x, y):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def branches_at_nb(px, py, x):  # type: ignore[no-untyped-def]
+def branches_at_nb(px: np.ndarray, py: np.ndarray, x: float) -> tuple[float, float]:
     """(y-(x), y+(x)) of the closed polygon (px, py) at one x; (0, 0) where no edge is crossed.
 
     A vertical edge crossed at its x contributes both of its ends (as ``ContactFrame.branches``).
@@ -74,7 +74,8 @@ def branches_at_nb(px, py, x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def shoe_to_contact_nb(x, y, ox, oy, c, s):  # type: ignore[no-untyped-def]
+def shoe_to_contact_nb(x: float, y: float, ox: float, oy: float, c: float,
+                       s: float) -> tuple[float, float]:
     """One shoe-frame point into B (B at (ox, oy) with heading cos ``c``, sin ``s``)."""
     dx = x - ox
     dy = y - oy

@@ -21,7 +21,7 @@ STATUS_OK = 0   # PsecrReadings.STATUS_OK
 
 
 @njit(cache=True)
-def legvander_row_nb(x, order, out):  # type: ignore[no-untyped-def]
+def legvander_row_nb(x: float, order: int, out: np.ndarray) -> None:
     """P_0(x) .. P_order(x) into ``out`` (the recurrence of ``numpy.polynomial.legendre.legvander``)."""
     out[0] = 1.0
     if order >= 1:
@@ -31,7 +31,7 @@ def legvander_row_nb(x, order, out):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def solve_small_nb(a, b):  # type: ignore[no-untyped-def]
+def solve_small_nb(a: np.ndarray, b: np.ndarray) -> bool:
     """Solve a x = b in place (x in ``b``) by Gaussian elimination with partial pivoting
     (LAPACK gesv's algorithm, unblocked). Returns False for an exactly singular matrix."""
     n = b.size
@@ -60,7 +60,8 @@ def solve_small_nb(a, b):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def group_sections_nb(section_index, geom_ok):  # type: ignore[no-untyped-def]
+def group_sections_nb(section_index: np.ndarray,
+                      geom_ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(members (S, J) unit indices, counts (S,)): units with a finite position grouped by
     section index (ascending), in array order within a section."""
     n = section_index.size
@@ -94,7 +95,9 @@ def group_sections_nb(section_index, geom_ok):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _fit_section_nb(lv, f, valid, cnt, a_p, z_basis, reg, coeffs_out, a_buf, g_buf, h_buf):  # type: ignore[no-untyped-def]
+def _fit_section_nb(lv: np.ndarray, f: np.ndarray, valid: np.ndarray, cnt: int, a_p: np.ndarray,
+                    z_basis: np.ndarray, reg: float, coeffs_out: np.ndarray, a_buf: np.ndarray,
+                    g_buf: np.ndarray, h_buf: np.ndarray) -> tuple[int, bool]:
     """One section of ``fit_sections``: rows ``lv[j]`` = P_0..P_N(u_j), readings ``f``, mask
     ``valid``. Writes a_0..a_N into ``coeffs_out``; returns (number of rows, solvable)."""
     order = a_p.size
@@ -138,8 +141,12 @@ def _fit_section_nb(lv, f, valid, cnt, a_p, z_basis, reg, coeffs_out, a_buf, g_b
 
 
 @njit(cache=True)
-def lateral_nb(unit_x, unit_y, force, status, section_index, px, py, ox, oy, heading,  # type: ignore[no-untyped-def]
-               x_rear, length, max_abs_force, a_p, z_basis, reg, refinements):
+def lateral_nb(unit_x: np.ndarray, unit_y: np.ndarray, force: np.ndarray, status: np.ndarray,
+               section_index: np.ndarray, px: np.ndarray, py: np.ndarray, ox: float, oy: float,
+               heading: float, x_rear: float, length: float, max_abs_force: float,
+               a_p: np.ndarray, z_basis: np.ndarray, reg: float, refinements: int,
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int, int,
+                          bool]:
     """The lateral fit of one frame (Eq. 2), twin of ``PressureEstimator._lateral``.
 
     Returns ``(sec_x (S,), coeffs (S, N+1), q (S,), q_ok (S,), under (S,), used, dropped, ok)``;

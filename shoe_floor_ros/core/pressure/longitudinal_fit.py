@@ -10,6 +10,7 @@ parameters (peaks kept inside the patch by a sigmoid, sigma in [sigma_min, sigma
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
@@ -30,7 +31,8 @@ def decode_theta(t0: float, t1: float, t2: float, length: float, sigma_min: floa
     return math.log(x_h) + sig * sig, math.log(d_t) + sig * sig, sig
 
 
-def lm_numpy(kern, args, theta: np.ndarray, free: list[int], max_iterations: int,  # type: ignore[no-untyped-def]
+def lm_numpy(kern: Callable[..., np.ndarray], args: tuple[object, ...], theta: np.ndarray,
+             free: list[int], max_iterations: int,
              step_tolerance: float) -> tuple[np.ndarray, float, int]:
     """Damped Gauss-Newton (Levenberg-Marquardt) with a forward-difference Jacobian; NumPy
     reference of :func:`lm_nb`. ``kern(theta_batch, *args)`` returns the residual rows."""
@@ -102,8 +104,11 @@ def longitudinal_residuals(th: np.ndarray, free: np.ndarray, prior: np.ndarray, 
 
 
 @njit(cache=True)
-def lm_nb(theta, max_iterations, step_tolerance, free, prior, length, s_h, s_t, xk, qk,  # type: ignore[no-untyped-def]
-           qmax, xcol, wcol, cop_meas, cop_tol, prior_w, sigma_min, sigma_max, tie, margin):
+def lm_nb(theta: np.ndarray, max_iterations: int, step_tolerance: float, free: np.ndarray,
+          prior: np.ndarray, length: float, s_h: float, s_t: float, xk: np.ndarray,
+          qk: np.ndarray, qmax: float, xcol: np.ndarray, wcol: np.ndarray, cop_meas: float,
+          cop_tol: float, prior_w: float, sigma_min: float, sigma_max: float, tie: bool,
+          margin: float) -> tuple[np.ndarray, float, int]:
     """numba twin of :func:`lm_numpy` (same steps, same stopping rules)."""
     args = (free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol, cop_meas, cop_tol, prior_w,
             sigma_min, sigma_max, tie, margin)
@@ -163,7 +168,8 @@ def _lnpdf(x: np.ndarray, mu: float, sigma: float) -> np.ndarray:
 
 
 @njit(cache=True)
-def _longitudinal_nb(x, length, mu_h, mu_t, s, s_h, s_t, inv):  # type: ignore[no-untyped-def]
+def _longitudinal_nb(x: float, length: float, mu_h: float, mu_t: float, s: float, s_h: float,
+                     s_t: float, inv: float) -> float:
     """f_nx(x) of Eq. 1: heel log-normal at x plus toe log-normal at l_s - x (0 where <= 0)."""
     f = 0.0
     if x > 0:
@@ -177,8 +183,10 @@ def _longitudinal_nb(x, length, mu_h, mu_t, s, s_h, s_t, inv):  # type: ignore[n
 
 
 @njit(cache=True)
-def residuals_nb(th, free, prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol,  # type: ignore[no-untyped-def]
-                  cop_meas, cop_tol, prior_w, sigma_min, sigma_max, tie, margin):
+def residuals_nb(th: np.ndarray, free: np.ndarray, prior: np.ndarray, length: float, s_h: float,
+                 s_t: float, xk: np.ndarray, qk: np.ndarray, qmax: float, xcol: np.ndarray,
+                 wcol: np.ndarray, cop_meas: float, cop_tol: float, prior_w: float,
+                 sigma_min: float, sigma_max: float, tie: bool, margin: float) -> np.ndarray:
     """numba twin of :func:`longitudinal_residuals` (same algorithm, loops)."""
     nk = xk.size if qmax > 0 else 0
     out = np.empty((th.shape[0], nk + 1 + free.size))

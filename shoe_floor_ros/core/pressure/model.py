@@ -180,7 +180,8 @@ def section_field(u: np.ndarray, mask: np.ndarray, coeffs: np.ndarray, f_nx: np.
 
 
 @njit(cache=True)
-def _section_field_nb(u, mask, coeffs, f_nx, cell_size_m, clamp_negative):  # type: ignore[no-untyped-def]
+def _section_field_nb(u: np.ndarray, mask: np.ndarray, coeffs: np.ndarray, f_nx: np.ndarray,
+                      cell_size_m: float, clamp_negative: bool) -> tuple[np.ndarray, int]:
     """numba twin of :func:`section_field` (Legendre by the Bonnet recurrence)."""
     ny, nx = u.shape
     order = coeffs.shape[1] - 1

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from shoe_floor_ros.core import checks
 from shoe_floor_ros.core.rcof.filters import CausalLowpass
@@ -78,7 +79,8 @@ class RcofMonitorConfig:
         return GaitEventConfig(self.contact_threshold_n, self.confirm_threshold_n, self.min_swing_s,
                                self.min_stance_s, self.max_gap_s)
 
-    def summarise(self, stance: Stance, t, rcof, valid, fz) -> StepSummaryData:  # type: ignore[no-untyped-def]
+    def summarise(self, stance: Stance, t: NDArray[np.int64], rcof: NDArray[np.float64],
+                  valid: NDArray[np.bool_], fz: NDArray[np.float64]) -> StepSummaryData:
         return summarise_stance(stance.step_index, stance.heel_strike_ns, stance.toe_off_ns, t, rcof, valid,
                                 fz, self.available_cof, stance.partial, self.weight_acceptance_fraction,
                                 self.slip_logistic_slope, self.slip_logistic_offset)

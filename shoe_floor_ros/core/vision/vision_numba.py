@@ -17,7 +17,7 @@ from numba import njit
 
 
 @njit(cache=True)
-def _median_of_counts(hist, total):  # type: ignore[no-untyped-def]
+def _median_of_counts(hist: np.ndarray, total: int) -> float:
     """Median (mean of the two middle values for an even count) of values given by counts."""
     lo_rank = (total - 1) // 2
     hi_rank = total // 2
@@ -33,7 +33,7 @@ def _median_of_counts(hist, total):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def weighted_centroids_nb(img, centres, radius_px):  # type: ignore[no-untyped-def]
+def weighted_centroids_nb(img: np.ndarray, centres: np.ndarray, radius_px: float) -> np.ndarray:
     """(K, 2) sub-pixel centres of the dark blobs at ``centres`` (K, 2) in the uint8 ``img``."""
     h, w = img.shape
     half = math.ceil(radius_px + 3)
@@ -84,7 +84,7 @@ def weighted_centroids_nb(img, centres, radius_px):  # type: ignore[no-untyped-d
 
 
 @njit(cache=True)
-def points_in_polygon_nb(pts, poly):  # type: ignore[no-untyped-def]
+def points_in_polygon_nb(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Even-odd point-in-polygon test of points (N, 2) against a closed polygon (M, 2)."""
     n_pts = pts.shape[0]
     m = poly.shape[0]
