@@ -78,7 +78,7 @@ def _fused(bag: Path, params: dict) -> dict[str, list]:
             if rel == "psecr/readings":
                 take(core.add_psecr(decode_psecr(msg), None))
             elif rel == "ft/total_wrench":
-                take(core.add_total_rcof(decode_wrench(msg), None))
+                take(core.add_total_alerts(decode_wrench(msg), None))
                 take(core.add_total_models(decode_wrench(msg), None))
             else:
                 take(core.add_sensor(SENSOR[rel], decode_wrench(msg), None))

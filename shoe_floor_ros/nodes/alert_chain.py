@@ -3,8 +3,10 @@
 One process, one reader thread, receives both F/T sensors (shoe protocol) and the PSECR array over
 UDP, decodes them (:class:`FtDriverCore`, :class:`PsecrReaderCore`) and runs pressure, friction,
 slip alerts and RCOF in the same call (:class:`~shoe_floor_ros.processors.alert_chain.AlertChainCore`): no
-DDS hop, no executor wake-up and no message conversion between the datagram and the alert. The
-alerts (``slip/alerts``, ``rcof/alerts``) are published first; then, in the same thread, every
+DDS hop, no executor wake-up and no message conversion between the datagram and the alert. What a
+total wrench decides alone (RCOF and the fused slip detector) is published before the pressure and
+friction models run on it; the alerts (``slip/alerts``, ``rcof/alerts``) of each step are
+published before anything else it produced; then, in the same thread, every
 topic the separate nodes publish (``ft/*``, ``psecr/readings``, ``pressure/field``,
 ``friction/field``, ``rcof/state``, ``gait/*``), so recording and other subscribers see the same
 graph, and ``/floor/condition`` (latched) as the slip predictor and RCOF monitor do. The camera's
@@ -62,7 +64,8 @@ from shoe_floor_ros.topics import topic as contract_topic
 POLL_S = 0.01
 GIL_SWITCH_S = 0.0005
 SENSOR_STREAM = {"forefoot": "fore", "hindfoot": "hind"}
-# the node's own stages (the core adds pressure_compute, handoff, friction_compute, rcof_compute):
+# the node's own stages (the core adds pressure_compute, handoff, friction_compute, rcof_compute,
+# fused_compute):
 # decode = datagram arrival -> decoded sample; alert_publish = building + publishing one alert;
 # publish_rest = every other topic of one datagram, after the alerts (off the alert's path)
 # arrival_to_* = from the kernel receive time of the datagram that completed the sample (the
@@ -228,7 +231,7 @@ class AlertChain(Node):
         if total is not None:
             w = StampedWrench(total.stamp_ns, *total.wrench)
             # RCOF first (cheap), then the models this sample may complete
-            self._emit(self.core.add_total_rcof(w, time.time_ns()))
+            self._emit(self.core.add_total_alerts(w, time.time_ns()))
             self._emit(self.core.add_total_models(w, time.time_ns()))
             self.ft_topics.publish_total(total)
 

@@ -33,7 +33,7 @@ from shoe_floor_ros.processors.pressure import PressureProcessor
 from shoe_floor_ros.processors.rcof import RcofProcessor
 from shoe_floor_ros.processors.slip import SlipProcessor
 
-STAGES = ("pressure_compute", "handoff", "friction_compute", "rcof_compute")
+STAGES = ("pressure_compute", "handoff", "friction_compute", "rcof_compute", "fused_compute")
 ALERT_TOPICS = ("slip/alerts", "rcof/alerts")
 SENSOR_TOPICS = {"fore": "ft/forefoot/wrench", "hind": "ft/hindfoot/wrench"}
 Item = tuple[str, Any, Processor]
@@ -85,18 +85,27 @@ class AlertChainCore:
         self._out = ChainOutput()
 
     # --- inputs ---------------------------------------------------------------------------------
-    def add_total_rcof(self, w: StampedWrench, now_ns: int | None) -> ChainOutput:
-        """RCOF of a total wrench (cheap: publish it before :meth:`add_total_models`)."""
+    def add_total_alerts(self, w: StampedWrench, now_ns: int | None) -> ChainOutput:
+        """What a total wrench decides without a model (cheap: publish it before
+        :meth:`add_total_models`): RCOF and the fused slip detector (wrench only)."""
         out = self._begin()
         t0 = time.perf_counter_ns()
         out.add(self.rcof.step("ft/total_wrench", w, now_ns), self.rcof)
         self.stages.add_ns("rcof_compute", time.perf_counter_ns() - t0)
+        t0 = time.perf_counter_ns()
+        out.add(self.slip.step_fused(w), self.slip)
+        self.stages.add_ns("fused_compute", time.perf_counter_ns() - t0)
         return out
 
     def add_total_models(self, w: StampedWrench, now_ns: int | None) -> ChainOutput:
-        """The total wrench into the slip pairer and the pressure synchroniser."""
+        """The total wrench into the slip pairer (friction solves it completes) and the
+        pressure synchroniser; its fused-detector half ran in :meth:`add_total_alerts`."""
         out = self._begin()
-        self._friction("ft/total_wrench", w, now_ns)
+        t0 = time.perf_counter_ns()
+        results = self.slip.step_models(w)
+        if results:
+            self.stages.add_ns("friction_compute", time.perf_counter_ns() - t0)
+            out.add(results, self.slip)
         self._pressure("ft/total_wrench", w, now_ns)
         return out
 

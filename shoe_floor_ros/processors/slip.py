@@ -101,16 +101,34 @@ class SlipProcessor(Processor):
         finally:
             self.compute_s += time.perf_counter() - t0
 
+    def step_fused(self, w: StampedWrench) -> list[Output]:
+        """The total wrench's first half: the fused detector alone (no friction solve), so a
+        caller can publish its alerts before :meth:`step_models` runs the beam model."""
+        t0 = time.perf_counter()
+        try:
+            return self._fused(w)
+        finally:
+            self.compute_s += time.perf_counter() - t0
+
+    def step_models(self, w: StampedWrench) -> list[Output]:
+        """The total wrench's second half: paired with the pressure fields, the friction solves
+        it completes. ``step("ft/total_wrench", w)`` = :meth:`step_fused` + this."""
+        t0 = time.perf_counter()
+        try:
+            return self._solve_pairs(self.pairer.add_wrench(w))
+        finally:
+            self.compute_s += time.perf_counter() - t0
+
     def _step(self, topic: str, value: Any) -> list[Output]:
         if topic == "pressure/field":
-            pairs = self.pairer.add_item(value.stamp_ns, value.value)
-            out: list[Output] = []
-        elif topic == "ft/total_wrench":
-            out = self._fused(value)
-            pairs = self.pairer.add_wrench(value)
-        else:
-            self.vision.add(value.stamp_ns, value.value)
-            return []
+            return self._solve_pairs(self.pairer.add_item(value.stamp_ns, value.value))
+        if topic == "ft/total_wrench":
+            return self._fused(value) + self._solve_pairs(self.pairer.add_wrench(value))
+        self.vision.add(value.stamp_ns, value.value)
+        return []
+
+    def _solve_pairs(self, pairs: list[tuple[int, GridField | None, StampedWrench]]) -> list[Output]:
+        out: list[Output] = []
         for stamp, fld, w in pairs:
             out += self._solve(stamp, fld, w)
         return out
