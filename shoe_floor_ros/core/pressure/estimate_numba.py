@@ -19,7 +19,7 @@ from numba import njit
 
 from shoe_floor_ros.core.pressure.field_numba import contact_mask_nb, field_nb
 from shoe_floor_ros.core.pressure.lateral_numba import lateral_nb
-from shoe_floor_ros.core.pressure.longitudinal_fit import lm_nb
+from shoe_floor_ros.core.pressure.longitudinal_fit import decode_theta_nb, lm_nb
 
 STATUS_OK = 0
 STATUS_NON_FINITE_FIELD = 1
@@ -29,20 +29,6 @@ STATUS_SINGULAR = 2
  INFO_S_H, INFO_S_T, INFO_MU_H, INFO_MU_T, INFO_SIGMA, INFO_CLAMPED, INFO_ITERATIONS, INFO_USED,
  INFO_DROPPED, INFO_UNDER, INFO_FORCED, INFO_UNIFORM, INFO_NO_SPLIT) = range(20)
 N_INFO = 20
-
-
-@njit(cache=True)
-def decode_theta_nb(t0: float, t1: float, t2: float, length: float, sigma_min: float,
-                    sigma_max: float, tie: bool, margin: float) -> tuple[float, float, float]:
-    """numba twin of :func:`~shoe_floor_ros.core.pressure.longitudinal_fit.decode_theta`."""
-    sig = sigma_min + (sigma_max - sigma_min) / (1.0 + math.exp(-t2))
-    ls = max(length, 1e-6)
-    span = 1.0 - 2.0 * margin
-    x_h = max(ls * (margin + span / (1.0 + math.exp(-t0))), 1e-9)
-    d_t = max(ls - ls * (margin + span / (1.0 + math.exp(-t1))), 1e-9)
-    if tie:
-        d_t = x_h
-    return math.log(x_h) + sig * sig, math.log(d_t) + sig * sig, sig
 
 
 @njit(cache=True)

@@ -31,6 +31,10 @@ def decode_theta(t0: float, t1: float, t2: float, length: float, sigma_min: floa
     return math.log(x_h) + sig * sig, math.log(d_t) + sig * sig, sig
 
 
+#: the same function compiled, for the numba kernels (one definition serves both paths)
+decode_theta_nb = njit(cache=True)(decode_theta)
+
+
 def lm_numpy(kern: Callable[..., np.ndarray], args: tuple[object, ...], theta: np.ndarray,
              free: list[int], max_iterations: int,
              step_tolerance: float) -> tuple[np.ndarray, float, int]:
@@ -192,16 +196,9 @@ def residuals_nb(th: np.ndarray, free: np.ndarray, prior: np.ndarray, length: fl
     out = np.empty((th.shape[0], nk + 1 + free.size))
     inv = 1.0 / math.sqrt(2.0 * math.pi)
     for b in range(th.shape[0]):
-        sig = sigma_min + (sigma_max - sigma_min) / (1.0 + math.exp(-th[b, 2]))
-        ls = max(length, 1e-6)
-        span = 1.0 - 2.0 * margin
-        x_h = max(ls * (margin + span / (1.0 + math.exp(-th[b, 0]))), 1e-9)
-        d_t = max(ls - ls * (margin + span / (1.0 + math.exp(-th[b, 1]))), 1e-9)
-        if tie:
-            d_t = x_h
+        mu_h, mu_t, sig = decode_theta_nb(th[b, 0], th[b, 1], th[b, 2], length, sigma_min,
+                                          sigma_max, tie, margin)
         s = max(sig, 1e-3)
-        mu_h = math.log(x_h) + sig * sig
-        mu_t = math.log(d_t) + sig * sig
         num = 0.0
         den = 0.0
         for k in range(nk):
