@@ -43,7 +43,8 @@ def rcof_column(fx_n: np.ndarray, fy_n: np.ndarray, fz_n: np.ndarray,
 def _median_upper(a: np.ndarray, n: int) -> float:
     """``sorted(a[:n])[n // 2]``."""
     s = np.sort(a[:n])
-    return s[n // 2]  # type: ignore[no-any-return]
+    mid: float = s[n // 2]
+    return mid
 
 
 @njit(cache=True)
@@ -59,6 +60,24 @@ def _bend(rs: np.ndarray, lo: int, n: int) -> float:
             best = v
             first = False
     return best
+
+
+@njit(cache=True)
+def _window_stats(win_r: np.ndarray, win_f: np.ndarray, wn: int, window: int
+                  ) -> tuple[int, int, float, float, float, float]:
+    """(first index, count, sum of r, sum of F_z, max F_z, min F_z) over the last ``window``
+    samples of ``win_r[:wn]`` / ``win_f[:wn]`` (the detector's Coulomb-cone window)."""
+    lo = wn - min(window, wn)
+    sr = 0.0
+    sf = 0.0
+    fmax = win_f[lo]
+    fmin = win_f[lo]
+    for i in range(lo, wn):
+        sr += win_r[i]
+        sf += win_f[i]
+        fmax = max(fmax, win_f[i])
+        fmin = min(fmin, win_f[i])
+    return lo, wn - lo, sr, sf, fmax, fmin
 
 
 @njit(cache=True)
@@ -202,17 +221,7 @@ def fused_batch(stamps: np.ndarray, fx: np.ndarray, fy: np.ndarray, fz: np.ndarr
             if not use_coulomb:
                 e_c = True
             else:
-                lo = wn - min(window, wn)
-                m_n = wn - lo
-                sr = 0.0
-                sf = 0.0
-                fmax = win_f[lo]
-                fmin = win_f[lo]
-                for i in range(lo, wn):
-                    sr += win_r[i]
-                    sf += win_f[i]
-                    fmax = max(fmax, win_f[i])
-                    fmin = min(fmin, win_f[i])
+                lo, m_n, sr, sf, fmax, fmin = _window_stats(win_r, win_f, wn, window)
                 m = sr / m_n
                 fm = sf / m_n
                 if m > 0 and fm > 0 and (fmax - fmin) >= fz_change_min * fm:
@@ -226,17 +235,7 @@ def fused_batch(stamps: np.ndarray, fx: np.ndarray, fy: np.ndarray, fz: np.ndarr
         cand = e_r and (e_c or e_d) and not unloading
         if cand and gate.shape[0] > 0:
             # features(r, fz, stamp, early, e_c, e_d)
-            lo = wn - min(window, wn)
-            m_n = wn - lo
-            sr = 0.0
-            sf = 0.0
-            fmax = win_f[lo]
-            fmin = win_f[lo]
-            for i in range(lo, wn):
-                sr += win_r[i]
-                sf += win_f[i]
-                fmax = max(fmax, win_f[i])
-                fmin = min(fmin, win_f[i])
+            lo, m_n, sr, sf, fmax, fmin = _window_stats(win_r, win_f, wn, window)
             m = max(sr / m_n, 1e-9)
             fm = max(sf / m_n, 1e-9)
             bend = _bend(win_r, lo, m_n) / m
