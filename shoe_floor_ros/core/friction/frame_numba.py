@@ -97,7 +97,7 @@ def cell_keys(x_m: np.ndarray, y_m: np.ndarray, c: float) -> np.ndarray:
 def _block_sum(a: np.ndarray, lo: int, n: int) -> float:
     """NumPy's leaf of the pairwise sum (n <= 128): sequential below 8, else 8 lanes."""
     if n < 8:
-        res = 0.0
+        res: float = 0.0
         for i in range(lo, lo + n):
             res += a[i]
         return res
@@ -119,7 +119,7 @@ def _block_sum(a: np.ndarray, lo: int, n: int) -> float:
     while i < n:
         res += a[lo + i]
         i += 1
-    return res  # type: ignore[no-any-return]  # numba: res is a float64
+    return res
 
 
 @njit(cache=True)
@@ -157,7 +157,8 @@ def pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:
             nv -= 1
             vals[nv - 1] = vals[nv - 1] + vals[nv]
             top -= 1
-    return vals[0]  # type: ignore[no-any-return]
+    total: float = vals[0]
+    return total
 
 
 @njit(cache=True)

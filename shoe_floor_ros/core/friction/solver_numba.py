@@ -25,7 +25,7 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
         sy += py[i]
     ux = sx / n - fx / (n * kb)
     uy = sy / n - fy / (n * kb)
-    e = fx * ux + fy * uy
+    e: float = fx * ux + fy * uy
     for i in range(n):
         dx = ux - px[i]
         dy = uy - py[i]
@@ -39,7 +39,7 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
         sx_ = px[i] - prx[i]
         sy_ = py[i] - pry[i]
         e += cap[i] * math.sqrt(sx_ * sx_ + sy_ * sy_)
-    return e  # type: ignore[no-any-return]  # numba-compiled: float(e) is not nopython-safe
+    return e
 
 
 @njit(cache=True)
