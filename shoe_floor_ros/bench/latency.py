@@ -18,7 +18,8 @@ Latencies (host clock, docs/topics.md "Clocks"):
   smaller. "since first evidence" uses ``trigger_stamp`` instead (adds the debounce).
 - **arrival** variants start at the kernel receive time of the sample's *last* datagram (its
   PSECR frame or the F/T pair of the same trigger, whichever came later; ``receive_stamp``):
-  the graph's own share, without the sender's scheduling.
+  the graph's own share, without the sender's scheduling. A fused-detector alert
+  (``SOURCE_FUSED``, decided on the total wrench alone) starts at its F/T pair's arrival.
 - **per-stage breakdown**: what the nodes report on ``/diagnostics`` (``stage_*``,
   core/latency.StageStats; docs/latency.md lists the stages), in path order; the fused chain's
   ``arrival_to_*`` stages are the same arrival-based figures measured in-process, per sample.
@@ -60,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from shoe_floor_ros.core.friction.alerts import SOURCE_FUSED, SOURCE_MODEL
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.resources import bags_dir
 from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
@@ -134,7 +136,7 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
     rclpy.init(args=[])
     p = f"/{foot}/"
     topics: dict[str, Callable[[Any], Any]] = {
-        p + "slip/alerts": lambda m: (_stamp(m), stamp_to_ns(m.decision_stamp), m.type,
+        p + "slip/alerts": lambda m: (_stamp(m), stamp_to_ns(m.decision_stamp), m.source,
                                       stamp_to_ns(m.trigger_stamp)),
         "/diagnostics": _latency_values,
     }
@@ -203,14 +205,21 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
     # of the PSECR arrival and that of the F/T pair nearest in stamp (within 5 ms)
     ft_stamps = sorted(ft_arrival)
 
-    def last_arrival(stamp: int) -> int | None:
-        if stamp not in psecr_arrival:
-            return None
+    def ft_pair_arrival(stamp: int) -> int | None:
         i = bisect.bisect_left(ft_stamps, stamp)
         near = [ft_stamps[j] for j in (i - 1, i) if 0 <= j < len(ft_stamps)
                 and abs(ft_stamps[j] - stamp) <= 5_000_000]
-        ft = ft_arrival[min(near, key=lambda s: abs(s - stamp))] if near else psecr_arrival[stamp]
-        return max(psecr_arrival[stamp], ft)
+        return ft_arrival[min(near, key=lambda s: abs(s - stamp))] if near else None
+
+    def last_arrival(stamp: int, source: int = SOURCE_MODEL) -> int | None:
+        """Arrival of the last datagram the decision needed: the F/T pair for the fused
+        detector (wrench only), else the later of the PSECR frame and that pair."""
+        ft = ft_pair_arrival(stamp)
+        if source == SOURCE_FUSED:
+            return ft
+        if stamp not in psecr_arrival:
+            return None
+        return max(psecr_arrival[stamp], ft if ft is not None else psecr_arrival[stamp])
 
     alerts = rec[p + "slip/alerts"]
     friction = rec[p + "friction/field"]
@@ -219,8 +228,8 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
         "rate_hz": rate_hz, "camera": camera, "triggers": triggers, "alerts": len(alerts),
         "alert": lat([(pub, dec) for _, (pub, dec, _, _) in alerts]),
         "alert_since_trigger": lat([(pub, trig) for _, (pub, _, _, trig) in alerts]),
-        "alert_arrival": lat([(pub, a) for _, (pub, dec, _, _) in alerts
-                              if (a := last_arrival(dec)) is not None]),
+        "alert_arrival": lat([(pub, a) for _, (pub, dec, src, _) in alerts
+                              if (a := last_arrival(dec, src)) is not None]),
         "alert_path": lat([(rx, st) for rx, st in friction]),
         "alert_path_arrival": lat([(rx, a) for rx, st in friction if (a := last_arrival(st)) is not None]),
         "rcof": lat([(rx, st) for rx, st in rcof]),
