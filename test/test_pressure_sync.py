@@ -153,3 +153,34 @@ def test_offline_stage_over_a_bag(tmp_path: Path) -> None:
         assert params_from_msg(m).legendre_coefficients.shape[1] == m.legendre_order + 1
     csv = (tmp_path / "out" / "pressure_left.csv").read_text().splitlines()
     assert len(csv) == 12 and csv[0].startswith("t_s,valid")
+
+
+@pytest.mark.parametrize("partners_first", [True, False])
+def test_stamps_that_jump_back_restart_matching(partners_first: bool) -> None:
+    """A replay looped / a device reconnected: stamps 10 s behind what the rings hold. Without a
+    restart, the sorted rings (full of newer stamps) would drop every new sample as their lowest
+    key and the in-order check would call every new frame late, for good."""
+    from shoe_floor_ros.core.interfaces import StampedWrench
+    from shoe_floor_ros.core.pairing import StampPairer
+
+    s = StampSync(SyncConfig(buffer_depth=8))
+    pairer: StampPairer[str] = StampPairer(history=8)
+    for k in range(20):                                     # fills every ring
+        t = T0_NS + k * PERIOD_NS
+        feed_partners(s, t)
+        s.add_psecr(t, f"a{k}")
+        pairer.add_item(t, f"a{k}")
+        pairer.add_wrench(StampedWrench(t, 0.0, 0.0, 600.0))
+    got, paired = [], []
+    for k in range(5):
+        t = T0_NS - 10_000 * MS + k * PERIOD_NS
+        w = StampedWrench(t, 0.0, 0.0, 600.0)
+        if partners_first:
+            got += feed_partners(s, t) + s.add_psecr(t, f"b{k}")
+            paired += pairer.add_wrench(w) + pairer.add_item(t, f"b{k}")
+        else:
+            got += s.add_psecr(t, f"b{k}") + feed_partners(s, t)
+            paired += pairer.add_item(t, f"b{k}") + pairer.add_wrench(w)
+    assert [m.psecr for m in got] == [f"b{k}" for k in range(5)]
+    assert [item for _, item, _ in paired] == [f"b{k}" for k in range(5)]
+    assert s.counters.resets == 1 and s.counters.late == 0

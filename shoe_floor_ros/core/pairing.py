@@ -32,6 +32,12 @@ P = TypeVar("P")
 F = TypeVar("F")
 
 
+#: a stamp this far behind what a stream already delivered is a restart (replay looped, device
+#: reconnected, clock stepped), not reordering: the matcher forgets everything and starts over
+#: (else the newer stamps it holds would reject or outlive every new sample for good)
+RESET_BACKWARD_NS = 1_000_000_000
+
+
 class StampRing(Generic[T]):
     """At most ``depth`` samples sorted by key; the lowest key leaves first when full."""
 
@@ -46,7 +52,11 @@ class StampRing(Generic[T]):
         return len(self.keys)
 
     def add(self, key: int, item: T) -> bool:
-        """File a sample (after any of the same key); True if the ring was full and lost one."""
+        """File a sample (after any of the same key); True if the ring was full and lost one.
+        A key more than :data:`RESET_BACKWARD_NS` behind the newest is a restart: the ring is
+        emptied first (else, full, it would drop every new sample as its lowest key)."""
+        if self.keys and key < self.keys[-1] - RESET_BACKWARD_NS:
+            self.clear()
         i = bisect.bisect_right(self.keys, key)
         self.keys.insert(i, key)
         self.items.insert(i, item)
@@ -133,6 +143,7 @@ class MatchCounters:
     unmatched: int = 0          # given up: a partner stream passed it without a match
     late: int = 0               # in_order: a trigger at or before the last output / last pending
     overflow: int = 0           # the oldest waiting trigger gave way to a new one
+    resets: int = 0             # a stream's stamps jumped back by more than RESET_BACKWARD_NS
     filed: dict[str, int] = field(default_factory=dict)
 
 
@@ -152,17 +163,31 @@ class TriggerMatcher(Generic[T, P]):
     def pending(self) -> int:
         return len(self._pending)
 
+    def reset(self) -> None:
+        """Forget every sample and waiting trigger (a stream restarted); counted in ``resets``."""
+        for ring in self.rings.values():
+            ring.clear()
+        self._pending.clear()
+        self._last_out = None
+        self.counters.resets += 1
+
     def add_partner(self, stream: str, stamp_ns: int, item: P) -> list[Match[T, P]]:
         """File a partner sample; returns the triggers now complete."""
         if stream not in self.rings:
             raise KeyError(f"unknown stream {stream!r}")
-        self.rings[stream].add(int(stamp_ns), item)
+        ring = self.rings[stream]
+        if ring.keys and int(stamp_ns) < ring.keys[-1] - RESET_BACKWARD_NS:
+            self.reset()
+        ring.add(int(stamp_ns), item)
         self.counters.filed[stream] = self.counters.filed.get(stream, 0) + 1
         return self._drain()
 
     def add_trigger(self, stamp_ns: int, item: T) -> list[Match[T, P]]:
         """Offer a trigger sample; returns the triggers now complete (it, if its partners are in)."""
         stamp = int(stamp_ns)
+        newest = self._pending[-1][0] if self._pending else self._last_out
+        if newest is not None and stamp < newest - RESET_BACKWARD_NS:
+            self.reset()
         if self.policy.in_order:
             last_pending = self._pending[-1][0] if self._pending else None
             if (self._last_out is not None and stamp <= self._last_out) or (

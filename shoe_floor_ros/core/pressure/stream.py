@@ -100,7 +100,7 @@ class FootPressure:
         return {"published": self.published, "bad_frames": self.bad_frames,
                 "no_contact": self.no_contact, "stance_contours": self.stance_contours,
                 "matched": c.matched, "unmatched": c.unmatched, "late": c.late,
-                "overflow": c.overflow, "pending": self.sync.pending}
+                "overflow": c.overflow, "resets": c.resets, "pending": self.sync.pending}
 
 
 __all__ = ["FootPressure", "PressureStreamConfig", "Wrench3"]
