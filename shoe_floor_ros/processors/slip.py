@@ -172,9 +172,10 @@ class SlipProcessor(Processor):
     def reconfigure(self, changed: dict[str, tuple[Any, Any]]) -> None:
         self.core.reconfigure()
         if self.fused is not None:
-            if self.fused_samples is not None:
+            if self.fused_samples:
                 # a floor change mid-record: the samples so far go through the streaming
-                # detector (their alerts still at flush), which then takes the rest one by one
+                # detector (their alerts still at flush), which then takes the rest one by one;
+                # a change before the first wrench leaves the one compiled pass at flush
                 for w in self.fused_samples:
                     self._fused_pending += self.fused.update(*w)
                 self.fused_samples = None

@@ -77,9 +77,10 @@ class SlipStage(ProcessorStage):
         outs = self.proc.flush()
         stamps = np.frombuffer(self._wrench_ns, dtype=np.int64)
         order = np.argsort(stamps, kind="stable")
-        for t, a in outs:
-            k = int(np.searchsorted(stamps[order], a.decided_ns)) if len(stamps) else 0
-            found = k < len(stamps) and stamps[order[k]] == a.decided_ns
+        sorted_ns = stamps[order]
+        ks = np.searchsorted(sorted_ns, np.array([a.decided_ns for _, a in outs], dtype=np.int64))
+        for (t, a), k in zip(outs, ks.tolist(), strict=True):
+            found = k < len(stamps) and sorted_ns[k] == a.decided_ns
             self.record(t, a)
             self._emit_one(t, a, self._wrench_log_ns[order[k]] if found else a.decided_ns)
         self._wrench_ns, self._wrench_log_ns = array("q"), array("q")
