@@ -222,3 +222,17 @@ def test_empty_psecr_frame_and_no_split() -> None:
     finite_field(r)
     exact_total(r, case.forces.normal_force_n)
     assert r.used_units == 0 and r.notes
+
+
+@pytest.mark.parametrize("use_numba", [True, False])
+@pytest.mark.parametrize("short", ["status", "unit_x_m", "section_index"])
+def test_psecr_arrays_of_different_lengths(short: str, use_numba: bool) -> None:
+    """A caller's frame whose per-unit arrays disagree in length (the message decoders check
+    it; the estimator API must too: the numba kernel indexes them without bounds checks)."""
+    case = synthetic_case(0.46)
+    ps = dataclasses.replace(case.psecr, **{short: getattr(case.psecr, short)[:-3]})
+    est = PressureEstimator(dataclasses.replace(PressureEstimator().cfg, use_numba=use_numba))
+    r = est.estimate(case.polygon, case.forces, ps, 0.46, grid=case.truth.grid)
+    finite_field(r)
+    assert not r.valid and r.flags & PressureFlags.BAD_INPUT
+    assert "different lengths" in r.notes[0]

@@ -225,6 +225,12 @@ class PressureEstimator:
             self.reset()
             return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
                                  "normal force below the contact threshold")
+        n_units = len(psecr.force_n)
+        if not (len(psecr.status) == len(psecr.unit_x_m) == len(psecr.unit_y_m)
+                == len(psecr.section_index) == n_units):
+            # the kernel indexes the arrays by unit without bounds checks
+            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                                 "PSECR arrays of different lengths")
         if cfg.use_numba:
             return self._estimate_nb(polygon, forces, psecr, flags, src, grid)
         if len(polygon.x_m) and not (np.all(np.isfinite(polygon.x_m))
