@@ -92,7 +92,9 @@ def bag_floor(bag: str | Path) -> tuple[FloorCondition | None, str, list[tuple[i
         if TOPIC in r.topics:
             for m in r.messages([TOPIC]):
                 try:
-                    log.add(*floor_from_msg(r.decode(m)))
+                    # scheduled by the bag's log time, the clock the analysis replays on (a
+                    # re-timed or imported bag's header stamps may be on another time base)
+                    log.add(m.log_time_ns, floor_from_msg(r.decode(m))[1])
                 except ValueError:
                     continue           # a non-finite COF: not a floor (counted nowhere else)
     if meta is not None:
