@@ -41,8 +41,9 @@ def ns_to_s(ns: int) -> float:
 def format_stamp_s(ns: int) -> str:
     """Integer nanoseconds as exact decimal seconds (``1765752000.123456789``) for log lines: no
     float rounding, so a reader parsing the line gets the stamp back to the nanosecond."""
-    sec, nsec = divmod(int(ns), NS_PER_S)
-    return f"{sec}.{nsec:09d}"
+    sign = "-" if ns < 0 else ""
+    sec, nsec = divmod(abs(int(ns)), NS_PER_S)
+    return f"{sign}{sec}.{nsec:09d}"
 
 
 class RosTime(Protocol):
