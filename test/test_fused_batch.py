@@ -49,8 +49,7 @@ def test_record_equals_streaming_on_bags(name: str) -> None:
     arrays = _wrenches(name)
     n = sum(_same(FusedConfig(mus, muk, **extra), *arrays)
             for mus, muk in ((1.05, 0.75), (0.12, 0.1), (0.3, 0.25)) for extra in VARIANTS)
-    if name.endswith("soap"):
-        assert n > 0                        # the soap bags alert at their floor's COF
+    assert n > 0                            # every bag alerts at one of these COFs at least
 
 
 def test_record_equals_streaming_on_noisy_stream_with_bad_samples() -> None:

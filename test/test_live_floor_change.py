@@ -151,7 +151,7 @@ def test_floor_set_mid_stream_applies_from_the_next_stance_and_is_recorded(
     with (an / "alerts.csv").open() as fh:
         offline_us = [round(float(r["stamp_s"]) * 1e6) for r in csv.DictReader(fh)
                       if r["emitter"] == "rcof_monitor"]
-    assert offline_us == [t // 1000 for t in trig]             # the live RCOF alerts, stance 1 only
+    assert offline_us == [round(t / 1000) for t in trig]             # the live RCOF alerts, stance 1 only
     report = (an / "report.html").read_text()
     assert "from the start: dry (mu_s 1.05, mu_k 0.75)" in report
     assert "custom (mu_s 0.2, mu_k 0.15) (/left/slip_predictor: parameter set" in report

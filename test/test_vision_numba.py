@@ -56,6 +56,7 @@ def test_pipeline_with_and_without_numba_loops_agree() -> None:
     frames = walking_sequence(10, seed=5)
     fast = VisionPipeline(config=VisionConfig())
     ref = VisionPipeline(config=VisionConfig(dots=DotConfig(use_numba=False)))
+    valid = dots = 0
     for k, (img, _) in enumerate(frames):
         a, b = fast.process(img, k * 8_928_571), ref.process(img, k * 8_928_571)
         assert (a.valid, a.reason, a.landmarks_found, a.n_blobs) == (b.valid, b.reason,
@@ -64,4 +65,7 @@ def test_pipeline_with_and_without_numba_loops_agree() -> None:
         assert np.allclose(a.dot_px, b.dot_px, rtol=0, atol=CENTROID_ATOL_PX)
         assert np.allclose(a.contour_px, b.contour_px, rtol=0, atol=1e-3)
         assert a.slip_area_fraction == b.slip_area_fraction
+        valid += int(a.valid)
+        dots += len(a.dot_ids)
     assert sum(fast.step_s.values()) > 0 and set(fast.step_s) >= {"contour", "blobs", "dots"}
+    assert valid >= len(frames) // 2 and dots > 0      # the comparison saw real dots
