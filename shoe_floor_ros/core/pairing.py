@@ -199,6 +199,7 @@ class TriggerMatcher(Generic[T, P]):
         if len(self._pending) > self.policy.max_pending:
             self._pending.popleft()
             self.counters.overflow += 1
+            out += self._drain()        # in order, the ones behind the evicted head may be ready
         return out
 
     def _try(self, stamp: int) -> dict[str, P] | None:

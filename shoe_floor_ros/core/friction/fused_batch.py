@@ -299,6 +299,9 @@ def detect_record(det: FusedSlipDetector, stamps_ns: np.ndarray, fx_n: np.ndarra
     c = det.cfg
     if det.counters.samples or det.counters.bad_input or det.sequence:
         raise ValueError("detect_record needs a fresh detector")
+    if det.on_candidate is not None:
+        raise ValueError("detect_record does not call on_candidate (gate fitting): feed the "
+                         "samples one by one with FusedSlipDetector.update")
     prm = np.array([c.gate_n, c.margin, c.margin_learned, c.flat_tol, c.rise_tol, c.curv_tol,
                     c.drop_min, c.fz_change_min, c.term_drop, c.partial_ratio, c.learn_rate,
                     c.unloading_fraction, c.gate_threshold], dtype=np.float64)

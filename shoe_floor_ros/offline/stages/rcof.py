@@ -147,8 +147,8 @@ class RcofFootStage(ProcessorStage):
                                     dataclasses.replace(self.cfg, available_cof=c), "offline")
                   for _, c in cofs}
         same = {c: {s.step_index: s for s in a.steps} for c, a in by_cof.items()}
-        steps = [same[[c for from_ns, c in cofs if from_ns <= s.heel_strike_ns][-1]][s.step_index]
-                 for s in rec.steps]
+        steps = [same[[c for from_ns, c in cofs if from_ns <= s.heel_strike_ns][-1]].get(
+                     s.step_index, s) for s in rec.steps]
         return dataclasses.replace(rec, steps=steps)
 
 
