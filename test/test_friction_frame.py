@@ -110,3 +110,39 @@ def test_compiled_predictor_alerts_equal_numpy_reference() -> None:
             got += [(a.type, a.stamp_ns, a.source, a.sequence) for a in al]
         alerts[backend] = got
     assert alerts["numba"] and alerts["numba"] == alerts["numpy"]
+
+
+@pytest.mark.parametrize("relaxation,collective", [(1.3, True), (1.9, True), (0.6, False),
+                                                   (1.0, False)])
+def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective: bool) -> None:
+    """The compiled sweep skips beams that provably stay stuck (solver_numba.solve_increment);
+    over a stance and over the paper's ramp the iterates are the reference's bit for bit, at
+    relaxations that move a beam's own last step into its bound (|1 - omega|) both ways."""
+    from shoe_floor_ros.core.friction import solver_numba, solver_numpy
+
+    cfg = FrictionSolverConfig(relaxation=relaxation, collective=collective)
+    for f, fx, fy in _frames()[:9]:
+        net = build_network(f, HARD_SOLE)
+        if net.n_beams < 2 or abs(complex(fx, fy)) >= MU * net.total_normal_n:
+            continue
+        out = []
+        for kern in (solver_numba, solver_numpy):
+            px = np.zeros(net.n_beams)
+            py = np.zeros(net.n_beams)
+            r = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index, net.kb_n_per_m,
+                                net.ke_n_per_m, 0.0, 0.0, fx, fy, 4, MU, relaxation,
+                                cfg.tolerance_for(abs(complex(fx, fy)),
+                                                  MU * net.total_normal_n, net.n_beams),
+                                cfg.max_iterations, collective)
+            out.append((r, px, py))
+        (ra, pxa, pya), (rb, pxb, pyb) = out
+        assert ra == rb and np.array_equal(pxa, pxb) and np.array_equal(pya, pyb)
+    sa = StatefulFrictionSolver(FrictionSolverConfig(relaxation=relaxation, collective=collective))
+    sb = StatefulFrictionSolver(FrictionSolverConfig(relaxation=relaxation, collective=collective,
+                                                     backend="numpy"))
+    for f, fx, fy in _frames():
+        net = build_network(f, HARD_SOLE)
+        ra, rb = sa.step(net, fx, fy, MU), sb.step(net, fx, fy, MU)
+        assert ra.iterations == rb.iterations
+        assert np.array_equal(ra.friction_x_n, rb.friction_x_n)
+        assert np.array_equal(ra.deflection_y_m, rb.deflection_y_m)

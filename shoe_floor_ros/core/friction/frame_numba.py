@@ -6,11 +6,12 @@ the ``numba`` backend, compiled, so a frame costs one call for the beams and one
 - :func:`build_beams`: the beams of a pressure field (cells inside the contact, row-major, f_z^i
   = max(p, 0) c^2, 4-neighbour CSR lists in the order +x, -x, +y, -y); its NumPy reference is
   :func:`~shoe_floor_ros.core.friction.network.build_network`;
-- :func:`stateful_step`: carried deflections by cell key, the load increments
-  (:func:`.solver_numba.solve_ramp`), the state from the tips and the stored state for the next
-  frame; its NumPy reference is the same solver with ``backend="numpy"`` (``_carried``,
-  ``_state_from_tips``, ``_store``). The balance correction after it stays in Python
-  (``solver._rebalance``: its ``math.hypot`` is CPython's, which libm's differs from in the last bit).
+- :func:`stateful_step`: carried deflections by cell key (one merge walk: the beams come in key
+  order), the load increments (:func:`.solver_numba.solve_ramp`), the state from the tips, the
+  stored state for the next frame and the balance-corrected friction; its NumPy reference is
+  the same solver with ``backend="numpy"`` (``_carried``, ``_state_from_tips``, ``_store``,
+  ``_rebalance``). Whether the correction applies is decided in Python
+  (``solver._rebalances`` on CPython's ``math.hypot``, which libm's differs from in the last bit).
 
 Both agree with their references bit for bit (``test/test_friction_frame.py``): the sums are
 NumPy's pairwise ones (:func:`pairwise_sum`), the rest the same operations in the same order.
@@ -29,7 +30,7 @@ from shoe_floor_ros.core.friction.solver_numba import solve_ramp
 KEY_OFFSET = 1 << 20          # = network._KEY_OFFSET (cell keys in the contact frame)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def build_beams(values: np.ndarray, mask: np.ndarray, origin_x_m: float, origin_y_m: float,
                 c: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                    np.ndarray, np.ndarray, bool]:
@@ -81,19 +82,20 @@ def build_beams(values: np.ndarray, mask: np.ndarray, origin_x_m: float, origin_
     return ixs, iys, x, y, fz, indptr, nbr[:m].copy(), finite
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def cell_keys(x_m: np.ndarray, y_m: np.ndarray, c: float) -> np.ndarray:
-    """Cell keys in the contact frame (``BeamNetwork.keys``)."""
+    """Cell keys in the contact frame (``BeamNetwork.keys``: y-major, so the row-major beams of
+    :func:`build_beams` come in increasing key order)."""
     n = x_m.shape[0]
     keys = np.empty(n, dtype=np.int64)
     for i in range(n):
         kx = np.int64(math.floor(x_m[i] / c)) + KEY_OFFSET
         ky = np.int64(math.floor(y_m[i] / c)) + KEY_OFFSET
-        keys[i] = kx * (2 * KEY_OFFSET) + ky
+        keys[i] = ky * (2 * KEY_OFFSET) + kx
     return keys
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _block_sum(a: np.ndarray, lo: int, n: int) -> float:
     """NumPy's leaf of the pairwise sum (n <= 128): sequential below 8, else 8 lanes."""
     if n < 8:
@@ -122,7 +124,7 @@ def _block_sum(a: np.ndarray, lo: int, n: int) -> float:
     return res
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:
     """``a[lo:lo + n].sum()`` as NumPy sums a contiguous float64 array (halves split at a
     multiple of 8 down to blocks of <= 128, :func:`_block_sum`), so this module's sums are bit
@@ -161,7 +163,7 @@ def pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def state_from_tips(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarray,
                     nbr: np.ndarray, kb: float, ke: float, fx: float, fy: float, mu: float,
                     tol_n: float) -> tuple[Any, ...]:
@@ -196,15 +198,51 @@ def state_from_tips(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.n
         ffx[i] = -rx * scale
         ffy[i] = -ry * scale
         stick[i] = rn < cap - 10.0 * tol_n
-        if stick[i]:
-            margin[i] = cap - math.hypot(ffx[i], ffy[i])
+        if stick[i]:                       # scale 1: |f_f| = hypot(-rx, -ry) = rn, bit for bit
+            margin[i] = cap - rn
     dx_n = fx - pairwise_sum(ffx, 0, n)
     dy_n = fy - pairwise_sum(ffy, 0, n)
     return ffx, ffy, dxm, dym, stick, pairwise_sum(caps, 0, n), dx_n, dy_n, margin, \
         pairwise_sum(margin, 0, n)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
+def carry_sorted(keys: np.ndarray, prev_keys: np.ndarray, prev_dx: np.ndarray,
+                 prev_dy: np.ndarray, carry: bool, px: np.ndarray, py: np.ndarray) -> bool:
+    """With ``carry``, tips ``-delta`` of the beams whose key is in ``prev_keys`` (sorted) into
+    ``px, py`` (which hold 0 elsewhere), as ``np.searchsorted(prev_keys, keys)`` finds them
+    (``solver.StatefulFrictionSolver._carried``). Returns whether
+    ``keys`` are increasing (always for :func:`build_beams`' beams, then one merge walk; else a
+    search per beam)."""
+    n = keys.shape[0]
+    m = prev_keys.shape[0]
+    ordered = True
+    for i in range(1, n):
+        if keys[i] < keys[i - 1]:
+            ordered = False
+            break
+    if m == 0 or not carry:
+        return ordered
+    if ordered:
+        p = 0
+        for i in range(n):
+            while p < m and prev_keys[p] < keys[i]:
+                p += 1
+            q = min(p, m - 1)
+            if prev_keys[q] == keys[i]:
+                px[i] = -prev_dx[q]            # root at 0: tip = root - delta
+                py[i] = -prev_dy[q]
+        return True
+    pos = np.searchsorted(prev_keys, keys)
+    for i in range(n):
+        q = min(max(pos[i], 0), m - 1)
+        if prev_keys[q] == keys[i]:
+            px[i] = -prev_dx[q]
+            py[i] = -prev_dy[q]
+    return False
+
+
+@njit(cache=True, nogil=True)
 def stateful_step(fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, x_m: np.ndarray,
                   y_m: np.ndarray, c: float, kb: float, ke: float, prev_keys: np.ndarray,
                   prev_dx: np.ndarray, prev_dy: np.ndarray, carry: bool, f0x: float, f0y: float,
@@ -213,24 +251,31 @@ def stateful_step(fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, x_m: np.n
     """One frame from the carried state (a beam new to the contact starts undeformed).
 
     Returns :func:`state_from_tips`'s ten values, then (sweeps, last error, unconverged
-    increments, sorted keys, their delta x, delta y): the last three are the state to carry
-    into the next frame."""
+    increments, sorted keys, their delta x, delta y: the state to carry into the next frame),
+    then the friction with the balance correction applied (``solver._rebalance``'s arrays, or
+    the uncorrected ones when there is no stick margin): the caller, which decides whether the
+    correction applies with CPython's ``math.hypot``, picks one of the two."""
     n = fz.shape[0]
     keys = cell_keys(x_m, y_m, c)
     px = np.zeros(n)
     py = np.zeros(n)
-    m = prev_keys.shape[0]
-    if carry and m > 0:
-        pos = np.searchsorted(prev_keys, keys)
-        for i in range(n):
-            p = min(max(pos[i], 0), m - 1)
-            if prev_keys[p] == keys[i]:
-                px[i] = -prev_dx[p]            # root at 0: tip = root - delta
-                py[i] = -prev_dy[p]
+    ordered = carry_sorted(keys, prev_keys, prev_dx, prev_dy, carry, px, py)
     it, err, unconv = solve_ramp(px, py, fz, indptr, nbr, kb, ke, f0x, f0y, fx, fy, n_steps, mu,
                                  omega, tol_n, max_iter, collective)
     ffx, ffy, dxm, dym, stick, cap_sum, dx_n, dy_n, margin, total_margin = state_from_tips(
         px, py, fz, indptr, nbr, kb, ke, fx, fy, mu, tol_n)
-    order = np.argsort(keys, kind="mergesort")
+    bfx, bfy = ffx, ffy
+    if total_margin > 0.0:
+        bfx = np.empty(n)
+        bfy = np.empty(n)
+        for i in range(n):
+            w = margin[i] / total_margin
+            bfx[i] = ffx[i] + dx_n * w
+            bfy[i] = ffy[i] + dy_n * w
+    if ordered:
+        skeys, sdx, sdy = keys, dxm.copy(), dym.copy()
+    else:
+        order = np.argsort(keys, kind="mergesort")
+        skeys, sdx, sdy = keys[order], dxm[order], dym[order]
     return (ffx, ffy, dxm, dym, stick, cap_sum, dx_n, dy_n, margin, total_margin, it, err, unconv,
-            keys[order], dxm[order], dym[order])
+            skeys, sdx, sdy, bfx, bfy)

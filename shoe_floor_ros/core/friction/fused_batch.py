@@ -39,7 +39,7 @@ def rcof_column(fx_n: np.ndarray, fy_n: np.ndarray, fz_n: np.ndarray,
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _median_upper(a: np.ndarray, n: int) -> float:
     """``sorted(a[:n])[n // 2]``."""
     s = np.sort(a[:n])
@@ -47,7 +47,7 @@ def _median_upper(a: np.ndarray, n: int) -> float:
     return mid
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _bend(rs: np.ndarray, lo: int, n: int) -> float:
     """max |r_i - chord_i| over the inner samples of the window ``rs[lo:lo + n]`` (0 if none)."""
     best = 0.0
@@ -62,7 +62,7 @@ def _bend(rs: np.ndarray, lo: int, n: int) -> float:
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _window_stats(win_r: np.ndarray, win_f: np.ndarray, wn: int, window: int
                   ) -> tuple[int, int, float, float, float, float]:
     """(first index, count, sum of r, sum of F_z, max F_z, min F_z) over the last ``window``
@@ -80,7 +80,7 @@ def _window_stats(win_r: np.ndarray, win_f: np.ndarray, wn: int, window: int
     return lo, wn - lo, sr, sf, fmax, fmin
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fused_batch(stamps: np.ndarray, fx: np.ndarray, fy: np.ndarray, fz: np.ndarray,
                 rc: np.ndarray, prm: np.ndarray, iprm: np.ndarray, gate: np.ndarray,
                 mu_hat: float) -> tuple[Any, ...]:

@@ -46,11 +46,12 @@ class BeamNetwork:
         return float(self.fz_n.sum())
 
     def keys(self) -> np.ndarray:
-        """Cell keys in the contact frame (same cell -> same key across frames of equal c)."""
+        """Cell keys in the contact frame (same cell -> same key across frames of equal c);
+        y-major, so the row-major beams of :func:`build_network` come in increasing key order."""
         c = self.grid.cell_size_m
         kx = np.floor(self.x_m / c).astype(np.int64) + _KEY_OFFSET
         ky = np.floor(self.y_m / c).astype(np.int64) + _KEY_OFFSET
-        return kx * (2 * _KEY_OFFSET) + ky
+        return ky * (2 * _KEY_OFFSET) + kx
 
     def to_grid(self, values: np.ndarray, fill: float = 0.0) -> np.ndarray:
         """Scatter per-beam ``values`` into a ``(ny, nx)`` array of the beam grid."""

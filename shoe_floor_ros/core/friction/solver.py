@@ -182,6 +182,11 @@ def _state_from_tips(net: BeamNetwork, px: np.ndarray, py: np.ndarray, fx: float
                           iterations, residual, converged)
 
 
+def _rebalances(residual: float, total_margin: float) -> bool:
+    """Whether :func:`_rebalance` corrects: a residual to put back, within half the margin."""
+    return residual > 0.0 and 2.0 * residual <= total_margin
+
+
 def _rebalance(ffx: np.ndarray, ffy: np.ndarray, dx_n: float, dy_n: float, margin: np.ndarray,
                total_margin: float) -> tuple[np.ndarray, np.ndarray, float]:
     """What the cone projection of not fully converged beams took off the balance
@@ -189,7 +194,7 @@ def _rebalance(ffx: np.ndarray, ffy: np.ndarray, dx_n: float, dy_n: float, margi
     ``margin`` to the cone (at most half of it), so sum f_f = F_f holds to round-off and the cone
     still holds. Returns the friction and the residual |F_f - sum f_f| before it."""
     residual = math.hypot(dx_n, dy_n)
-    if residual > 0.0 and 2.0 * residual <= total_margin:
+    if _rebalances(residual, total_margin):
         w = margin / total_margin
         ffx = ffx + dx_n * w
         ffy = ffy + dy_n * w
@@ -283,13 +288,14 @@ class StatefulFrictionSolver:
     def _step_compiled(self, net: BeamNetwork, fx_n: float, fy_n: float, mu: float,
                        tol: float) -> FrictionResult:
         """:meth:`step` after the global-slip test, in one compiled call (:mod:`.frame_numba`:
-        carry, increments, state from the tips, stored state); the balance correction
-        (:func:`_rebalance`) stays here, as its ``math.hypot`` is CPython's, not libm's."""
+        carry, increments, state from the tips, stored state, the balance-corrected friction);
+        whether the correction applies is decided here as :func:`_rebalance` does, with
+        CPython's ``math.hypot`` (libm's differs from it in the last bit)."""
         cfg = self.cfg
         c = net.grid.cell_size_m
         carry = bool(self._keys.size) and abs(c - self._cell_size_m) < 1e-12
-        (ffx, ffy, dxm, dym, stick, cap, dx_n, dy_n, margin, total_margin, it, _err, unconv, keys,
-         sdx, sdy) = frame_numba.stateful_step(
+        (ffx, ffy, dxm, dym, stick, cap, dx_n, dy_n, _margin, total_margin, it, _err, unconv,
+         keys, sdx, sdy, bfx, bfy) = frame_numba.stateful_step(
             net.fz_n, net.nb_indptr, net.nb_index, net.x_m, net.y_m, c, net.kb_n_per_m,
             net.ke_n_per_m, self._keys, self._dx, self._dy, carry, self._f_prev[0],
             self._f_prev[1], fx_n, fy_n, cfg.substeps, mu, cfg.relaxation, tol,
@@ -297,7 +303,9 @@ class StatefulFrictionSolver:
         self._keys, self._dx, self._dy = keys, sdx, sdy
         self._f_prev = (fx_n, fy_n)
         self._cell_size_m = c
-        ffx, ffy, residual = _rebalance(ffx, ffy, dx_n, dy_n, margin, total_margin)
+        residual = math.hypot(dx_n, dy_n)
+        if _rebalances(residual, total_margin):
+            ffx, ffy = bfx, bfy
         return FrictionResult(net, ffx, ffy, dxm, dym, stick, False, fx_n, fy_n, float(cap), mu,
                               int(it), residual, unconv == 0)
 

@@ -1,8 +1,11 @@
-"""Numba kernel of the beam-spring solver (SFI Algorithm 1), ``@njit(cache=True)``.
+"""Numba kernel of the beam-spring solver (SFI Algorithm 1), ``@njit(cache=True, nogil=True)``.
 
 Statement for statement the algorithm of :mod:`.solver_numpy` (the plain reference, see its
-docstring for the formulation): the same functions, compiled. A test
-(``test/test_friction_core.py::test_numba_matches_numpy_reference``) keeps them agreeing to 1e-9.
+docstring for the formulation): the same functions, compiled, except that
+:func:`solve_increment` skips the beams that provably stay stuck (exact: the same iterates bit
+for bit, see its docstring). Tests keep them agreeing: to 1e-9
+(``test/test_friction_core.py::test_numba_matches_numpy_reference``) and bit for bit over
+stateful sequences (``test/test_friction_frame.py``).
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap: np.ndarray,
            indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float, fx: float, fy: float) -> float:
     """Incremental potential E(p) of one load increment (see the module docstring)."""
@@ -42,11 +45,12 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
     return e
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
                     cap: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
-                    fx: float, fy: float, in_s: np.ndarray) -> None:
-    """Move all slipping beams by one common vector t (Newton step along that mode)."""
+                    fx: float, fy: float, in_s: np.ndarray) -> bool:
+    """Move all slipping beams by one common vector t (Newton step along that mode). Returns
+    whether it wrote ``px, py`` (a rejected step's +t -t need not give back the same bits)."""
     n = px.shape[0]
     n_s = 0
     for i in range(n):
@@ -58,7 +62,7 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         else:
             in_s[i] = 0
     if 2 * n_s < n or n_s == n:                 # rigid mode only matters when most slip
-        return
+        return False
     sx = 0.0
     sy = 0.0
     for i in range(n):
@@ -87,7 +91,7 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         gy += ry - cap[i] * dy / s
     d = kb * n_s * (1.0 - n_s / n) + ke * e_st
     if not d > 0.0:
-        return
+        return False
     tx = gx / d
     ty = gy / d
     e0 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
@@ -98,16 +102,17 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
                 py[i] += ty
         e1 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
         if e1 < e0:
-            return
+            return True
         for i in range(n):
             if in_s[i] == 1:
                 px[i] -= tx
                 py[i] -= ty
         tx *= 0.5
         ty *= 0.5
+    return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
                     fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
                     fx: float, fy: float, mu: float, omega: float, tol_n: float, max_iter: int,
@@ -115,6 +120,18 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
     """One load increment at total friction (fx, fy), from reference tips (prx, pry).
 
     Updates ``px, py`` in place; returns (sweeps, last sweep's max K_i |dp^i| [N]).
+
+    The reference's sweeps, with shortcuts that leave every value bit for bit the same: the
+    sum of the tips for the next sweep's U and the count of slipping beams that the collective
+    step starts with are taken in the sweep (same order, same values; the step is called only
+    when it would not return at once), and a beam is skipped while it provably stays stuck.
+    A beam that stuck at its last update (p^i = p_ref^i, ``dn`` inside the cone by
+    ``tau cap - dn``) sticks again while what moved since cannot have used up that slack: its
+    q - p_ref changes by at most tau (k_b |dU| + k_e sum_j |dp^j|) + |1 - omega| |its own last
+    move| (q = p + tau r, r's own term -K_i dp^i), bounded with the path lengths of U and of
+    its neighbours since (``upath``, ``nq``). It is skipped while that bound plus a rounding
+    allowance far above the arithmetic's (1e-9 of its cone; (1e-10 + 1e-14 N) x the positions'
+    scale) stays below the slack: its update would have left p^i = p_ref^i, moving nothing.
     """
     n = px.shape[0]
     cap = np.empty(n)
@@ -126,25 +143,46 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
     for i in range(n):
         kks[i] = kb * (1.0 - 1.0 / n) + ke * (indptr[i + 1] - indptr[i])
         taus[i] = omega / kks[i] if kks[i] > 0.0 else 0.0
+    # skipping provably stuck beams (see above): beam i is skipped while
+    # thr_i > kbg upath + keg nq_i + allowance, thr_i = its slack / tau_i + those terms then
+    kbg = kb * (1.0 + 1e-12)
+    keg = ke * (1.0 + 1e-12)
+    wmv = abs(1.0 - omega) * (1.0 + 1e-12)
+    thr = np.full(n, -np.inf)
+    nq = np.zeros(n)                   # path length of beam i's neighbours this increment
+    upath = 0.0                        # ... of U
+    pmax = 0.0
+    for i in range(n):
+        pmax = max(pmax, abs(px[i]), abs(py[i]))
+    pmax += (abs(fx) + abs(fy)) / (n * kb)
+    eps_w = (kb + 4.0 * ke) * (1e-10 + 1e-14 * n)
     err = 0.0
     it = 0
+    sx = 0.0
+    sy = 0.0
+    for i in range(n):
+        sx += px[i]
+        sy += py[i]
     while it < max_iter:
         it += 1
-        sx = 0.0
-        sy = 0.0
-        for i in range(n):
-            sx += px[i]
-            sy += py[i]
         ux = sx / n - fx / (n * kb)
         uy = sy / n - fy / (n * kb)
+        sx = 0.0
+        sy = 0.0
         err = 0.0
+        n_s = 0                        # beams off their reference after the sweep
+        allowance = eps_w * (pmax + n * upath)   # |positions| <= pmax + total path
         for i in range(n):
             kk = kks[i]
-            if not kk > 0.0:
+            if not kk > 0.0 or thr[i] > kbg * upath + keg * nq[i] + allowance:
+                sx += px[i]            # unchanged, at its reference
+                sy += py[i]
                 continue
+            lo = indptr[i]
+            hi = indptr[i + 1]
             rx = kb * (ux - px[i])
             ry = kb * (uy - py[i])
-            for k in range(indptr[i], indptr[i + 1]):
+            for k in range(lo, hi):
                 j = nbr[k]
                 rx += ke * (px[j] - px[i])
                 ry += ke * (py[j] - py[i])
@@ -152,30 +190,54 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
             dx = px[i] + tau * rx - prx[i]
             dy = py[i] + tau * ry - pry[i]
             dn = math.sqrt(dx * dx + dy * dy)
-            if dn <= tau * cap[i]:
+            stick = dn <= tau * cap[i]
+            if stick:
                 nx_ = prx[i]
                 ny_ = pry[i]
             else:
                 scale = 1.0 - tau * cap[i] / dn
                 nx_ = prx[i] + dx * scale
                 ny_ = pry[i] + dy * scale
+                ox = nx_ - prx[i]
+                oy = ny_ - pry[i]
+                if ox * ox + oy * oy > 0.0:
+                    n_s += 1
             ddx = nx_ - px[i]
             ddy = ny_ - py[i]
-            step = kk * math.sqrt(ddx * ddx + ddy * ddy)
+            mv = math.sqrt(ddx * ddx + ddy * ddy)
+            step = kk * mv
             if step > err:
                 err = step
             px[i] = nx_
             py[i] = ny_
             ux += ddx / n
             uy += ddy / n
+            sx += nx_
+            sy += ny_
+            if stick:
+                thr[i] = (cap[i] * (1.0 - 1e-9) - (dn + wmv * mv) / tau
+                          + kbg * upath + keg * nq[i])
+            else:
+                thr[i] = -np.inf
+            if mv > 0.0:
+                upath += mv / n
+                for k in range(lo, hi):
+                    nq[nbr[k]] += mv
         if err <= tol_n:
             break
-        if collective:
-            collective_step(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy, in_s)
+        # the collective step returns at once unless most beams slip (2 n_s >= n, n_s < n)
+        if collective and 2 * n_s >= n and n_s != n and collective_step(
+                px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy, in_s):
+            thr[:] = -np.inf           # moved by the collective step: evaluate all again
+            sx = 0.0
+            sy = 0.0
+            for i in range(n):
+                sx += px[i]
+                sy += py[i]
     return it, err
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def solve_ramp(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarray,
                nbr: np.ndarray, kb: float, ke: float, f0x: float, f0y: float, f1x: float,
                f1y: float, n_steps: int, mu: float, omega: float, tol_n: float, max_iter: int,

@@ -1,7 +1,10 @@
 """Plain NumPy / Python-loop reference of the beam-spring solver (SFI Algorithm 1).
 
-The same algorithm, statement for statement, as :mod:`.solver_numba` (a test checks they agree
-to 1e-9); it is the baseline of ``shoe-floor bench friction``. Formulation (docs/friction.md):
+The same algorithm, statement for statement, as :mod:`.solver_numba` (tests check they agree:
+to 1e-9, and bit for bit over stateful sequences); it is the baseline of
+``shoe-floor bench friction``. (The compiled sweep skips the beams that provably stay stuck,
+which changes no value, see ``solver_numba.solve_increment``; this reference evaluates all.)
+Formulation (docs/friction.md):
 unknowns are the beam tip positions p^i on the floor; the rigid sole top (beam roots) sits at
 U = mean(p) - F_f / (N k_b), which makes sum_i f_f^i = F_f hold exactly (the paper's evenly
 distributed boundary force f_d^i). Non-friction force on tip i:
@@ -59,8 +62,9 @@ def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap
 
 def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
                     cap: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
-                    fx: float, fy: float, in_s: np.ndarray) -> None:
-    """Move all slipping beams by one common vector t (Newton step along that mode)."""
+                    fx: float, fy: float, in_s: np.ndarray) -> bool:
+    """Move all slipping beams by one common vector t (Newton step along that mode). Returns
+    whether it wrote ``px, py`` (a rejected step's +t -t need not give back the same bits)."""
     n = px.shape[0]
     n_s = 0
     for i in range(n):
@@ -72,7 +76,7 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         else:
             in_s[i] = 0
     if 2 * n_s < n or n_s == n:                 # rigid mode only matters when most slip
-        return
+        return False
     sx = 0.0
     sy = 0.0
     for i in range(n):
@@ -101,7 +105,7 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         gy += ry - cap[i] * dy / s
     d = kb * n_s * (1.0 - n_s / n) + ke * e_st
     if not d > 0.0:
-        return
+        return False
     tx = gx / d
     ty = gy / d
     e0 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
@@ -112,13 +116,14 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
                 py[i] += ty
         e1 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
         if e1 < e0:
-            return
+            return True
         for i in range(n):
             if in_s[i] == 1:
                 px[i] -= tx
                 py[i] -= ty
         tx *= 0.5
         ty *= 0.5
+    return True
 
 
 def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
