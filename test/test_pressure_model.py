@@ -23,9 +23,18 @@ from shoe_floor_ros.core.pressure.legendre import (
     fit_sections,
 )
 from shoe_floor_ros.core.pressure.lognormal import lognormal_pdf, mu_for_peak, peak_of
-from shoe_floor_ros.core.pressure.longitudinal_fit import longitudinal_residuals, residuals_nb
+from shoe_floor_ros.core.pressure.longitudinal_fit import (
+    decode_theta,
+    longitudinal_residuals,
+    residuals_nb,
+    residuals_terms_nb,
+)
 from shoe_floor_ros.core.pressure.model import evaluate_points
-from shoe_floor_ros.core.pressure.stance_contour import SoleOutlineConfig, stance_contour
+from shoe_floor_ros.core.pressure.stance_contour import (
+    SoleOutlineConfig,
+    outline_between,
+    stance_contour,
+)
 
 
 def ellipse(length: float = 0.26, half_width: float = 0.045, n: int = 80) -> ContactPolygon:
@@ -152,6 +161,34 @@ def test_numba_residuals_match_numpy_reference() -> None:
             assert np.allclose(a, b, rtol=1e-10, atol=1e-10)
 
 
+@pytest.mark.parametrize("qmax", [3.0, 0.0])
+def test_lm_residuals_with_reused_terms_are_bit_identical(qmax: float) -> None:
+    """The LM's residuals (logs once per frame, a perturbed theta reusing the current one's heel
+    or toe term) equal :func:`residuals_nb` bit for bit: the perturbation pattern of the
+    Jacobian, a theta that changes everything, points at and beyond both tips."""
+    rng = np.random.default_rng(11)
+    xk = np.array([-0.01, 0.0, 0.01, 0.05, 0.12, 0.2, 0.26, 0.27])
+    qk = rng.uniform(0, 5, xk.size)
+    xcol = np.concatenate([[0.0], np.linspace(0.0025, 0.2575, 52), [0.26, 0.3]])
+    wcol = (rng.uniform(size=xcol.size) > 0.1) * rng.integers(1, 4, xcol.size).astype(float)
+    reused = 0
+    for tie in (False, True):
+        for free in (np.array([0, 1, 2]), np.array([0, 2]), np.array([1])):
+            for _ in range(5):
+                base = rng.normal(0, 1, 3)
+                th = np.array([base, *(base + 1e-6 * np.eye(3)[j] for j in free),
+                               rng.normal(0, 1, 3), base])
+                args = (free, rng.normal(0, 1, 3), 0.26, 400.0, 300.0, xk, qk, qmax, xcol, wcol,
+                        0.12, 0.002, 0.05, 0.05, 1.2, tie, 0.04)
+                a = residuals_terms_nb(th, *args)
+                b = residuals_nb(th, *args)
+                assert a.tobytes() == b.tobytes()
+                mu = [decode_theta(*t, 0.26, 0.05, 1.2, tie, 0.04) for t in th]
+                reused += sum(m[2] == mu[0][2] and (m[0] == mu[0][0]) != (m[1] == mu[0][1])
+                              for m in mu[1:])
+    assert reused >= 20     # thetas that take one term from the first were among them
+
+
 def test_stance_contour_follows_the_stance_phase() -> None:
     cfg = SoleOutlineConfig()
     lengths = [stance_contour(cfg, s).length_m for s in (0.0, 0.12, 0.25, 0.5, 0.8, 1.0)]
@@ -163,6 +200,25 @@ def test_stance_contour_follows_the_stance_phase() -> None:
     for s in np.linspace(0, 1, 21):
         p = stance_contour(cfg, s)
         assert p.valid and np.min(p.x_m) == pytest.approx(0.0)
+
+
+@pytest.mark.parametrize("cfg", [SoleOutlineConfig(), SoleOutlineConfig(points_per_side=3),
+                                 SoleOutlineConfig(length_m=0.31, heel_round_m=0.2,
+                                                   toe_round_m=0.3, points_per_side=57)])
+def test_stance_contour_numba_is_bit_identical_to_numpy(cfg: SoleOutlineConfig) -> None:
+    """The numba outline (the per-frame default) equals its NumPy reference exactly, over the
+    stance, at the phase edges, outside [0, 1], NaN, and clipped ranges past the sole's tips."""
+    s_values = [*np.linspace(-0.2, 1.2, 141), cfg.flat_foot_from, cfg.heel_off_from,
+                np.nextafter(cfg.heel_off_from, 1.0), float("nan"), float("inf")]
+    polys = [(stance_contour(cfg, s), stance_contour(cfg, s, use_numba=False)) for s in s_values]
+    L = cfg.length_m
+    polys += [(outline_between(cfg, a, b), outline_between(cfg, a, b, use_numba=False))
+              for a, b in ((0.0, 0.0), (-0.01, L + 0.01), (0.1, 0.1 + 1e-300), (L, 0.0))]
+    for a, b in polys:
+        assert a.x_m.dtype == b.x_m.dtype == np.float64
+        assert a.x_m.tobytes() == b.x_m.tobytes() and a.y_m.tobytes() == b.y_m.tobytes()
+        assert (a.source, a.origin_in_shoe_x_m, a.origin_in_shoe_y_m, a.heading_in_shoe_rad) == (
+            b.source, b.origin_in_shoe_x_m, b.origin_in_shoe_y_m, b.heading_in_shoe_rad)
 
 
 def test_numba_estimator_agrees_with_numpy_reference() -> None:

@@ -237,3 +237,40 @@ def test_small_solver_matches_lapack() -> None:
         assert solve_small_nb(a.copy(), x)
         assert np.allclose(x, np.linalg.solve(a, b), rtol=1e-12, atol=1e-12)
     assert not solve_small_nb(np.zeros((2, 2)), np.ones(2))
+
+
+PRESSURE_KERNEL_MODULES = ("estimate_numba", "lateral_numba", "field_numba", "frame_numba",
+                           "longitudinal_fit", "outline_numba", "model")
+
+
+def test_pressure_kernels_release_the_gil_and_load_from_the_cache() -> None:
+    """Every pressure numba kernel is compiled ``nogil`` (a threaded pipeline runs it beside
+    the friction stage) and cached; a fresh process loads the per-frame kernels from the cache
+    instead of compiling them."""
+    import importlib
+    import subprocess
+    import sys
+
+    from numba.core.dispatcher import Dispatcher
+
+    kernels = []
+    for name in PRESSURE_KERNEL_MODULES:
+        mod = importlib.import_module(f"shoe_floor_ros.core.pressure.{name}")
+        kernels += [(f"{name}.{k}", f) for k, f in vars(mod).items()
+                    if isinstance(f, Dispatcher) and f.py_func.__module__ == mod.__name__]
+    assert len(kernels) >= 20
+    for name, f in kernels:
+        assert f.targetoptions.get("nogil") is True, name
+        assert type(f._cache).__name__ == "FunctionCache", name
+    from shoe_floor_ros.core.pressure.synthetic import warm_up_estimator
+
+    warm_up_estimator(PressureEstimator())          # compiled (and cached) here if not yet
+    code = ("from shoe_floor_ros.core.pressure.estimator import PressureEstimator\n"
+            "from shoe_floor_ros.core.pressure.synthetic import warm_up_estimator\n"
+            "from shoe_floor_ros.core.pressure import estimate_numba as e, outline_numba as o\n"
+            "warm_up_estimator(PressureEstimator())\n"
+            "for f in (e.estimate_frame_nb, o.outline_between_nb):\n"
+            "    print(len(f.stats.cache_hits), len(f.stats.cache_misses))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=300).stdout.split()
+    assert out == ["1", "0", "1", "0"], out

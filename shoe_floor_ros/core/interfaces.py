@@ -9,6 +9,7 @@ Stamps are host-clock nanoseconds (docs/topics.md "Clocks"); seconds appear only
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Generic, TypeVar
@@ -135,7 +136,7 @@ class GridSpec:
     ny: int
 
     def __post_init__(self) -> None:
-        if not (self.cell_size_m > 0 and np.isfinite(self.cell_size_m)):
+        if not (self.cell_size_m > 0 and math.isfinite(self.cell_size_m)):
             raise ValueError(f"cell_size_m must be > 0, got {self.cell_size_m}")
         if self.nx < 0 or self.ny < 0:
             raise ValueError(f"grid size must be >= 0, got {self.nx} x {self.ny}")
@@ -158,8 +159,8 @@ class GridSpec:
     def covering(x_min_m: float, x_max_m: float, y_min_m: float, y_max_m: float,
                  cell_size_m: float) -> GridSpec:
         """Smallest grid of ``cell_size_m`` cells, anchored at (x_min, y_min), covering the box."""
-        nx = max(1, int(np.ceil((x_max_m - x_min_m) / cell_size_m - 1e-9)))
-        ny = max(1, int(np.ceil((y_max_m - y_min_m) / cell_size_m - 1e-9)))
+        nx = max(1, math.ceil((x_max_m - x_min_m) / cell_size_m - 1e-9))
+        ny = max(1, math.ceil((y_max_m - y_min_m) / cell_size_m - 1e-9))
         return GridSpec(float(x_min_m), float(y_min_m), float(cell_size_m), nx, ny)
 
 

@@ -67,13 +67,17 @@ class StampRing(Generic[T]):
         return False
 
     def _nearest_index(self, key: int, window: int) -> int | None:
-        i = bisect.bisect_left(self.keys, key)
+        """Index of the nearest key within ``window``: one of the two around ``key``'s
+        insertion point (below it first, so a tie goes to the lower key), or None."""
+        keys = self.keys
+        i = bisect.bisect_left(keys, key)
         best, best_d = None, window + 1
-        for j in (i - 1, i):
-            if 0 <= j < len(self.keys):
-                d = abs(self.keys[j] - key)
-                if d < best_d:
-                    best, best_d = j, d
+        if i:
+            d = key - keys[i - 1]
+            if d < best_d:
+                best, best_d = i - 1, d
+        if i < len(keys) and keys[i] - key < best_d:
+            best = i
         return best
 
     def nearest(self, key: int, window: int) -> T | None:
@@ -218,6 +222,8 @@ class TriggerMatcher(Generic[T, P]):
         return partners if len(partners) == len(self.rings) else None
 
     def _drain(self) -> list[Match[T, P]]:
+        if not self._pending:
+            return []
         out: list[Match[T, P]] = []
         keep: deque[tuple[int, T]] = deque()
         while self._pending:

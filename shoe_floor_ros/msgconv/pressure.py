@@ -8,6 +8,7 @@ setters reject numpy arrays) and as numpy arrays to rosbags classes.
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 from typing import Any
 
@@ -69,7 +70,7 @@ def _scalars(est: PressureEstimate) -> list[float]:
 def publishable(est: PressureEstimate) -> bool:
     """The ``valid`` flag of the estimate's PressureField: valid and every number finite."""
     return bool(est.valid and np.all(np.isfinite(est.field.values))
-                and all(np.isfinite(v) for v in _scalars(est)))
+                and all(math.isfinite(v) for v in _scalars(est)))
 
 
 def published_field(est: PressureEstimate) -> GridField | None:

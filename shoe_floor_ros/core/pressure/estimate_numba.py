@@ -2,7 +2,7 @@
 
 For validated input (finite wrench in range, F_z above the contact threshold, a valid contour):
 contact frame, the lateral fit per section (:mod:`.lateral_numba`), the longitudinal fit
-(:func:`~shoe_floor_ros.core.pressure.longitudinal_fit.lm_nb`, warm start and cold restart as
+(:func:`~shoe_floor_ros.core.pressure.longitudinal_fit.lm_points_nb`, warm start and cold restart as
 ``PressureEstimator._fit_longitudinal``), the field on the grid, its total and COP
 (:mod:`.field_numba`). The NumPy reference is ``PressureEstimator`` with ``use_numba = False``;
 ``test/test_pressure_numba.py`` checks the two agree.
@@ -19,7 +19,11 @@ from numba import njit
 
 from shoe_floor_ros.core.pressure.field_numba import contact_mask_nb, field_nb
 from shoe_floor_ros.core.pressure.lateral_numba import lateral_nb
-from shoe_floor_ros.core.pressure.longitudinal_fit import decode_theta_nb, lm_nb
+from shoe_floor_ros.core.pressure.longitudinal_fit import (
+    decode_theta_nb,
+    fit_points_nb,
+    lm_points_nb,
+)
 
 STATUS_OK = 0
 STATUS_NON_FINITE_FIELD = 1
@@ -31,7 +35,7 @@ STATUS_SINGULAR = 2
 N_INFO = 20
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def estimate_frame_nb(px: np.ndarray, py: np.ndarray, ox: float, oy: float, heading: float,
                       fz: float, mx: float, my: float, heel: float, toe: float,
                       unit_x: np.ndarray, unit_y: np.ndarray, force: np.ndarray,
@@ -102,13 +106,14 @@ def estimate_frame_nb(px: np.ndarray, py: np.ndarray, ox: float, oy: float, head
     iters = 0
     if free.size:
         args_cop = cop_mx - x_rear
-        theta, cost, iters = lm_nb(prior.copy(), max_iterations, step_tolerance, free, prior,
-                                   length, s_h, s_t, xk, qk, qmax, xcol, wcol, args_cop, cop_tol,
-                                   prior_w, sigma_min, sigma_max, tie, margin)
+        pts = fit_points_nb(xk, qmax, xcol, wcol, length)
+        theta, cost, iters = lm_points_nb(prior.copy(), max_iterations, step_tolerance, free,
+                                          prior, length, s_h, s_t, pts, qk, qmax, args_cop,
+                                          cop_tol, prior_w, sigma_min, sigma_max, tie, margin)
         if warm and cost > restart_cost:
-            t2, c2, i2 = lm_nb(default_theta.copy(), max_iterations, step_tolerance, free,
-                               prior, length, s_h, s_t, xk, qk, qmax, xcol, wcol, args_cop,
-                               cop_tol, prior_w, sigma_min, sigma_max, tie, margin)
+            t2, c2, i2 = lm_points_nb(default_theta.copy(), max_iterations, step_tolerance,
+                                      free, prior, length, s_h, s_t, pts, qk, qmax, args_cop,
+                                      cop_tol, prior_w, sigma_min, sigma_max, tie, margin)
             iters += i2
             if c2 < cost:
                 theta = t2

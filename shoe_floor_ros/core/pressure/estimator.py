@@ -51,7 +51,11 @@ from shoe_floor_ros.core.interfaces import (
 from shoe_floor_ros.core.pressure import estimate_numba as enb
 from shoe_floor_ros.core.pressure.contact_frame import ContactFrame
 from shoe_floor_ros.core.pressure.field_numba import INTERP_LINEAR, INTERP_NEAREST
-from shoe_floor_ros.core.pressure.frame_numba import POLYGON_NON_FINITE, polygon_check_nb
+from shoe_floor_ros.core.pressure.frame_numba import (
+    POLYGON_NON_FINITE,
+    POLYGON_OK,
+    polygon_check_nb,
+)
 from shoe_floor_ros.core.pressure.legendre import (
     MAX_ORDER,
     default_coefficients,
@@ -84,6 +88,13 @@ class PressureFlags(IntFlag):
     BAD_INPUT = 2
     EDGE_OF_STANCE = 4
     UNDERDETERMINED = 8
+
+
+# the flags as plain ints for the per-frame path (IntFlag arithmetic is slow)
+_NO_CONTACT = int(PressureFlags.NO_CONTACT)
+_BAD_INPUT = int(PressureFlags.BAD_INPUT)
+_EDGE_OF_STANCE = int(PressureFlags.EDGE_OF_STANCE)
+_UNDERDETERMINED = int(PressureFlags.UNDERDETERMINED)
 
 
 @dataclass
@@ -185,6 +196,17 @@ class PressureEstimator:
         self._z_basis = np.ascontiguousarray(ec.null_basis, float)
         self._default_coeffs = default_coefficients(order)
         self._info = np.zeros(enb.N_INFO)           # the numba kernel's scalars, reused
+        self._free_all = np.array(self._free_indices(True), dtype=np.int64)
+        self._free_held = np.array(self._free_indices(False), dtype=np.int64)
+        # the kernel's configuration arguments, converted once
+        c = self.cfg
+        self._kernel_cfg = (
+            self._a_p, self._z_basis, self._default_coeffs, float(c.legendre_regularisation),
+            int(c.lateral_refinements), float(c.max_abs_force_n),
+            INTERP_NEAREST if c.section_interpolation == "nearest" else INTERP_LINEAR)
+        self._lm_cfg = (int(c.max_iterations), float(c.step_tolerance), float(c.restart_cost),
+                        float(c.cop_tolerance_m), float(c.prior_weight), float(c.sigma_min),
+                        float(c.sigma_max), bool(c.tie_peaks), float(c.peak_margin_fraction))
 
     def reset(self) -> None:
         """New stance (no contact): forget the warm start and a held sigma."""
@@ -205,31 +227,31 @@ class PressureEstimator:
                  stance_fraction: float | None = None,
                  grid: GridSpec | None = None) -> PressureEstimate:
         cfg = self.cfg
-        flags = PressureFlags.OK
+        flags = 0
         if stance_fraction is not None and math.isfinite(stance_fraction) and (
                 stance_fraction < cfg.edge_of_stance_fraction
                 or stance_fraction > 1.0 - cfg.edge_of_stance_fraction):
-            flags |= PressureFlags.EDGE_OF_STANCE
+            flags |= _EDGE_OF_STANCE
         src = int(polygon.source)
-        vals = [forces.normal_force_n, forces.moment_x_nm, forces.moment_y_nm,
-                forces.heel_force_n, forces.toe_force_n]
-        if not all(math.isfinite(float(v)) for v in vals):
-            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
-                                 "non-finite wrench")
+        isf = math.isfinite
+        if not (isf(forces.normal_force_n) and isf(forces.moment_x_nm)
+                and isf(forces.moment_y_nm) and isf(forces.heel_force_n)
+                and isf(forces.toe_force_n)):
+            return self._invalid(polygon, grid, flags | _BAD_INPUT, src, "non-finite wrench")
         if (max(abs(forces.normal_force_n), abs(forces.heel_force_n), abs(forces.toe_force_n))
                 > cfg.max_abs_force_n
                 or max(abs(forces.moment_x_nm), abs(forces.moment_y_nm)) > cfg.max_abs_moment_nm):
-            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+            return self._invalid(polygon, grid, flags | _BAD_INPUT, src,
                                  "wrench outside the physical range")
         if forces.normal_force_n < cfg.min_total_force_n:
             self.reset()
-            return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
+            return self._invalid(polygon, grid, flags | _NO_CONTACT, src,
                                  "normal force below the contact threshold")
         n_units = len(psecr.force_n)
         if not (len(psecr.status) == len(psecr.unit_x_m) == len(psecr.unit_y_m)
                 == len(psecr.section_index) == n_units):
             # the kernel indexes the arrays by unit without bounds checks
-            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+            return self._invalid(polygon, grid, flags | _BAD_INPUT, src,
                                  "PSECR arrays of different lengths")
         if cfg.use_numba:
             return self._estimate_nb(polygon, forces, psecr, flags, src, grid)
@@ -265,14 +287,16 @@ class PressureEstimator:
         st, x0, x1, y0, y1 = polygon_check_nb(px, py)
         if st:
             if st == POLYGON_NON_FINITE:
-                return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+                return self._invalid(polygon, grid, flags | _BAD_INPUT, src,
                                      "non-finite contour")
-            return self._invalid(polygon, grid, flags | PressureFlags.NO_CONTACT, src,
-                                 "no contact contour")
+            return self._invalid(polygon, grid, flags | _NO_CONTACT, src, "no contact contour")
         if grid is None:
             grid = GridSpec.covering(x0, x1, y0, y1, cfg.cell_size_m)
         free, prior, warm = self._lm_start()
         info = self._info
+        a_p, z_basis, coeffs0, reg, refinements, max_force, interp = self._kernel_cfg
+        (max_it, step_tol, restart, cop_tol, prior_w, sig_lo, sig_hi, tie,
+         margin) = self._lm_cfg
         try:
             p, mask, sec_x, coeffs, theta = enb.estimate_frame_nb(
                 px, py, float(polygon.origin_in_shoe_x_m), float(polygon.origin_in_shoe_y_m),
@@ -284,49 +308,40 @@ class PressureEstimator:
                 np.ascontiguousarray(psecr.status, np.int64),
                 np.ascontiguousarray(psecr.section_index, np.int64),
                 grid.origin_x_m, grid.origin_y_m, grid.cell_size_m, grid.nx, grid.ny,
-                self._a_p, self._z_basis, self._default_coeffs,
-                float(cfg.legendre_regularisation), int(cfg.lateral_refinements),
-                float(cfg.max_abs_force_n),
-                INTERP_NEAREST if cfg.section_interpolation == "nearest" else INTERP_LINEAR,
-                free, prior, self._default_theta, warm, int(cfg.max_iterations),
-                float(cfg.step_tolerance), float(cfg.restart_cost), float(cfg.cop_tolerance_m),
-                float(cfg.prior_weight), float(cfg.sigma_min), float(cfg.sigma_max),
-                bool(cfg.tie_peaks), float(cfg.peak_margin_fraction), info)
+                a_p, z_basis, coeffs0, reg, refinements, max_force, interp, free, prior,
+                self._default_theta, warm, max_it, step_tol, restart, cop_tol, prior_w, sig_lo,
+                sig_hi, tie, margin, info)
         except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError,
                 OverflowError) as exc:
             self.reset()
-            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
-                                 f"fit failed: {exc}")
-        status = int(info[enb.INFO_STATUS])
+            return self._invalid(polygon, grid, flags | _BAD_INPUT, src, f"fit failed: {exc}")
+        v = info.tolist()
+        status = int(v[enb.INFO_STATUS])
         if status == enb.STATUS_SINGULAR:
             self.reset()
-            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
+            return self._invalid(polygon, grid, flags | _BAD_INPUT, src,
                                  "fit failed: singular lateral system")
-        if info[enb.INFO_UNDER] > 0:
-            flags |= PressureFlags.UNDERDETERMINED
-        notes = ["no heel/toe split: s_H = s_T = F_z / 2"] if info[enb.INFO_NO_SPLIT] else []
+        if v[enb.INFO_UNDER] > 0:
+            flags |= _UNDERDETERMINED
+        notes = ["no heel/toe split: s_H = s_T = F_z / 2"] if v[enb.INFO_NO_SPLIT] else []
         if free.size:
             self._record_sigma(theta)
         self._theta_prev = theta
         if status == enb.STATUS_NON_FINITE_FIELD:
-            return self._invalid(polygon, grid, flags | PressureFlags.BAD_INPUT, src,
-                                 "non-finite field")
-        if info[enb.INFO_FORCED]:
+            return self._invalid(polygon, grid, flags | _BAD_INPUT, src, "non-finite field")
+        if v[enb.INFO_FORCED]:
             notes.append("patch smaller than one cell: nearest cell carries the load")
-        if info[enb.INFO_UNIFORM]:
+        if v[enb.INFO_UNIFORM]:
             notes.append("model integrates to 0 over the patch: uniform load")
-        sig = float(info[enb.INFO_SIGMA])
-        params = PressureModelParams(float(info[enb.INFO_S_H]), float(info[enb.INFO_S_T]),
-                                     float(info[enb.INFO_MU_H]), sig, float(info[enb.INFO_MU_T]),
-                                     sig, int(cfg.legendre_order), sec_x, coeffs,
-                                     cfg.section_interpolation)
+        sig = v[enb.INFO_SIGMA]
+        params = PressureModelParams(v[enb.INFO_S_H], v[enb.INFO_S_T], v[enb.INFO_MU_H], sig,
+                                     v[enb.INFO_MU_T], sig, int(cfg.legendre_order), sec_x,
+                                     coeffs, cfg.section_interpolation)
         return PressureEstimate(
-            True, int(flags), GridField(grid, p, mask), float(info[enb.INFO_TOTAL]),
-            float(info[enb.INFO_COP_X]), float(info[enb.INFO_COP_Y]),
-            float(info[enb.INFO_LENGTH]), params, src, float(info[enb.INFO_COP_MEAS_X]),
-            float(info[enb.INFO_COP_MEAS_Y]), int(info[enb.INFO_USED]),
-            int(info[enb.INFO_DROPPED]), int(info[enb.INFO_UNDER]),
-            float(info[enb.INFO_CLAMPED]), int(info[enb.INFO_ITERATIONS]), notes)
+            True, flags, GridField(grid, p, mask), v[enb.INFO_TOTAL], v[enb.INFO_COP_X],
+            v[enb.INFO_COP_Y], v[enb.INFO_LENGTH], params, src, v[enb.INFO_COP_MEAS_X],
+            v[enb.INFO_COP_MEAS_Y], int(v[enb.INFO_USED]), int(v[enb.INFO_DROPPED]),
+            int(v[enb.INFO_UNDER]), v[enb.INFO_CLAMPED], int(v[enb.INFO_ITERATIONS]), notes)
 
     def _fit(self, polygon: ContactPolygon, frame: ContactFrame, grid: GridSpec,
              forces: ForceInput, psecr: CalibratedPsecrFrame, flags: int, src: int, cop_meas_x: float,
@@ -381,13 +396,21 @@ class PressureEstimator:
     # ---------------------------------------------------------------- pieces
     def _invalid(self, polygon: ContactPolygon, grid: GridSpec | None, flags: int, src: int,
                  note: str) -> PressureEstimate:
-        if grid is None:
-            ok = (len(polygon.x_m) >= 3 and np.all(np.isfinite(polygon.x_m))
-                  and np.all(np.isfinite(polygon.y_m)) and polygon.area_m2 > 0)
-            grid = (default_grid(polygon, self.cfg.cell_size_m) if ok
-                    else GridSpec(0.0, 0.0, self.cfg.cell_size_m, 0, 0))
+        x = np.ascontiguousarray(polygon.x_m, np.float64)
+        y = np.ascontiguousarray(polygon.y_m, np.float64)
+        st, x0, x1, y0, y1 = polygon_check_nb(x, y) if x.size == y.size else (-1, 0, 0, 0, 0)
+        if st == POLYGON_OK:        # the bounding box of a valid polygon, as default_grid
+            if grid is None:
+                grid = GridSpec.covering(x0, x1, y0, y1, self.cfg.cell_size_m)
+            length = x1 - x0
+        else:
+            if grid is None:
+                ok = (len(polygon.x_m) >= 3 and np.all(np.isfinite(polygon.x_m))
+                      and np.all(np.isfinite(polygon.y_m)) and polygon.area_m2 > 0)
+                grid = (default_grid(polygon, self.cfg.cell_size_m) if ok
+                        else GridSpec(0.0, 0.0, self.cfg.cell_size_m, 0, 0))
+            length = polygon.length_m if np.all(np.isfinite(polygon.x_m)) else 0.0
         z = np.zeros(grid.shape)
-        length = polygon.length_m if np.all(np.isfinite(polygon.x_m)) else 0.0
         return PressureEstimate(False, int(flags), GridField(grid, z, z.astype(bool)), 0.0, 0.0,
                                 0.0, float(length), _zero_params(int(self.cfg.legendre_order)),
                                 src, notes=[note])
@@ -481,24 +504,30 @@ class PressureEstimator:
         return np.array([inv(c.heel_peak_fraction_default), inv(c.toe_peak_fraction_default),
                          _logit(sig)])
 
+    def _free_indices(self, sigma_free: bool) -> list[int]:
+        """Indices of theta the fit moves (sigma only if ``sigma_free`` and fitted at all)."""
+        free = [0, 1, 2]
+        if self.cfg.tie_peaks:
+            free.remove(1)
+        if not (sigma_free and self.cfg.fit_sigma):
+            free.remove(2)
+        return free
+
     def _lm_start(self) -> tuple[np.ndarray, np.ndarray, bool]:
         """(free parameter indices, prior = start, warm) of this frame's longitudinal fit."""
         cfg = self.cfg
         default = self._default_theta
         warm = self._theta_prev is not None
         prior = self._theta_prev if self._theta_prev is not None else default
-        free = [0, 1, 2]
-        if cfg.tie_peaks:
-            free.remove(1)
         if not cfg.fit_sigma:
-            free.remove(2)
             prior = prior.copy()
             prior[2] = default[2]
-        elif cfg.sigma_mode == "stance" and self._sigma_held is not None:
-            free.remove(2)
+            return self._free_held, prior, warm
+        if cfg.sigma_mode == "stance" and self._sigma_held is not None:
             prior = prior.copy()
             prior[2] = self._sigma_held
-        return np.array(free, dtype=np.int64), prior, warm
+            return self._free_held, prior, warm
+        return self._free_all, prior, warm
 
     def _record_sigma(self, theta: np.ndarray) -> None:
         """sigma_mode stance: collect this stance's sigma fits, hold their median."""

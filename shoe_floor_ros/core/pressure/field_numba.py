@@ -24,7 +24,7 @@ INTERP_LINEAR = 0
 INTERP_NEAREST = 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def contact_mask_nb(px: np.ndarray, py: np.ndarray, x_rear: float, length: float, ox: float,
                     oy: float, cell: float, nx: int, ny: int,
                     ) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -56,7 +56,7 @@ def contact_mask_nb(px: np.ndarray, py: np.ndarray, x_rear: float, length: float
     return mask, u, forced
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _lognormal_nb(x: float, mu: float, sigma: float) -> float:
     """:func:`lognormal_pdf` at one x."""
     s = max(sigma, SIGMA_MIN) if np.isfinite(sigma) else SIGMA_MIN
@@ -66,7 +66,7 @@ def _lognormal_nb(x: float, mu: float, sigma: float) -> float:
     return math.exp(-0.5 * z * z) / (x * s * math.sqrt(2.0 * math.pi))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def coefficients_at_nb(sec_x: np.ndarray, coeffs: np.ndarray, default: np.ndarray, x: np.ndarray,
                        interpolation: int, out: np.ndarray) -> None:
     """a_0..a_N at each x into ``out`` (len(x), N+1): :meth:`PressureModelParams.coefficients_at`."""
@@ -113,7 +113,7 @@ def coefficients_at_nb(sec_x: np.ndarray, coeffs: np.ndarray, default: np.ndarra
             out[i, c] = slope * (xq - sx[j]) + a[c]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def field_nb(px: np.ndarray, py: np.ndarray, x_rear: float, length: float, ox: float, oy: float,
              cell: float, nx: int, ny: int, mask: np.ndarray, u: np.ndarray, forced: bool,
              s_h: float, mu_h: float, sig_h: float, s_t: float, mu_t: float, sig_t: float,

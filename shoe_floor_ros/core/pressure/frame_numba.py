@@ -16,7 +16,7 @@ POLYGON_NON_FINITE = 1
 POLYGON_DEGENERATE = 2      # fewer than 3 vertices or zero area
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def polygon_check_nb(x: np.ndarray, y: np.ndarray) -> tuple[int, float, float, float, float]:
     """(status, x_min, x_max, y_min, y_max) of a polygon; status one of ``POLYGON_*``."""
     n = x.size
@@ -44,7 +44,7 @@ def polygon_check_nb(x: np.ndarray, y: np.ndarray) -> tuple[int, float, float, f
     return POLYGON_OK, x0, x1, y0, y1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def branches_at_nb(px: np.ndarray, py: np.ndarray, x: float) -> tuple[float, float]:
     """(y-(x), y+(x)) of the closed polygon (px, py) at one x; (0, 0) where no edge is crossed.
 
@@ -73,7 +73,7 @@ def branches_at_nb(px: np.ndarray, py: np.ndarray, x: float) -> tuple[float, flo
     return y_minus, y_plus
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def shoe_to_contact_nb(x: float, y: float, ox: float, oy: float, c: float,
                        s: float) -> tuple[float, float]:
     """One shoe-frame point into B (B at (ox, oy) with heading cos ``c``, sin ``s``)."""

@@ -20,7 +20,7 @@ from shoe_floor_ros.core.pressure.frame_numba import branches_at_nb, shoe_to_con
 STATUS_OK = 0   # PsecrReadings.STATUS_OK
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def legvander_row_nb(x: float, order: int, out: np.ndarray) -> None:
     """P_0(x) .. P_order(x) into ``out`` (the recurrence of ``numpy.polynomial.legendre.legvander``)."""
     out[0] = 1.0
@@ -30,7 +30,7 @@ def legvander_row_nb(x: float, order: int, out: np.ndarray) -> None:
         out[i] = (out[i - 1] * x * (2 * i - 1) - out[i - 2] * (i - 1)) / i
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def solve_small_nb(a: np.ndarray, b: np.ndarray) -> bool:
     """Solve a x = b in place (x in ``b``) by Gaussian elimination with partial pivoting
     (LAPACK gesv's algorithm, unblocked). Returns False for an exactly singular matrix."""
@@ -59,7 +59,7 @@ def solve_small_nb(a: np.ndarray, b: np.ndarray) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def group_sections_nb(section_index: np.ndarray,
                       geom_ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(members (S, J) unit indices, counts (S,)): units with a finite position grouped by
@@ -94,7 +94,7 @@ def group_sections_nb(section_index: np.ndarray,
     return members, counts
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _fit_section_nb(lv: np.ndarray, f: np.ndarray, valid: np.ndarray, cnt: int, a_p: np.ndarray,
                     z_basis: np.ndarray, reg: float, coeffs_out: np.ndarray, a_buf: np.ndarray,
                     g_buf: np.ndarray, h_buf: np.ndarray) -> tuple[int, bool]:
@@ -140,7 +140,7 @@ def _fit_section_nb(lv: np.ndarray, f: np.ndarray, valid: np.ndarray, cnt: int, 
     return n_valid, True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def lateral_nb(unit_x: np.ndarray, unit_y: np.ndarray, force: np.ndarray, status: np.ndarray,
                section_index: np.ndarray, px: np.ndarray, py: np.ndarray, ox: float, oy: float,
                heading: float, x_rear: float, length: float, max_abs_force: float,

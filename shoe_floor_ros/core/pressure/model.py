@@ -179,7 +179,7 @@ def section_field(u: np.ndarray, mask: np.ndarray, coeffs: np.ndarray, f_nx: np.
     return f_nx[None, :] * weight, n_neg
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _section_field_nb(u: np.ndarray, mask: np.ndarray, coeffs: np.ndarray, f_nx: np.ndarray,
                       cell_size_m: float, clamp_negative: bool) -> tuple[np.ndarray, int]:
     """numba twin of :func:`section_field` (Legendre by the Bonnet recurrence)."""

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shoe_floor_ros.core.interfaces import ContactPolygon, ContourSource
+from shoe_floor_ros.core.pressure.outline_numba import outline_between_nb
 
 
 @dataclass
@@ -53,9 +54,18 @@ def sole_half_width(cfg: SoleOutlineConfig, x_m: np.ndarray) -> np.ndarray:
     return np.where((x >= 0) & (x <= L), hw * r_h * r_t, 0.0)
 
 
-def outline_between(cfg: SoleOutlineConfig, x0_m: float, x1_m: float) -> ContactPolygon:
-    """The outline clipped to shoe x in [x0, x1], expressed in B (origin (x0, 0))."""
+def outline_between(cfg: SoleOutlineConfig, x0_m: float, x1_m: float,
+                    use_numba: bool = True) -> ContactPolygon:
+    """The outline clipped to shoe x in [x0, x1], expressed in B (origin (x0, 0)).
+
+    ``use_numba``: one call of :func:`.outline_numba.outline_between_nb` (bit-identical);
+    ``False``: this NumPy reference."""
     n = cfg.points_per_side
+    if use_numba:
+        x, y = outline_between_nb(float(x0_m), float(x1_m), int(n), float(cfg.length_m),
+                                  float(cfg.heel_width_m), float(cfg.ball_width_m),
+                                  float(cfg.heel_round_m), float(cfg.toe_round_m))
+        return ContactPolygon(x, y, ContourSource.STANCE_MODEL, float(x0_m), 0.0, 0.0)
     xs = np.linspace(x0_m, x1_m, n)
     hw = sole_half_width(cfg, xs)
     # counter-clockwise: right branch y- forward, then left branch y+ backward; skip the
@@ -67,9 +77,11 @@ def outline_between(cfg: SoleOutlineConfig, x0_m: float, x1_m: float) -> Contact
     return ContactPolygon(x, y, ContourSource.STANCE_MODEL, float(x0_m), 0.0, 0.0)
 
 
-def stance_contour(cfg: SoleOutlineConfig, stance_fraction: float) -> ContactPolygon:
-    """Contact part of the outline at stance fraction S in [0, 1] (clipped)."""
-    s = float(np.clip(stance_fraction if math.isfinite(stance_fraction) else 0.5, 0.0, 1.0))
+def stance_contour(cfg: SoleOutlineConfig, stance_fraction: float,
+                   use_numba: bool = True) -> ContactPolygon:
+    """Contact part of the outline at stance fraction S in [0, 1] (clipped); ``use_numba``: as
+    :func:`outline_between`."""
+    s = min(max(float(stance_fraction) if math.isfinite(stance_fraction) else 0.5, 0.0), 1.0)
     L = cfg.length_m
     x0, x1 = 0.0, L
     if s < cfg.flat_foot_from and cfg.flat_foot_from > 0:
@@ -78,7 +90,7 @@ def stance_contour(cfg: SoleOutlineConfig, stance_fraction: float) -> ContactPol
     elif s > cfg.heel_off_from and cfg.heel_off_from < 1:
         t = (s - cfg.heel_off_from) / (1 - cfg.heel_off_from)
         x0 = t * (1 - cfg.final_contact_fraction) * L
-    return outline_between(cfg, x0, x1)
+    return outline_between(cfg, x0, x1, use_numba)
 
 
 @dataclass
@@ -113,4 +125,4 @@ class StancePhaseTracker:
         return self.fraction(stamp_ns) if self.in_stance else None
 
     def fraction(self, stamp_ns: int) -> float:
-        return float(np.clip((int(stamp_ns) - self.t_strike_ns) * 1e-9 / self.stance_s, 0.0, 1.0))
+        return min(max((int(stamp_ns) - self.t_strike_ns) * 1e-9 / self.stance_s, 0.0), 1.0)

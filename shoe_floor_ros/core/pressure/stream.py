@@ -25,6 +25,8 @@ from shoe_floor_ros.core.pressure.stance_contour import (
 )
 from shoe_floor_ros.core.pressure.sync import Matched, StampSync, SyncConfig
 
+_BAD_INPUT = int(PressureFlags.BAD_INPUT)
+
 
 @dataclass
 class PressureStreamConfig:
@@ -89,7 +91,7 @@ class FootPressure:
         est = self.estimator.estimate(poly, forces, m.psecr, s)
         self.published += 1
         if not est.valid:
-            if est.flags & PressureFlags.BAD_INPUT:
+            if est.flags & _BAD_INPUT:
                 self.bad_frames += 1
             else:
                 self.no_contact += 1

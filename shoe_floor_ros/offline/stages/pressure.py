@@ -37,26 +37,32 @@ class PressureStage(ProcessorStage):
 
     def __init__(self, foot: str, cfg: PressureStreamConfig) -> None:
         super().__init__(PressureProcessor(cfg, foot, live=False))
-        self.rows: list[list[Any]] = []
+        #: per field the CSV's numbers, formatted when written (``_row``)
+        self.rows: list[tuple[Any, ...]] = []
 
     def record(self, topic: str, out: Stamped[PressureEstimate]) -> None:
-        self.rows.append(self._row(out.stamp_ns, out.value))
+        e = out.value
+        p = e.params
+        self.rows.append((out.stamp_ns, e.valid, e.flags, e.contour_source, e.total_force_n,
+                          e.cop_x_m, e.cop_y_m, e.measured_cop_x_m, e.contact_length_m,
+                          p.heel_scale_n, p.toe_scale_n, p.heel_mu, p.toe_mu, p.heel_sigma,
+                          e.used_units, e.dropped_units, e.underdetermined_sections))
 
     @staticmethod
-    def _row(stamp: int, e: PressureEstimate) -> list[Any]:
-        p = e.params
-        return [f"{stamp / 1e9:.6f}", int(e.valid), e.flags, e.contour_source,
-                f"{e.total_force_n:.6f}", f"{e.cop_x_m:.6f}", f"{e.cop_y_m:.6f}",
-                f"{e.measured_cop_x_m:.6f}", f"{e.contact_length_m:.6f}", f"{p.heel_scale_n:.4f}",
-                f"{p.toe_scale_n:.4f}", f"{p.heel_mu:.6f}", f"{p.toe_mu:.6f}",
-                f"{p.heel_sigma:.6f}", e.used_units, e.dropped_units, e.underdetermined_sections]
+    def _row(r: tuple[Any, ...]) -> list[Any]:
+        """One kept row as written (``CSV_COLUMNS``)."""
+        (stamp, valid, flags, src, total, cop_x, cop_y, mcop_x, length, s_h, s_t, mu_h, mu_t,
+         sig, used, dropped, under) = r
+        return [f"{stamp / 1e9:.6f}", int(valid), flags, src, f"{total:.6f}", f"{cop_x:.6f}",
+                f"{cop_y:.6f}", f"{mcop_x:.6f}", f"{length:.6f}", f"{s_h:.4f}", f"{s_t:.4f}",
+                f"{mu_h:.6f}", f"{mu_t:.6f}", f"{sig:.6f}", used, dropped, under]
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         if out_dir is not None and self.rows:
             with open(out_dir / f"pressure_{self.foot}.csv", "w", newline="") as fh:
                 w = csv.writer(fh)
                 w.writerow(CSV_COLUMNS)
-                w.writerows(self.rows)
+                w.writerows(self._row(r) for r in self.rows)
         p = self.proc
         n = len(self.rows)
         if not n and not p.malformed.count:
