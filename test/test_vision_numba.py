@@ -1,15 +1,43 @@
-"""numba loops of the vision pipeline against their NumPy references: weighted centroids and the
-even-odd point-in-polygon test, and the whole pipeline with ``use_numba`` on and off."""
+"""numba loops of the vision pipeline against their NumPy / OpenCV references: weighted centroids,
+the even-odd point-in-polygon test, the blob contours' polygon stats, the ink threshold's
+histogram, the nearest-neighbour matching of landmarks and dots, and the whole pipeline with
+``use_numba`` on and off; the kernels are compiled ``nogil`` and cached."""
 
 from __future__ import annotations
 
-import numpy as np
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
-from shoe_floor_ros.core.vision.dots import DotConfig, _weighted_centroids, detect_blobs
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+from shoe_floor_ros.core.vision import vision_numba
+from shoe_floor_ros.core.vision.dots import (
+    DotConfig,
+    _match,
+    _polygon_stats,
+    _weighted_centroids,
+    auto_dot_threshold,
+    detect_blobs,
+    identify_dots,
+)
 from shoe_floor_ros.core.vision.pipeline import VisionConfig, VisionPipeline
 from shoe_floor_ros.core.vision.render import walking_sequence
 from shoe_floor_ros.core.vision.sole_layout import points_in_polygon
-from shoe_floor_ros.core.vision.vision_numba import points_in_polygon_nb, weighted_centroids_nb
+from shoe_floor_ros.core.vision.vision_numba import (
+    match_points_nb,
+    points_in_polygon_nb,
+    polygon_stats_nb,
+    subsampled_histogram_nb,
+    weighted_centroids_nb,
+)
+
+KERNELS = ("weighted_centroids_nb", "points_in_polygon_nb", "polygon_stats_nb",
+           "subsampled_histogram_nb", "match_points_nb")
 
 # the reference sums (K, P, P) float32 arrays: rounding of ~1e-4 px at ~500 px coordinates
 CENTROID_ATOL_PX = 1e-3
@@ -69,3 +97,96 @@ def test_pipeline_with_and_without_numba_loops_agree() -> None:
         dots += len(a.dot_ids)
     assert sum(fast.step_s.values()) > 0 and set(fast.step_s) >= {"contour", "blobs", "dots"}
     assert valid >= len(frames) // 2 and dots > 0      # the comparison saw real dots
+
+
+def _ink_contours(img: np.ndarray) -> tuple:
+    thr = auto_dot_threshold(img, DotConfig())
+    mask = cv2.threshold(cv2.blur(img, (3, 3)), thr, 255, cv2.THRESH_BINARY_INV)[1]
+    return cv2.findContours(mask, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)[0]
+
+
+def test_polygon_stats_match_the_reference() -> None:
+    n = 0
+    for img, _ in walking_sequence(3, seed=4) + walking_sequence(1, seed=8, noise_std=8.0):
+        contours = _ink_contours(img)
+        lens = np.array([len(c) for c in contours], np.int64)
+        got = polygon_stats_nb(np.concatenate(contours).reshape(-1, 2), lens)
+        for a, b in zip(got, _polygon_stats(contours)):
+            assert np.array_equal(a, b)       # integer vertices: the sums are exact either way
+        n += len(contours)
+    assert n > 500
+    # a zero-area contour (a single pixel, a line) gets the centroid (-1, -1) as in the reference
+    flat = [np.array([[[3, 4]]], np.int32), np.array([[[1, 1]], [[5, 1]]], np.int32)]
+    area, cents, _ = polygon_stats_nb(np.concatenate(flat).reshape(-1, 2), np.array([1, 2]))
+    assert list(area) == [0.0, 0.0] and (cents == -1.0).all()
+    assert all(np.array_equal(a, b) for a, b in zip((area, cents), _polygon_stats(flat)[:2]))
+
+
+def test_subsampled_histogram_and_threshold_match_the_reference() -> None:
+    img, _ = walking_sequence(1, seed=2, noise_std=5.0)[0]
+    for roi in (img, img[37:901, 5:777], img[::2, 3:]):     # contiguous, cropped, strided views
+        sub = np.ascontiguousarray(roi[::4, ::4])
+        ref = cv2.calcHist([sub], [0], None, [256], [0, 256]).ravel()
+        assert np.array_equal(subsampled_histogram_nb(roi, 4), ref.astype(np.int64))
+        assert (auto_dot_threshold(roi, DotConfig()) ==
+                auto_dot_threshold(roi, DotConfig(use_numba=False)))
+    assert subsampled_histogram_nb(img, 4).sum() == 256 * 256
+
+
+def test_point_matching_matches_the_k_d_tree_reference() -> None:
+    rng = np.random.default_rng(21)
+    pairs = 0
+    for _ in range(40):
+        n, m = int(rng.integers(0, 60)), int(rng.integers(0, 60))
+        pred = rng.uniform(0, 0.05, (n, 2))
+        det = np.vstack([pred[: m // 2] + rng.normal(0, 1e-3, (min(m // 2, n), 2)),
+                         rng.uniform(0, 0.05, (m - min(m // 2, n), 2))])
+        gate = 3e-3
+        li, di = match_points_nb(pred, det, gate, False)
+        if len(det):
+            rli, rdi = _match(pred, cKDTree(det), gate)
+            assert np.array_equal(li, rli) and np.array_equal(di, rdi)
+        li, di = match_points_nb(pred, det, gate, True)
+        rli, rdi = identify_dots(det, pred, gate, use_numba=False)
+        order = np.argsort(rdi)
+        assert np.array_equal(li, rli[order]) and np.array_equal(di, rdi[order])
+        pairs += len(li)
+    assert pairs > 200
+    # a detection two predictions want: the closer one gets it, mutual or not
+    pred = np.array([[0.0, 0.0], [2e-3, 0.0]])
+    det = np.array([[1.5e-3, 0.0]])
+    for mutual in (False, True):
+        assert [a.tolist() for a in match_points_nb(pred, det, 3e-3, mutual)] == [[1], [0]]
+    # not mutual: prediction 0 takes detection 0, whose nearest prediction is 1 (matched to 1)
+    pred = np.array([[0.0, 0.0], [2.0e-3, 0.0]])
+    det = np.array([[1.2e-3, 0.0], [2.1e-3, 0.0]])
+    assert [a.tolist() for a in match_points_nb(pred, det, 3e-3, False)] == [[0, 1], [0, 1]]
+    assert [a.tolist() for a in match_points_nb(pred, det, 3e-3, True)] == [[1], [1]]
+
+
+def test_kernels_are_nogil_and_cached(tmp_path: Path) -> None:
+    """``nogil`` lets a threaded pipeline run them beside other stages; ``cache``: a second
+    process loads every kernel from the cache instead of compiling it."""
+    for name in KERNELS:
+        kernel = getattr(vision_numba, name)
+        assert kernel.targetoptions.get("nogil") is True, name
+    code = ("import json; import numpy as np\n"
+            "from shoe_floor_ros.core.vision import vision_numba as V\n"
+            "from shoe_floor_ros.core.vision.pipeline import VisionPipeline\n"
+            "from shoe_floor_ros.core.vision.render import walking_sequence\n"
+            "p = VisionPipeline()\n"
+            "for k, (img, _) in enumerate(walking_sequence(2, seed=1)): p.process(img, k * 8928571)\n"
+            f"names = {KERNELS!r}\n"
+            "print(json.dumps({n: [sum(getattr(V, n).stats.cache_hits.values()),"
+            " sum(getattr(V, n).stats.cache_misses.values())] for n in names}))\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+
+    def run() -> dict[str, list[int]]:
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                             timeout=300, check=True).stdout
+        stats: dict[str, list[int]] = json.loads(out.strip().splitlines()[-1])
+        return stats
+
+    run()                                          # compiles into the empty cache directory
+    second = run()
+    assert all(hits > 0 and misses == 0 for hits, misses in second.values()), second

@@ -24,6 +24,8 @@ from shoe_floor_ros.core import checks
 
 # lens error ~0.07 mm = 0.23 px in the image corners at fx = 2000 px (SFI Sec. 2)
 DEFAULT_DISTORTION: tuple[float, ...] = (0.0025, 0.0, 0.0, 0.0, 0.0)
+_ZERO3 = np.zeros(3)                         # rvec = tvec = 0: the points are in the camera frame
+_UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 1e-9)
 
 
 @dataclass
@@ -58,6 +60,15 @@ class CameraModel:
     def dist(self) -> np.ndarray:
         return np.asarray(self.distortion, dtype=np.float64)
 
+    def _k_dist(self) -> tuple[np.ndarray, np.ndarray]:
+        """(camera_matrix, dist) built once per intrinsics (the per-point calls run per frame)."""
+        key = (self.fx_px, self.fy_px, self.cx_px, self.cy_px, self.distortion)
+        cached = self.__dict__.get("_k_dist_cache")
+        if cached is None or cached[0] != key:
+            cached = (key, self.camera_matrix, self.dist)
+            self.__dict__["_k_dist_cache"] = cached
+        return cached[1], cached[2]
+
     @property
     def floor_distance_m(self) -> float:
         """D: optical centre to floor plane [m] (in pixel-consistent units)."""
@@ -70,9 +81,11 @@ class CameraModel:
         if len(xy) == 0:
             return np.zeros((0, 2))
         d = self.floor_distance_m
-        obj = np.column_stack([xy / d, np.ones(len(xy))])
-        px, _ = cv2.projectPoints(obj.reshape(-1, 1, 3), np.zeros(3), np.zeros(3),
-                                  self.camera_matrix, self.dist)
+        obj = np.empty((len(xy), 3))
+        obj[:, :2] = xy / d
+        obj[:, 2] = 1.0
+        k, dist = self._k_dist()
+        px, _ = cv2.projectPoints(obj.reshape(-1, 1, 3), _ZERO3, _ZERO3, k, dist)
         return px.reshape(-1, 2)
 
     def px_to_floor(self, uv_px: np.ndarray) -> np.ndarray:
@@ -81,9 +94,9 @@ class CameraModel:
         if len(uv) == 0:
             return np.zeros((0, 2))
         if any(self.distortion):
-            crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 1e-9)
-            n = cv2.undistortPoints(uv.reshape(-1, 1, 2), self.camera_matrix, self.dist,
-                                    criteria=crit).reshape(-1, 2)
+            k, dist = self._k_dist()
+            n = cv2.undistortPoints(uv.reshape(-1, 1, 2), k, dist, criteria=_UNDISTORT_CRITERIA
+                                    ).reshape(-1, 2)
         else:
             n = np.column_stack([(uv[:, 0] - self.cx_px) / self.fx_px,
                                  (uv[:, 1] - self.cy_px) / self.fy_px])

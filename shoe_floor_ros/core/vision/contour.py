@@ -53,16 +53,15 @@ class ContourResult:
 
 def _offset_polygon(poly: np.ndarray, dist: float) -> np.ndarray:
     """Move each vertex of a closed polygon by ``dist`` along its outward vertex normal."""
-    area2 = np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(poly[:, 1], np.roll(poly[:, 0], -1))
+    nxt = np.roll(poly, -1, axis=0)
+    area2 = np.dot(poly[:, 0], nxt[:, 1]) - np.dot(poly[:, 1], nxt[:, 0])
     sign = 1.0 if area2 > 0 else -1.0     # orientation decides which normal points out
-    e_next = np.roll(poly, -1, axis=0) - poly
-    e_prev = poly - np.roll(poly, 1, axis=0)
-
-    def normal(e: np.ndarray) -> np.ndarray:
-        n = np.column_stack([e[:, 1], -e[:, 0]]) * sign
-        return n / np.maximum(np.hypot(n[:, 0], n[:, 1]), 1e-12)[:, None]
-
-    nv = normal(e_next) + normal(e_prev)
+    e = nxt - poly                        # edge i -> i+1; the edge into vertex i is e[i-1]
+    n = np.empty_like(e)
+    n[:, 0] = e[:, 1] * sign
+    n[:, 1] = -e[:, 0] * sign
+    n /= np.maximum(np.hypot(n[:, 0], n[:, 1]), 1e-12)[:, None]
+    nv = n + np.roll(n, 1, axis=0)        # unit normals of the edges out of and into each vertex
     nv /= np.maximum(np.hypot(nv[:, 0], nv[:, 1]), 1e-12)[:, None]
     out: np.ndarray = poly + dist * nv
     return out

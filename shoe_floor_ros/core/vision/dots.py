@@ -37,7 +37,12 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from shoe_floor_ros.core.vision.sole_layout import SoleLayout, transform_points
-from shoe_floor_ros.core.vision.vision_numba import weighted_centroids_nb
+from shoe_floor_ros.core.vision.vision_numba import (
+    match_points_nb,
+    polygon_stats_nb,
+    subsampled_histogram_nb,
+    weighted_centroids_nb,
+)
 
 SUBPIXEL_METHODS = ("binary", "weighted", "moments")
 
@@ -93,11 +98,15 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
     # CCOMP, outer boundaries only: a dot inside a hole of a large dark region (frame border,
     # vignetting) stays a top-level blob, unlike with RETR_EXTERNAL
     contours, hier = cv2.findContours(mask, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
-    if contours:
-        contours = [c for c, hh in zip(contours, hier[0]) if hh[3] < 0]
-    if not contours:
+    outer = hier[0][:, 3] < 0 if contours else np.zeros(0, bool)
+    if not outer.any():
         return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
-    area, cents, ext = _polygon_stats(contours)
+    if cfg.use_numba:    # every contour's stats in one pass, then the outer ones kept
+        lens = np.fromiter(map(len, contours), dtype=np.int64, count=len(contours))
+        area, cents, ext = polygon_stats_nb(np.concatenate(contours).reshape(-1, 2), lens)
+        area, cents, ext = area[outer], cents[outer], ext[outer]
+    else:
+        area, cents, ext = _polygon_stats([c for c, o in zip(contours, outer) if o])
     a_dot = np.pi * max(dot_radius_px - 0.5, 0.5) ** 2
     a_lm = np.pi * max(landmark_radius_px - 0.5, 0.5) ** 2
     hh, ww = img.shape
@@ -129,8 +138,12 @@ def auto_dot_threshold(img: np.ndarray, cfg: DotConfig) -> int:
     """Ink threshold from the grey-level histogram of a 4x subsample (below the laser level):
     ink = 0.5th percentile, sole = 97th percentile, threshold in between (blur and uneven
     lighting shrink the darkest core of a 3 mm dot, so a fixed level loses dots)."""
-    sub = np.ascontiguousarray(img[::4, ::4])
-    hist = cv2.calcHist([sub], [0], None, [256], [0, 256]).ravel()[: cfg.laser_level]
+    hist: np.ndarray
+    if cfg.use_numba:    # the same counts as float32, as calcHist gives them
+        hist = subsampled_histogram_nb(img, 4).astype(np.float32)[: cfg.laser_level]
+    else:
+        sub = np.ascontiguousarray(img[::4, ::4])
+        hist = cv2.calcHist([sub], [0], None, [256], [0, 256]).ravel()[: cfg.laser_level]
     cum = np.cumsum(hist)
     if cum[-1] <= 0:
         return 1
@@ -278,6 +291,27 @@ def _refine(layout_lm: np.ndarray, det: np.ndarray, li: np.ndarray, di: np.ndarr
     return Registration(pose, li, di, rms)
 
 
+class _Matcher:
+    """:func:`_match` against fixed detections: the numba window search (``use_numba``) or a
+    k-d tree (the NumPy reference, built on first use)."""
+
+    def __init__(self, det: np.ndarray, use_numba: bool) -> None:
+        self.det, self.use_numba = det, use_numba
+        self._tree: cKDTree | None = None
+
+    @property
+    def tree(self) -> cKDTree:
+        if self._tree is None:
+            self._tree = cKDTree(self.det)
+        return self._tree
+
+    def __call__(self, pred: np.ndarray, gate: float) -> tuple[np.ndarray, np.ndarray]:
+        if self.use_numba:
+            li, di = match_points_nb(np.ascontiguousarray(pred, np.float64), self.det, gate, False)
+            return li, di
+        return _match(pred, self.tree, gate)
+
+
 def register_landmarks(det_m: np.ndarray, layout: SoleLayout, cfg: DotConfig,
                        prior: Pose | None = None) -> Registration:
     """Sole pose from detected landmark centres on the floor [m] (see module docstring)."""
@@ -285,13 +319,14 @@ def register_landmarks(det_m: np.ndarray, layout: SoleLayout, cfg: DotConfig,
     empty = Registration(None, np.zeros(0, int), np.zeros(0, int), float("inf"))
     if len(det_m) < cfg.min_landmarks:
         return empty
-    tree = cKDTree(det_m)
+    det_m = np.ascontiguousarray(det_m, np.float64)
+    match = _Matcher(det_m, cfg.use_numba)
     if prior is not None:
-        li, di = _match(transform_points(lm, prior), tree, cfg.landmark_gate_m)
+        li, di = match(transform_points(lm, prior), cfg.landmark_gate_m)
         if len(li) >= max(cfg.min_landmarks, int(0.6 * len(det_m))):
             reg = _refine(lm, det_m, li, di, cfg)
             if reg.pose is not None:
-                return _rematch(lm, det_m, tree, reg, cfg)
+                return _rematch(lm, det_m, match, reg, cfg)
     # global search over pair-distance hypotheses
     dl = np.hypot(lm[:, None, 0] - lm[None, :, 0], lm[:, None, 1] - lm[None, :, 1])
     iu = np.triu_indices(len(lm), 1)
@@ -311,21 +346,21 @@ def register_landmarks(det_m: np.ndarray, layout: SoleLayout, cfg: DotConfig,
             i, j = iu[0][c], iu[1][c]
             for p, q in ((i, j), (j, i)):
                 pose = rigid_fit(lm[[p, q]], det_m[[a, b]])
-                li, di = _match(transform_points(lm, pose), tree, cfg.landmark_gate_m)
+                li, di = match(transform_points(lm, pose), cfg.landmark_gate_m)
                 if len(li) > best[0]:
                     best = (len(li), li, di)
         if best[0] >= target:
             break
     reg = _refine(lm, det_m, best[1], best[2], cfg)
-    return _rematch(lm, det_m, tree, reg, cfg) if reg.pose is not None else reg
+    return _rematch(lm, det_m, match, reg, cfg) if reg.pose is not None else reg
 
 
-def _rematch(lm: np.ndarray, det_m: np.ndarray, tree: cKDTree, reg: Registration,
+def _rematch(lm: np.ndarray, det_m: np.ndarray, match: _Matcher, reg: Registration,
              cfg: DotConfig) -> Registration:
     """Match every landmark again with the refined pose (a large motion since the prior frame
     leaves the far landmarks outside the gate at first) and refit if more are matched."""
     assert reg.pose is not None
-    li, di = _match(transform_points(lm, reg.pose), tree, cfg.landmark_gate_m / 2)
+    li, di = match(transform_points(lm, reg.pose), cfg.landmark_gate_m / 2)
     if len(li) > reg.n_matched:
         again = _refine(lm, det_m, li, di, cfg)
         if again.pose is not None:
@@ -333,14 +368,19 @@ def _rematch(lm: np.ndarray, det_m: np.ndarray, tree: cKDTree, reg: Registration
     return reg
 
 
-def identify_dots(det_m: np.ndarray, pred_m: np.ndarray, gate_m: float
+def identify_dots(det_m: np.ndarray, pred_m: np.ndarray, gate_m: float, use_numba: bool = False
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """Assign detections to predicted layout dots (mutual nearest neighbours within the gate).
+    """Assign detections to predicted layout dots (mutual nearest neighbours within the gate;
+    ``use_numba``: :func:`.vision_numba.match_points_nb`, else k-d trees).
 
     Returns (layout dot index, detection index) arrays of equal length.
     """
     if len(det_m) == 0 or len(pred_m) == 0:
         return np.zeros(0, int), np.zeros(0, int)
+    if use_numba:
+        li, di = match_points_nb(np.ascontiguousarray(pred_m, np.float64),
+                                 np.ascontiguousarray(det_m, np.float64), gate_m, True)
+        return li, di
     li, di = _match(pred_m, cKDTree(det_m), gate_m)
     if len(li) == 0:
         return li, di

@@ -263,7 +263,7 @@ class VisionPipeline:
         det_px = blobs.centres_px[dsel]
         det_m = cam.px_to_floor(det_px)
         gate = dcfg.dot_gate_fraction * lay.params.dot_pitch_m
-        li, di = identify_dots(det_m, pred, gate)
+        li, di = identify_dots(det_m, pred, gate, dcfg.use_numba)
         cur = pred.copy()
         cur_px = pred_px.copy()
         found = np.zeros(n, bool)

@@ -148,7 +148,10 @@ def transform_points(xy: np.ndarray, pose: tuple[float, float, float]) -> np.nda
     x0, y0, th = pose
     c, s = np.cos(th), np.sin(th)
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    return np.column_stack([x0 + c * xy[:, 0] - s * xy[:, 1], y0 + s * xy[:, 0] + c * xy[:, 1]])
+    out = np.empty_like(xy)
+    out[:, 0] = x0 + c * xy[:, 0] - s * xy[:, 1]
+    out[:, 1] = y0 + s * xy[:, 0] + c * xy[:, 1]
+    return out
 
 
 def inverse_transform_points(xy: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
@@ -157,4 +160,7 @@ def inverse_transform_points(xy: np.ndarray, pose: tuple[float, float, float]) -
     c, s = np.cos(th), np.sin(th)
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     dx, dy = xy[:, 0] - x0, xy[:, 1] - y0
-    return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
+    out = np.empty_like(xy)
+    out[:, 0] = c * dx + s * dy
+    out[:, 1] = -s * dx + c * dy
+    return out
