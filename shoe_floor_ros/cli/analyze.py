@@ -23,6 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="floor condition (available COF of the slip and RCOF models); default: "
                         "the bag's own (metadata or /floor/condition), else the params file's")
     p.add_argument("--stages", nargs="*", default=None, help="only these stages")
+    p.add_argument("--threads", type=int, default=None, metavar="N",
+                   help="worker threads of the analysis (default: 2 on a machine with 2 or more "
+                        "cores; 1 = serial); the outputs are the same")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
 
@@ -42,8 +45,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"floor: {floor.describe()}")
     for line in floor.notes():
         print(f"note: {line}")
+    if args.threads is not None and args.threads < 1:
+        print(f"shoe-floor analyze: --threads must be >= 1, got {args.threads}", file=sys.stderr)
+        return 2
     pipe = Pipeline(build_stages(params, args.feet, args.stages))
-    n = pipe.run_bag(args.bag, progress=not args.no_progress)
+    n = pipe.run_bag(args.bag, progress=not args.no_progress, threads=args.threads)
     out = Path(args.out) if args.out else None
     summary = pipe.finish(out)
     from shoe_floor_ros.bag.reader import BagReader

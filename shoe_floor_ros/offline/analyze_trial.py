@@ -87,7 +87,7 @@ def _read_rows(path: Path) -> list[dict[str, Any]]:
 
 def analyze_trial(input_path: str | Path, out_dir: str | Path,
                   config: dict[str, dict[str, Any]], floor: str | None = None,
-                  feet: tuple[str, ...] = FEET) -> TrialResult:
+                  feet: tuple[str, ...] = FEET, threads: int | None = None) -> TrialResult:
     """Analyse one trial into ``out_dir``; raises (BagError, GaitImportError, ...) on bad input.
 
     ``config``: a loaded params file (:func:`shoe_floor_ros.config.load_params_file`);
@@ -95,6 +95,7 @@ def analyze_trial(input_path: str | Path, out_dir: str | Path,
     does; without it the bag's floor (metadata, else its ``/floor/condition``, with later changes
     applied from their stamps on) does, else the params file's values stand: one resolver,
     :func:`shoe_floor_ros.offline.floor.resolve` (a bag's unreadable floor metadata is a BagError).
+    ``threads``: of :meth:`~shoe_floor_ros.offline.pipeline.Pipeline.run_bag` (None: its default).
     """
     from shoe_floor_ros.offline.floor import resolve
     from shoe_floor_ros.offline.pipeline import Pipeline
@@ -125,7 +126,7 @@ def analyze_trial(input_path: str | Path, out_dir: str | Path,
         params = af.params_for(config, feet)
         fc = None if af.from_params_file else af.floor
         pipe = Pipeline(_stages(params, feet))
-        n = pipe.run_bag(bag, progress=False)
+        n = pipe.run_bag(bag, progress=False, threads=threads)
         summary = pipe.finish(out)
     finally:
         if tmp is not None:

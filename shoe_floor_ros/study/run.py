@@ -1,8 +1,8 @@
 """Run a study's trials on ``dask.distributed``: one task per trial, results into the manifest.
 
 The cluster is a :class:`~distributed.LocalCluster` on loopback sized to the machine (one worker
-process per usable core, one thread each: the analysis is single-threaded NumPy / numba code that
-holds the GIL between calls) or, with ``scheduler``, an existing cluster
+process per usable core, one thread each: each trial's analysis runs serially, ``threads=1``, the
+cores go to the trials) or, with ``scheduler``, an existing cluster
 (``dask scheduler`` / ``dask worker tcp://HOST:8786`` on hosts that have this package installed).
 
 Failure handling:
@@ -63,7 +63,7 @@ def run_trial(path: str, out_dir: str, config: dict[str, dict[str, Any]], floor:
 
     where = f"{socket.gethostname()}:{os.getpid()}"
     try:
-        res = analyze_trial(path, out_dir, config, floor, feet)
+        res = analyze_trial(path, out_dir, config, floor, feet, threads=1)  # a worker per core
     except Exception as exc:  # noqa: BLE001 - any analysis error is this trial's result
         return {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "worker": where}
     return {"status": "ok", "result": asdict(res), "worker": where}
