@@ -16,6 +16,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from shoe_floor_ros.core.vision import vision_numba
+from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.dots import (
     DotConfig,
     _match,
@@ -29,6 +30,7 @@ from shoe_floor_ros.core.vision.pipeline import VisionConfig, VisionPipeline
 from shoe_floor_ros.core.vision.render import walking_sequence
 from shoe_floor_ros.core.vision.sole_layout import points_in_polygon
 from shoe_floor_ros.core.vision.vision_numba import (
+    blob_keep_nb,
     match_points_nb,
     points_in_polygon_nb,
     polygon_stats_nb,
@@ -37,7 +39,7 @@ from shoe_floor_ros.core.vision.vision_numba import (
 )
 
 KERNELS = ("weighted_centroids_nb", "points_in_polygon_nb", "polygon_stats_nb",
-           "subsampled_histogram_nb", "match_points_nb")
+           "subsampled_histogram_nb", "match_points_nb", "project_floor_points_nb", "blob_keep_nb")
 
 # the reference sums (K, P, P) float32 arrays: rounding of ~1e-4 px at ~500 px coordinates
 CENTROID_ATOL_PX = 1e-3
@@ -190,3 +192,37 @@ def test_kernels_are_nogil_and_cached(tmp_path: Path) -> None:
     run()                                          # compiles into the empty cache directory
     second = run()
     assert all(hits > 0 and misses == 0 for hits, misses in second.values()), second
+
+
+def test_projection_is_opencvs_to_the_bit() -> None:
+    rng = np.random.default_rng(5)
+    for dist in ((0.0025, 0.0, 0.0, 0.0, 0.0), (0.01, -0.003, 0.001, -0.0005, 0.0002),
+                 (0.0, 0.0, 0.0, 0.0), (0.01, 0.002, 0.001, 0.001, 3e-4, 1e-3, 5e-4, 1e-4)):
+        cam = CameraModel(distortion=dist, cx_px=500.25, fy_px=2010.0)
+        xy = rng.uniform(-0.2, 0.2, (5000, 2))
+        assert np.array_equal(cam.floor_to_px(xy), cam.floor_to_px(xy, use_opencv=True)), dist
+    assert cam.floor_to_px(np.zeros((0, 2))).shape == (0, 2)
+
+
+def test_blob_filter_matches_the_reference() -> None:
+    """The numba filter keeps exactly the blobs the NumPy expressions keep (whole frames, and
+    regions cut at the border where blobs are dropped)."""
+    pipe = VisionPipeline()
+    ref = DotConfig(use_numba=False)
+    kept = 0
+    for img, _ in walking_sequence(3, seed=9) + walking_sequence(1, seed=10, noise_std=8.0):
+        for roi in (None, (300, 200, 700, 800)):
+            a = detect_blobs(img, DotConfig(), pipe.dot_radius_px, pipe.landmark_radius_px, roi)
+            b = detect_blobs(img, ref, pipe.dot_radius_px, pipe.landmark_radius_px, roi)
+            assert np.array_equal(a.area_px, b.area_px)
+            assert np.array_equal(a.is_landmark, b.is_landmark)
+            kept += len(a.area_px)
+    assert kept > 500
+    # hole, too small, too large, zero area, elongated, at the border, a good one
+    area = np.array([80.0, 5.0, 1e4, 0.0, 80.0, 80.0, 80.0])
+    cents = np.array([[50.0, 50], [50, 50], [50, 50], [50, 50], [50, 50], [2, 50], [50, 50]])
+    ext = np.array([[10.0, 10], [2, 2], [100, 100], [0, 0], [30, 3], [10, 10], [10, 10]])
+    parent = np.array([3, -1, -1, -1, -1, -1, -1], np.int32)
+    keep = blob_keep_nb(area, cents, ext, parent, 20.0, 500.0, 100, 100)
+    assert keep.tolist() == [False, False, False, False, False, False, True]
+

@@ -21,6 +21,7 @@ import cv2
 import numpy as np
 
 from shoe_floor_ros.core import checks
+from shoe_floor_ros.core.vision.vision_numba import project_floor_points_nb
 
 # lens error ~0.07 mm = 0.23 px in the image corners at fx = 2000 px (SFI Sec. 2)
 DEFAULT_DISTORTION: tuple[float, ...] = (0.0025, 0.0, 0.0, 0.0, 0.0)
@@ -60,6 +61,12 @@ class CameraModel:
     def dist(self) -> np.ndarray:
         return np.asarray(self.distortion, dtype=np.float64)
 
+    def _k14(self) -> np.ndarray:
+        """The distortion coefficients zero-padded to OpenCV's 14."""
+        k = np.zeros(14)
+        k[: len(self.distortion)] = self.distortion
+        return k
+
     def _k_dist(self) -> tuple[np.ndarray, np.ndarray]:
         """(camera_matrix, dist) built once per intrinsics (the per-point calls run per frame)."""
         key = (self.fx_px, self.fy_px, self.cx_px, self.cy_px, self.distortion)
@@ -75,12 +82,19 @@ class CameraModel:
         return self.scale_m_per_px * self.fx_px
 
     # ----- points
-    def floor_to_px(self, xy_m: np.ndarray) -> np.ndarray:
-        """Floor points (N, 2) [m] -> distorted image points (N, 2) [px]."""
+    def floor_to_px(self, xy_m: np.ndarray, use_opencv: bool = False) -> np.ndarray:
+        """Floor points (N, 2) [m] -> distorted image points (N, 2) [px]: OpenCV's projection
+        in numba (:func:`.vision_numba.project_floor_points_nb`, bit-equal to
+        ``cv2.projectPoints``, which ``use_opencv`` calls)."""
         xy = np.asarray(xy_m, dtype=np.float64).reshape(-1, 2)
         if len(xy) == 0:
             return np.zeros((0, 2))
         d = self.floor_distance_m
+        if not use_opencv:
+            px: np.ndarray = project_floor_points_nb(np.ascontiguousarray(xy), d, self.fx_px,
+                                                     self.fy_px, self.cx_px, self.cy_px,
+                                                     self._k14())
+            return px
         obj = np.empty((len(xy), 3))
         obj[:, :2] = xy / d
         obj[:, 2] = 1.0

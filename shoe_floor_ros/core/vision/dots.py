@@ -38,6 +38,7 @@ from scipy.spatial import cKDTree
 
 from shoe_floor_ros.core.vision.sole_layout import SoleLayout, transform_points
 from shoe_floor_ros.core.vision.vision_numba import (
+    blob_keep_nb,
     match_points_nb,
     polygon_stats_nb,
     subsampled_histogram_nb,
@@ -101,24 +102,25 @@ def detect_blobs(img: np.ndarray, cfg: DotConfig, dot_radius_px: float, landmark
     outer = hier[0][:, 3] < 0 if contours else np.zeros(0, bool)
     if not outer.any():
         return Blobs(np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool))
-    if cfg.use_numba:    # every contour's stats in one pass, then the outer ones kept
-        lens = np.fromiter(map(len, contours), dtype=np.int64, count=len(contours))
-        area, cents, ext = polygon_stats_nb(np.concatenate(contours).reshape(-1, 2), lens)
-        area, cents, ext = area[outer], cents[outer], ext[outer]
-    else:
-        area, cents, ext = _polygon_stats([c for c, o in zip(contours, outer) if o])
     a_dot = np.pi * max(dot_radius_px - 0.5, 0.5) ** 2
     a_lm = np.pi * max(landmark_radius_px - 0.5, 0.5) ** 2
+    area_lo, area_hi = cfg.min_area_fraction * a_dot, cfg.max_area_fraction * a_lm
     hh, ww = img.shape
-    r_eq = np.sqrt(np.maximum(area, 0) / np.pi) + 1.5
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # ~1 for a disc (ellipse in the bounding box), larger for ragged or elongated blobs
-        fill = (0.25 * np.pi * ext[:, 0] * ext[:, 1]) / area
-        aspect = np.maximum(ext[:, 0], ext[:, 1]) / np.maximum(np.minimum(ext[:, 0], ext[:, 1]), 1e-9)
-    ok = ((area >= cfg.min_area_fraction * a_dot) & (area <= cfg.max_area_fraction * a_lm)
-          & (fill < 1.5) & (aspect < 1.6)
-          & (cents[:, 0] > r_eq) & (cents[:, 1] > r_eq)
-          & (cents[:, 0] < ww - 1 - r_eq) & (cents[:, 1] < hh - 1 - r_eq))
+    if cfg.use_numba:    # every contour's stats and the filter in one pass each
+        lens = np.fromiter(map(len, contours), dtype=np.int64, count=len(contours))
+        area, cents, ext = polygon_stats_nb(np.concatenate(contours).reshape(-1, 2), lens)
+        ok = blob_keep_nb(area, cents, ext, hier[0][:, 3], area_lo, area_hi, ww, hh)
+    else:
+        area, cents, ext = _polygon_stats([c for c, o in zip(contours, outer) if o])
+        r_eq = np.sqrt(np.maximum(area, 0) / np.pi) + 1.5
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # ~1 for a disc (ellipse in the bounding box), larger for ragged or elongated blobs
+            fill = (0.25 * np.pi * ext[:, 0] * ext[:, 1]) / area
+            aspect = (np.maximum(ext[:, 0], ext[:, 1])
+                      / np.maximum(np.minimum(ext[:, 0], ext[:, 1]), 1e-9))
+        ok = ((area >= area_lo) & (area <= area_hi) & (fill < 1.5) & (aspect < 1.6)
+              & (cents[:, 0] > r_eq) & (cents[:, 1] > r_eq)
+              & (cents[:, 0] < ww - 1 - r_eq) & (cents[:, 1] < hh - 1 - r_eq))
     area, cents = area[ok], cents[ok] + np.array([u0, v0], float)
     is_lm = area > np.pi * (0.5 * (dot_radius_px + landmark_radius_px) - 0.5) ** 2
     if cfg.subpixel != "binary" and len(cents):

@@ -167,8 +167,12 @@ def points_in_polygon_nb(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     inside = np.zeros(n_pts, np.bool_)
     if m < 3:
         return inside
+    x_lo, x_hi = poly[:, 0].min(), poly[:, 0].max()
+    y_lo, y_hi = poly[:, 1].min(), poly[:, 1].max()
     for p in range(n_pts):
         x, y = pts[p, 0], pts[p, 1]
+        if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):   # outside the bounding box: out
+            continue
         c = False
         for i in range(m):
             j = i + 1 if i + 1 < m else 0
@@ -240,3 +244,49 @@ def match_points_nb(pred: np.ndarray, det: np.ndarray, gate: float, mutual: bool
             di[k] = j
             k += 1
     return li, di
+
+
+@njit(cache=True, nogil=True)
+def project_floor_points_nb(xy: np.ndarray, floor_distance: float, fx: float, fy: float,
+                            cx: float, cy: float, k: np.ndarray) -> np.ndarray:
+    """``cv2.projectPoints`` of floor points (N, 2) [m] at depth ``floor_distance`` with zero
+    rotation and translation: OpenCV's distortion (``k`` = 14 coefficients, zero-padded; no
+    tilt) in its order of operations, so the pixels are the same to the bit
+    (``test/test_vision_numba.py``)."""
+    out = np.empty((xy.shape[0], 2))
+    for p in range(xy.shape[0]):
+        x = xy[p, 0] / floor_distance
+        y = xy[p, 1] / floor_distance
+        r2 = x * x + y * y
+        r4 = r2 * r2
+        r6 = r4 * r2
+        a1 = 2 * x * y
+        a2 = r2 + 2 * x * x
+        a3 = r2 + 2 * y * y
+        cdist = 1 + k[0] * r2 + k[1] * r4 + k[4] * r6
+        icdist2 = 1.0 / (1 + k[5] * r2 + k[6] * r4 + k[7] * r6)
+        xd = x * cdist * icdist2 + k[2] * a1 + k[3] * a2 + k[8] * r2 + k[9] * r4
+        yd = y * cdist * icdist2 + k[2] * a3 + k[3] * a1 + k[10] * r2 + k[11] * r4
+        out[p, 0] = xd * fx + cx
+        out[p, 1] = yd * fy + cy
+    return out
+
+
+@njit(cache=True, nogil=True)
+def blob_keep_nb(area: np.ndarray, cents: np.ndarray, ext: np.ndarray, parent: np.ndarray,
+                 area_lo: float, area_hi: float, width: int, height: int) -> np.ndarray:
+    """The blob filter of :func:`.dots.detect_blobs` (its NumPy expressions, per contour): an
+    outer contour (``parent < 0``) of dot-to-landmark area, disc-like fill and aspect, its
+    equivalent disc inside the ``width`` x ``height`` image."""
+    keep = np.zeros(area.shape[0], np.bool_)
+    for k in range(area.shape[0]):
+        a = area[k]
+        if parent[k] >= 0 or not (a >= area_lo and a <= area_hi) or a <= 0.0:
+            continue
+        fill = (0.25 * np.pi * ext[k, 0] * ext[k, 1]) / a
+        aspect = max(ext[k, 0], ext[k, 1]) / max(min(ext[k, 0], ext[k, 1]), 1e-9)
+        r_eq = np.sqrt(max(a, 0.0) / np.pi) + 1.5
+        u, v = cents[k, 0], cents[k, 1]
+        keep[k] = (fill < 1.5 and aspect < 1.6 and u > r_eq and v > r_eq
+                   and u < width - 1 - r_eq and v < height - 1 - r_eq)
+    return keep
