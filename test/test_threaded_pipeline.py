@@ -181,7 +181,7 @@ def test_feed_error_stops_the_workers(tmp_path: Path) -> None:
         raise OSError("disk went away")
 
     with pytest.raises(OSError, match="disk went away"):
-        pipe._run_chunks(chunks(), pipe.plan(2))
+        pipe.run_chunks(chunks(), threads=2)
     assert not _offline_threads()
 
 

@@ -7,18 +7,26 @@ over a bag read into memory once, after one warm-up pass (numba compilation and 
 counted). Its input is what ``shoe-floor analyze`` feeds (:meth:`Pipeline.run_bag`): the sensor
 topics as NumPy columns turned into core values (``offline/column_feed.py``), other topics
 (camera) as decoded messages. x real time = recorded duration / wall time of the best of
-``--repeat`` passes. Per stage, the exclusive wall time (a stage's ``on_message`` minus the
+``--repeat`` passes. Each configuration runs two ways, alternately in the same process: serial
+(``threads=1``) and threaded (``--threads``, default that of ``shoe-floor analyze``: the stages
+in a chain of worker threads, :mod:`shoe_floor_ros.offline.threaded`); the threaded figure is
+the default path's. Per stage, the exclusive wall time (a stage's ``on_message`` minus the
 stages it hands outputs to) in ms per shoe sample (per total-wrench message) and per pass;
-``bus`` is the rest (dispatch, envelopes, ``finish``). The vision stage's time is split into
-the image decode + resize and the contour pipeline.
+serial, ``bus`` is the rest (dispatch, envelopes, ``finish``); threaded, a stage's time is
+measured in its own thread (waiting for the GIL included), they overlap, and the pass's wall
+time is given instead of a rest. The vision stage's time (serial pass) is split into the image
+decode + resize and the contour pipeline.
 
 Baselines in the same run: decode-only, the bag read and every message deserialised (no stage),
 also per message vs as columns for the sensor topics; and end to end (read + decode + analyse, no
 camera) per message vs columns. The report stage (figures) is timed separately.
 
-Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera``,
-``decode_x_realtime``, ``stages_no_camera_ms_per_sample``, ``stages_camera_ms_per_sample`` and
-the rest.
+Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` (threaded, the
+default path), ``x_realtime_no_camera_serial``, ``x_realtime_camera_serial``, ``threads``,
+``threaded_speedup_no_camera`` / ``_camera`` (serial time / threaded time, best of each),
+``decode_x_realtime``, ``stages_no_camera_ms_per_sample``, ``stages_camera_ms_per_sample``
+(serial), ``stages_no_camera_threaded_ms_per_sample`` / ``stages_camera_threaded_ms_per_sample``
+and the rest.
 """
 
 from __future__ import annotations
@@ -26,6 +34,7 @@ from __future__ import annotations
 import argparse
 import json
 import tempfile
+import threading
 import time
 from collections import defaultdict
 from collections.abc import Callable
@@ -34,8 +43,15 @@ from typing import Any
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
-from shoe_floor_ros.offline.column_feed import column_envelopes
-from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
+from shoe_floor_ros.offline.column_feed import column_envelopes, iter_column_envelopes
+from shoe_floor_ros.offline.pipeline import (
+    THREADED_FEED_CHUNK,
+    Envelope,
+    Pipeline,
+    Stage,
+    default_threads,
+)
+from shoe_floor_ros.offline.threaded import describe_plan
 from shoe_floor_ros.resources import bags_dir, config_file
 
 DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
@@ -45,23 +61,25 @@ ANALYSIS = ["rcof", "vision", "pressure", "slip"]      # + alerts (always)
 
 class StageClock:
     """Exclusive wall time per stage of a pipeline: each stage's ``on_message`` is wrapped; the
-    time of the stages it dispatches to (nested calls) is subtracted from its own."""
+    time of the stages it dispatches to (nested calls, in the same thread) is subtracted from its
+    own. A threaded run: each stage's time in its own thread (one stack per thread)."""
 
     def __init__(self, pipe: Pipeline) -> None:
         self.seconds: dict[str, float] = defaultdict(float)
-        self._stack: list[float] = []
+        self._local = threading.local()
         for st in pipe.stages:
             st.on_message = self._wrap(st.name, st.on_message)  # type: ignore[method-assign,assignment]
 
     def _wrap(self, name: str, fn: Callable[[Envelope], None]) -> Callable[[Envelope], None]:
         def timed(env: Envelope) -> None:
+            stack: list[float] = self._local.__dict__.setdefault("stack", [])
             t0 = time.perf_counter()
-            self._stack.append(0.0)
+            stack.append(0.0)
             fn(env)
             elapsed = time.perf_counter() - t0
-            self.seconds[name] += elapsed - self._stack.pop()
-            if self._stack:
-                self._stack[-1] += elapsed
+            self.seconds[name] += elapsed - stack.pop()
+            if stack:
+                stack[-1] += elapsed
         return timed
 
 
@@ -73,24 +91,29 @@ def _read(bag: Path, topics: list[str]) -> tuple[list[Envelope], float]:
     return column_envelopes(bag, topics), duration_s
 
 
-def _time_pass(stages_fn: Callable[[], list[Stage]], envs: list[Envelope]
+def _time_pass(stages_fn: Callable[[], list[Stage]], envs: list[Envelope], threads: int = 1
                ) -> tuple[float, dict[str, float], list[Stage]]:
     """One timed pass: (wall s incl. ``finish``, exclusive s per stage, the stages)."""
     stages = stages_fn()
     pipe = Pipeline(stages)
     clock = StageClock(pipe)
     t0 = time.perf_counter()
-    pipe.run_envelopes(envs)
+    pipe.run_envelopes(envs, threads=threads)
     pipe.finish(None)
     return time.perf_counter() - t0, dict(clock.seconds), stages
 
 
 def _end_to_end(stages_fn: Callable[[], list[Stage]], bag: Path, topics: list[str],
-                feed: str) -> float:
-    """Read, decode (per message or as columns) and analyse the bag's ``topics``."""
+                feed: str, threads: int = 1) -> float:
+    """Read, decode (per message or as columns) and analyse the bag's ``topics`` (as
+    :meth:`Pipeline.run_bag` does: threaded, the feed in chunks beside the workers)."""
     t0 = time.perf_counter()
     pipe = Pipeline(stages_fn())
-    if feed == "columns":
+    if feed == "columns" and threads > 1:
+        with BagReader(bag) as r:
+            counts = {t: n for t, n in r.message_counts.items() if t in topics}
+            pipe.run_chunks(iter_column_envelopes(r, topics, THREADED_FEED_CHUNK), threads, counts)
+    elif feed == "columns":
         pipe.run_envelopes(column_envelopes(bag, topics))
     else:
         with BagReader(bag) as r:
@@ -123,7 +146,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     ap.add_argument("--bag", type=Path, default=None,
                     help=f"bag with camera frames (default: bags/{DEFAULT_BAG})")
     ap.add_argument("--config", type=Path, default=None, help="params file (default: config/graph.yaml)")
-    ap.add_argument("--repeat", type=int, default=3, help="timed passes per configuration")
+    ap.add_argument("--repeat", type=int, default=3, help="timed passes per configuration and way")
+    ap.add_argument("--threads", type=int, default=default_threads(),
+                    help="threads of the threaded passes (default: that of shoe-floor analyze)")
     args = ap.parse_args(argv)
     args.bag = args.bag or bags_dir() / DEFAULT_BAG
     args.config = args.config or config_file("graph.yaml")
@@ -149,34 +174,59 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     envs_all, duration_s = _read(args.bag, inputs)
     samples = sum(1 for e in envs_all if e.topic.endswith("/ft/total_wrench")) or 1
 
-    rows: list[tuple[str, float, float]] = []
-    figures: dict[str, Any] = {}
+    threads = max(args.threads, 1)
+    rows: list[tuple[str, float, float, float, float]] = []
+    figures: dict[str, Any] = {"threads": threads}
     breakdown: dict[str, dict[str, float]] = {}
     vision: dict[str, float] = {}
+    plans: dict[str, str] = {}
     for label, camera in (("no camera", False), ("camera", True)):
         if camera and not has_camera:
-            rows.append((label, float("nan"), float("nan")))
+            nan = float("nan")
+            rows.append((label, nan, nan, nan, nan))
             continue
         envs = [e for e in envs_all if camera or e.topic not in CAMERA_TOPICS]
-        _time_pass(analysis, envs)  # warm-up: numba compile, caches
-        best = min((_time_pass(analysis, envs) for _ in range(args.repeat)), key=lambda r: r[0])
-        wall, per_stage, stages = best
         key = "camera" if camera else "no_camera"
-        rows.append((label, 1e3 * wall, duration_s / wall))
-        figures[f"x_realtime_{key}"] = round(duration_s / wall, 2)
-        per_stage["bus"] = max(wall - sum(per_stage.values()), 0.0)
+        counts: dict[str, int] = defaultdict(int)
+        for e in envs:
+            counts[e.topic] += 1
+        plans[label] = describe_plan(analysis(), Pipeline(analysis()).plan(threads, counts))
+        ways = {"serial": 1, "threaded": threads}
+        for n in ways.values():
+            _time_pass(analysis, envs, n)  # warm-up: numba compile, caches, threads
+        passes: dict[str, list[tuple[float, dict[str, float], list[Stage]]]] = {w: [] for w in ways}
+        for _ in range(args.repeat):       # alternately: the machine's load hits both alike
+            for way, n in ways.items():
+                passes[way].append(_time_pass(analysis, envs, n))
+        best = {w: min(p, key=lambda r: r[0]) for w, p in passes.items()}
+        (wall1, per_stage, stages), (wall_t, per_stage_t, _) = best["serial"], best["threaded"]
+        rows.append((label, 1e3 * wall1, duration_s / wall1, 1e3 * wall_t, duration_s / wall_t))
+        figures[f"x_realtime_{key}"] = round(duration_s / wall_t, 2)
+        figures[f"x_realtime_{key}_serial"] = round(duration_s / wall1, 2)
+        figures[f"threaded_speedup_{key}"] = round(wall1 / wall_t, 3)
+        per_stage["bus"] = max(wall1 - sum(per_stage.values()), 0.0)
+        per_stage_t["pass wall"] = wall_t
         frames, process_s = _vision_split(stages)
         if frames and "vision" in per_stage:
             vision = {"frames": frames,
                       "decode_resize_ms_per_frame": 1e3 * (per_stage["vision"] - process_s) / frames,
                       "pipeline_ms_per_frame": 1e3 * process_s / frames}
         breakdown[key] = per_stage
+        breakdown[f"{key} threaded"] = per_stage_t
         figures[f"stages_{key}_ms_per_sample"] = {k: round(1e3 * v / samples, 4)
                                                   for k, v in per_stage.items()}
+        figures[f"stages_{key}_threaded_ms_per_sample"] = {k: round(1e3 * v / samples, 4)
+                                                           for k, v in per_stage_t.items()}
 
-    # end to end without camera: read + decode + analyse, messages vs columns
-    e2e = {feed: min(_end_to_end(analysis, args.bag, sensor, feed) for _ in range(args.repeat))
-           for feed in ("messages", "columns")}
+    # end to end without camera: read + decode + analyse, messages vs columns, serial vs threaded
+    ways_e2e = {"messages": ("messages", 1), "columns": ("columns", 1),
+                "columns_threaded": ("columns", threads)}
+    e2e_all: dict[str, list[float]] = {k: [] for k in ways_e2e}
+    _end_to_end(analysis, args.bag, sensor, "columns", threads)      # warm-up
+    for _ in range(args.repeat):
+        for k, (feed, n) in ways_e2e.items():
+            e2e_all[k].append(_end_to_end(analysis, args.bag, sensor, feed, n))
+    e2e = {k: min(v) for k, v in e2e_all.items()}
     for feed, s in e2e.items():
         figures[f"x_realtime_no_camera_end_to_end_{feed}"] = round(duration_s / s, 2)
     t0 = time.perf_counter()
@@ -196,15 +246,20 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
           f"{samples} shoe samples, feet {feet})")
     print(f"baseline, decode only (read + deserialise every message): {1e3 * decode_s:.1f} ms = "
           f"{duration_s / decode_s:.1f} x real time")
-    print(f"{'configuration':<12} {'ms per pass':>12} {'x real time':>12} {'x decode-only':>14}")
-    for label, ms, x in rows:
-        print(f"{label:<12} {ms:>12.1f} {x:>12.2f} {x * decode_s / duration_s:>14.2f}")
+    print(f"threaded passes: {threads} threads; " + "; ".join(f"{k}: {v}" for k, v in plans.items()))
+    print(f"{'configuration':<12} {'serial ms':>10} {'x real time':>12} {'threaded ms':>12} "
+          f"{'x real time':>12} {'speedup':>8} {'x decode-only':>14}")
+    for label, ms1, x1, ms_t, x_t in rows:
+        print(f"{label:<12} {ms1:>10.1f} {x1:>12.2f} {ms_t:>12.1f} {x_t:>12.2f} "
+              f"{ms1 / ms_t:>8.2f} {x_t * decode_s / duration_s:>14.2f}")
     names = sorted({k for b in breakdown.values() for k in b},
-                   key=lambda k: (k == "bus", k))
-    print("\nwhere the time goes (exclusive wall time per stage; ms per pass, us per shoe sample)")
-    print(f"{'stage':<16}" + "".join(f"{k + ' ms':>16}{'us/sample':>11}" for k in breakdown))
+                   key=lambda k: (k in ("bus", "pass wall"), k))
+    print("\nwhere the time goes (exclusive wall time per stage; ms per pass, us per shoe sample;"
+          " threaded: each stage in its own thread, GIL waits included, overlapping, and the"
+          " pass's wall time)")
+    print(f"{'stage':<16}" + "".join(f"{k + ' ms':>22}{'us/sample':>11}" for k in breakdown))
     for name in names:
-        cells = "".join(f"{1e3 * b.get(name, 0.0):>16.2f}{1e6 * b.get(name, 0.0) / samples:>11.1f}"
+        cells = "".join(f"{1e3 * b.get(name, 0.0):>22.2f}{1e6 * b.get(name, 0.0) / samples:>11.1f}"
                         for b in breakdown.values())
         print(f"{name:<16}{cells}")
     if vision:
@@ -218,6 +273,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
           f"({duration_s / col_decode_s:.1f} x real time)")
     print("end to end, no camera (read + decode + analyse): "
           + ", ".join(f"{k} {1e3 * v:.1f} ms = {duration_s / v:.2f} x real time" for k, v in e2e.items()))
+    print(f"threaded / serial, same run: no camera {figures.get('threaded_speedup_no_camera')}x, "
+          f"camera {figures.get('threaded_speedup_camera')}x, end to end (columns) "
+          f"{e2e['columns'] / e2e['columns_threaded']:.2f}x")
     figures.update({"bag": str(args.bag), "recorded_s": round(duration_s, 3), "samples": samples,
                     "decode_x_realtime": round(duration_s / decode_s, 2),
                     "sensor_decode_messages_x_realtime": round(duration_s / msg_decode_s, 2),

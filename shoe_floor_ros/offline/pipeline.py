@@ -171,7 +171,13 @@ class Pipeline:
                 n += 1
             return n
         items = items if isinstance(items, list) else list(items)
-        return self._run_chunks([items], self.plan(threads, Counter(e.topic for e in items)))
+        return self.run_chunks([items], threads, Counter(e.topic for e in items))
+
+    def run_chunks(self, chunks: Iterable[list[Envelope]], threads: int = 1,
+                   counts: Mapping[str, int] | None = None) -> int:
+        """Dispatch lists of bag envelopes (in order) in ``threads`` threads, the plan balanced
+        with ``counts`` (topic -> messages, :meth:`plan`). Returns the count."""
+        return self._run_chunks(chunks, self.plan(threads, counts))
 
     def plan(self, threads: int, counts: Mapping[str, int] | None = None) -> list[tuple[int, int]]:
         """The stages' slices per worker thread for ``threads`` (one slice: serial)."""
