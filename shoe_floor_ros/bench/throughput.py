@@ -25,8 +25,9 @@ Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` (thr
 default path), ``x_realtime_no_camera_serial``, ``x_realtime_camera_serial``, ``threads``,
 ``threaded_speedup_no_camera`` / ``_camera`` (serial time / threaded time, best of each),
 ``decode_x_realtime``, ``stages_no_camera_ms_per_sample``, ``stages_camera_ms_per_sample``
-(serial), ``stages_no_camera_threaded_ms_per_sample`` / ``stages_camera_threaded_ms_per_sample``
-and the rest.
+(serial), ``stages_no_camera_threaded_ms_per_sample`` / ``stages_camera_threaded_ms_per_sample``,
+``threads_no_camera_cores_busy`` / ``_camera`` (CPU time of every thread of the best threaded
+pass / its wall time: 1.0 = no overlap at all) and the rest.
 """
 
 from __future__ import annotations
@@ -91,16 +92,20 @@ def _read(bag: Path, topics: list[str]) -> tuple[list[Envelope], float]:
     return column_envelopes(bag, topics), duration_s
 
 
+Pass = tuple[float, dict[str, float], list[Stage], dict[str, float]]
+
+
 def _time_pass(stages_fn: Callable[[], list[Stage]], envs: list[Envelope], threads: int = 1
-               ) -> tuple[float, dict[str, float], list[Stage]]:
-    """One timed pass: (wall s incl. ``finish``, exclusive s per stage, the stages)."""
+               ) -> Pass:
+    """One timed pass: (wall s incl. ``finish``, exclusive s per stage, the stages, CPU s per
+    thread of a threaded pass)."""
     stages = stages_fn()
     pipe = Pipeline(stages)
     clock = StageClock(pipe)
     t0 = time.perf_counter()
     pipe.run_envelopes(envs, threads=threads)
     pipe.finish(None)
-    return time.perf_counter() - t0, dict(clock.seconds), stages
+    return time.perf_counter() - t0, dict(clock.seconds), stages, pipe.thread_cpu_s
 
 
 def _end_to_end(stages_fn: Callable[[], list[Stage]], bag: Path, topics: list[str],
@@ -180,6 +185,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     breakdown: dict[str, dict[str, float]] = {}
     vision: dict[str, float] = {}
     plans: dict[str, str] = {}
+    cpu_lines: dict[str, str] = {}
     for label, camera in (("no camera", False), ("camera", True)):
         if camera and not has_camera:
             nan = float("nan")
@@ -194,12 +200,15 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         ways = {"serial": 1, "threaded": threads}
         for n in ways.values():
             _time_pass(analysis, envs, n)  # warm-up: numba compile, caches, threads
-        passes: dict[str, list[tuple[float, dict[str, float], list[Stage]]]] = {w: [] for w in ways}
+        passes: dict[str, list[Pass]] = {w: [] for w in ways}
         for _ in range(args.repeat):       # alternately: the machine's load hits both alike
             for way, n in ways.items():
                 passes[way].append(_time_pass(analysis, envs, n))
         best = {w: min(p, key=lambda r: r[0]) for w, p in passes.items()}
-        (wall1, per_stage, stages), (wall_t, per_stage_t, _) = best["serial"], best["threaded"]
+        (wall1, per_stage, stages, _), (wall_t, per_stage_t, _, cpu) = best["serial"], best["threaded"]
+        cpu_lines[label] = (", ".join(f"{k} {1e3 * v:.1f}" for k, v in cpu.items())
+                            + f"; {sum(cpu.values()) / wall_t:.2f} cores busy on average")
+        figures[f"threads_{key}_cores_busy"] = round(sum(cpu.values()) / wall_t, 3)
         rows.append((label, 1e3 * wall1, duration_s / wall1, 1e3 * wall_t, duration_s / wall_t))
         figures[f"x_realtime_{key}"] = round(duration_s / wall_t, 2)
         figures[f"x_realtime_{key}_serial"] = round(duration_s / wall1, 2)
@@ -262,6 +271,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         cells = "".join(f"{1e3 * b.get(name, 0.0):>22.2f}{1e6 * b.get(name, 0.0) / samples:>11.1f}"
                         for b in breakdown.values())
         print(f"{name:<16}{cells}")
+    for label, line in cpu_lines.items():
+        print(f"threaded pass, {label}: CPU ms per thread: {line}")
     if vision:
         print(f"vision: {vision['frames']:.0f} frames, image decode + resize "
               f"{vision['decode_resize_ms_per_frame']:.2f} ms/frame, contour pipeline "

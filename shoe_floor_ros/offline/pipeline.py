@@ -104,6 +104,8 @@ class Pipeline:
     _routes: dict[str, list[int]] = field(default_factory=lambda: defaultdict(list))
     _index: dict[int, int] = field(default_factory=dict)
     _threaded: ThreadedRun | None = None
+    #: CPU time per thread of the last threaded run [s] (``feed``: the calling thread's)
+    thread_cpu_s: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for i, st in enumerate(self.stages):
@@ -200,6 +202,7 @@ class Pipeline:
             return run.run(chunks)
         finally:
             self._threaded = None
+            self.thread_cpu_s = run.cpu_s
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         if out_dir is not None:

@@ -23,7 +23,9 @@ an error of the feed (a corrupt bag) is re-raised as it is, after the workers st
 from __future__ import annotations
 
 import queue
+import sys
 import threading
+import time
 from collections.abc import Iterable, Mapping, Sequence
 from itertools import combinations, pairwise
 from typing import TYPE_CHECKING
@@ -37,6 +39,10 @@ CHUNK = 32
 QUEUE_CHUNKS = 64
 #: how often a waiting thread looks at the stop flag [s] (only matters once one has failed)
 POLL_S = 0.05
+#: the interpreter's GIL switch interval during a run [s] (CPython's default 5 ms): a worker back
+#: from a GIL-free kernel waits at most about this long for one running Python (the convoy
+#: effect); restored after the run. As the live alert chain's (``nodes/alert_chain.py``).
+SWITCH_INTERVAL_S = 0.0005
 
 #: relative cost per routed bag message of the heavy stages (measured ``bench throughput``
 #: per-stage times; only the ratios matter): the plan balances the threads with them
@@ -109,6 +115,8 @@ class ThreadedRun:
                         for k, (lo, hi) in enumerate(groups)]
         #: stage index -> its worker (the pipeline routes a stage's emits through it)
         self.owner: list[_Worker] = [w for w in self.workers for _ in range(w.lo, w.hi)]
+        #: CPU time of each thread in the run [s]: ``feed`` (the caller's) and each worker's
+        self.cpu_s: dict[str, float] = {}
 
     # ------------------------------------------------------------------ queues
     def put(self, q: queue.Queue[list[Envelope] | None], item: list[Envelope] | None) -> None:
@@ -141,6 +149,9 @@ class ThreadedRun:
         """Feed ``chunks`` (lists of bag envelopes, in order) through the chain; the number fed."""
         threads = [threading.Thread(target=w.loop, name=f"offline-{w.name}", daemon=True)
                    for w in self.workers]
+        switch = sys.getswitchinterval()
+        sys.setswitchinterval(min(switch, SWITCH_INTERVAL_S))
+        cpu0 = time.thread_time()
         for t in threads:
             t.start()
         n = 0
@@ -162,6 +173,8 @@ class ThreadedRun:
             self.stop.set()                # every worker unwinds: none waits on a queue forever
             for t in threads:
                 t.join()
+            sys.setswitchinterval(switch)
+        self.cpu_s = {"feed": time.thread_time() - cpu0, **{w.name: w.cpu_s for w in self.workers}}
         if self.error is not None:
             raise self.error
         return n
@@ -183,7 +196,7 @@ class _Worker:
         #: topics a later worker consumes (others are not forwarded)
         self.forward = {t for t, idx in routes.items() if any(i >= hi for i in idx)}
         self.out: list[Envelope] = []
-        self.done = False
+        self.cpu_s = 0.0
 
     def dispatch(self, env: Envelope, start: int) -> None:
         """``env`` to this worker's routed stages after ``start`` (depth-first), then onward."""
@@ -201,6 +214,7 @@ class _Worker:
 
     def loop(self) -> None:
         run = self.run
+        cpu0 = time.thread_time()
         try:
             while True:
                 chunk = run.get(self.inbox)
@@ -215,9 +229,10 @@ class _Worker:
                 self.out = []
             if self.outbox is not None:
                 run.put(self.outbox, None)
-            self.done = True
         except _StoppedError:
             pass
         except BaseException as exc:  # noqa: BLE001 - re-raised in the calling thread
             run.fail(exc)
+        finally:
+            self.cpu_s = time.thread_time() - cpu0
 
