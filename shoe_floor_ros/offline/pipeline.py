@@ -104,6 +104,8 @@ class Pipeline:
     _routes: dict[str, list[int]] = field(default_factory=lambda: defaultdict(list))
     _index: dict[int, int] = field(default_factory=dict)
     _threaded: ThreadedRun | None = None
+    #: CPU time per thread of the last threaded run [s] (``feed``: the calling thread's)
+    thread_cpu_s: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for i, st in enumerate(self.stages):
@@ -171,7 +173,13 @@ class Pipeline:
                 n += 1
             return n
         items = items if isinstance(items, list) else list(items)
-        return self._run_chunks([items], self.plan(threads, Counter(e.topic for e in items)))
+        return self.run_chunks([items], threads, Counter(e.topic for e in items))
+
+    def run_chunks(self, chunks: Iterable[list[Envelope]], threads: int = 1,
+                   counts: Mapping[str, int] | None = None) -> int:
+        """Dispatch lists of bag envelopes (in order) in ``threads`` threads, the plan balanced
+        with ``counts`` (topic -> messages, :meth:`plan`). Returns the count."""
+        return self._run_chunks(chunks, self.plan(threads, counts))
 
     def plan(self, threads: int, counts: Mapping[str, int] | None = None) -> list[tuple[int, int]]:
         """The stages' slices per worker thread for ``threads`` (one slice: serial)."""
@@ -194,6 +202,7 @@ class Pipeline:
             return run.run(chunks)
         finally:
             self._threaded = None
+            self.thread_cpu_s = run.cpu_s
 
     def finish(self, out_dir: Path | None) -> dict[str, Any]:
         if out_dir is not None:
