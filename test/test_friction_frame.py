@@ -90,6 +90,10 @@ def test_compiled_stateful_frames_equal_numpy_reference() -> None:
         for name in ("stick", "friction_x_n", "friction_y_n", "deflection_x_m", "deflection_y_m"):
             assert np.array_equal(getattr(ra, name), getattr(rb, name)), name
         assert (ra.capacity_n, ra.residual_n) == (rb.capacity_n, rb.residual_n)
+        # the summaries the compiled step takes with the state == the arrays' (NumPy path)
+        assert ra.global_slip or None not in (ra.stick_count, ra.slip_normal_n, ra.max_deflection)
+        assert (ra.slip_fraction, ra.slip_load_fraction, ra.max_deflection_m()) == (
+            rb.slip_fraction, rb.slip_load_fraction, rb.max_deflection_m())
         for name in ("_keys", "_dx", "_dy"):
             assert np.array_equal(getattr(sa, name), getattr(sb, name)), name
     assert {"global", "partial"} <= kinds          # the sequence exercises both regimes

@@ -254,7 +254,8 @@ def stateful_step(fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, x_m: np.n
     increments, sorted keys, their delta x, delta y: the state to carry into the next frame),
     then the friction with the balance correction applied (``solver._rebalance``'s arrays, or
     the uncorrected ones when there is no stick margin): the caller, which decides whether the
-    correction applies with CPython's ``math.hypot``, picks one of the two."""
+    correction applies with CPython's ``math.hypot``, picks one of the two; then
+    :func:`summaries`."""
     n = fz.shape[0]
     keys = cell_keys(x_m, y_m, c)
     px = np.zeros(n)
@@ -277,5 +278,32 @@ def stateful_step(fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, x_m: np.n
     else:
         order = np.argsort(keys, kind="mergesort")
         skeys, sdx, sdy = keys[order], dxm[order], dym[order]
+    n_stick, slip_fz, max_def = summaries(fz, stick, dxm, dym)
     return (ffx, ffy, dxm, dym, stick, cap_sum, dx_n, dy_n, margin, total_margin, it, err, unconv,
-            skeys, sdx, sdy, bfx, bfy)
+            skeys, sdx, sdy, bfx, bfy, n_stick, slip_fz, max_def)
+
+
+@njit(cache=True, nogil=True)
+def summaries(fz: np.ndarray, stick: np.ndarray, dxm: np.ndarray,
+              dym: np.ndarray) -> tuple[int, float, float]:
+    """(stick beams, sum f_z of the slipping ones, max |delta^i|) as ``FrictionResult`` takes
+    them from its arrays (``stick.sum()``, ``fz_n[~stick].sum()``: pairwise over the slipping
+    beams in order, ``np.max(np.hypot(...))``: NaN if any is)."""
+    n = fz.shape[0]
+    slipping = np.empty(n)
+    m = 0
+    n_stick = 0
+    max_def = 0.0
+    nan = False
+    for i in range(n):
+        if stick[i]:
+            n_stick += 1
+        else:
+            slipping[m] = fz[i]
+            m += 1
+        h = math.hypot(dxm[i], dym[i])
+        if h > max_def:
+            max_def = h
+        elif math.isnan(h):
+            nan = True
+    return n_stick, pairwise_sum(slipping, 0, m), math.nan if nan else max_def

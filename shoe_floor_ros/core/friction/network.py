@@ -12,6 +12,7 @@ their state between frames whose grids differ in origin or size.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -41,8 +42,9 @@ class BeamNetwork:
     def n_beams(self) -> int:
         return int(self.fz_n.shape[0])
 
-    @property
+    @cached_property
     def total_normal_n(self) -> float:
+        """sum f_z^i [N] (taken once: a network's arrays are not changed after it is built)."""
         return float(self.fz_n.sum())
 
     def keys(self) -> np.ndarray:

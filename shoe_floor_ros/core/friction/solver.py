@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -85,6 +85,12 @@ class FrictionResult:
     residual_n: float            # solver's balance residual before the stick-beam correction
                                  # (global slip: |F_f| - capacity)
     converged: bool
+    #: the summaries below, when the compiled step took them with the state (else from the
+    #: arrays on demand; the same values bit for bit): stick beams, sum f_z of the slipping
+    #: beams, max |delta^i|
+    stick_count: int | None = field(default=None, repr=False, compare=False)
+    slip_normal_n: float | None = field(default=None, repr=False, compare=False)
+    max_deflection: float | None = field(default=None, repr=False, compare=False)
 
     @property
     def beam_count(self) -> int:
@@ -93,7 +99,10 @@ class FrictionResult:
     @property
     def slip_fraction(self) -> float:
         n = self.stick.size
-        return float(1.0 - self.stick.sum() / n) if n else 0.0
+        if not n:
+            return 0.0
+        stuck = self.stick.sum() if self.stick_count is None else self.stick_count
+        return float(1.0 - stuck / n)
 
     @property
     def stick_fraction(self) -> float:
@@ -102,10 +111,12 @@ class FrictionResult:
     @property
     def slip_load_fraction(self) -> float:
         """Share of the normal load sum f_z carried by slipping beams (0 without load)."""
-        total = float(self.network.fz_n.sum())
+        total = self.network.total_normal_n
         if self.stick.size == 0 or not total > 0.0:
             return 1.0 if self.global_slip else 0.0
-        return float(self.network.fz_n[~self.stick].sum() / total)
+        slipping = (self.network.fz_n[~self.stick].sum() if self.slip_normal_n is None
+                    else self.slip_normal_n)
+        return float(slipping / total)
 
     @property
     def demand_n(self) -> float:
@@ -114,6 +125,8 @@ class FrictionResult:
     def max_deflection_m(self) -> float:
         if self.stick.size == 0:
             return 0.0
+        if self.max_deflection is not None:
+            return self.max_deflection
         return float(np.max(np.hypot(self.deflection_x_m, self.deflection_y_m)))
 
 
@@ -295,7 +308,7 @@ class StatefulFrictionSolver:
         c = net.grid.cell_size_m
         carry = bool(self._keys.size) and abs(c - self._cell_size_m) < 1e-12
         (ffx, ffy, dxm, dym, stick, cap, dx_n, dy_n, _margin, total_margin, it, _err, unconv,
-         keys, sdx, sdy, bfx, bfy) = frame_numba.stateful_step(
+         keys, sdx, sdy, bfx, bfy, n_stick, slip_fz, max_def) = frame_numba.stateful_step(
             net.fz_n, net.nb_indptr, net.nb_index, net.x_m, net.y_m, c, net.kb_n_per_m,
             net.ke_n_per_m, self._keys, self._dx, self._dy, carry, self._f_prev[0],
             self._f_prev[1], fx_n, fy_n, cfg.substeps, mu, cfg.relaxation, tol,
@@ -307,7 +320,8 @@ class StatefulFrictionSolver:
         if _rebalances(residual, total_margin):
             ffx, ffy = bfx, bfy
         return FrictionResult(net, ffx, ffy, dxm, dym, stick, False, fx_n, fy_n, float(cap), mu,
-                              int(it), residual, unconv == 0)
+                              int(it), residual, unconv == 0, int(n_stick), float(slip_fz),
+                              float(max_def))
 
 
 def warm_up(backend: str = "numba") -> None:
