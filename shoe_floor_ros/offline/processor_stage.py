@@ -4,8 +4,8 @@
 message is decoded by the processor (malformed: counted and dropped, the live policy); a value
 an earlier processor stage handed on is used as it is. Each core output is emitted as an
 :class:`~shoe_floor_ros.offline.pipeline.Envelope` carrying the hand-over value (for topics a
-processor consumes) and the message, built only if a later stage reads it. Model stages
-subclass it to keep per-sample rows (``record``) and write their CSV files (``finish``).
+processor consumes) and the message, built only if a later stage reads it; an output no later
+stage consumes is only recorded (no hand-over value, no envelope). Model stages subclass it to keep per-sample rows (``record``) and write their CSV files (``finish``).
 
 ``floor_changes`` (``offline.floor.changes_for``): recorded floor changes, each applied before
 the first message logged at or after its stamp, as the live node took the parameter change.
@@ -18,7 +18,7 @@ from typing import Any
 
 from shoe_floor_ros.core.friction.floors import FloorCondition
 from shoe_floor_ros.offline.floor import apply_floor
-from shoe_floor_ros.offline.pipeline import Envelope, Stage
+from shoe_floor_ros.offline.pipeline import Envelope, Pipeline, Stage
 from shoe_floor_ros.processors.base import Processor
 from shoe_floor_ros.topics import strip_foot
 
@@ -35,6 +35,8 @@ class ProcessorStage(Stage):
         self.inputs = tuple(self._rel)
         self.outputs = tuple(self._out.values())
         self._floors = sorted(floor_changes or [], key=lambda c: c[0])
+        #: output topic -> a later stage consumes it (filled on first emit)
+        self._consumed: dict[str, bool] = {}
         #: the floor changes applied: (stamp, condition)
         self.floors_applied: list[tuple[int, FloorCondition]] = []
 
@@ -63,8 +65,23 @@ class ProcessorStage(Stage):
             self.record(t, out)
             self._emit_one(t, out, log_ns)
 
+    def bind(self, bus: Pipeline) -> None:
+        super().bind(bus)
+        self._consumed = {}
+
+    def _has_consumer(self, name: str) -> bool:
+        """A later stage consumes ``name`` (else its outputs are not built nor dispatched)."""
+        c = self._consumed.get(name)
+        if c is None:
+            assert self._bus is not None, "stage not bound to a pipeline"
+            me = next(i for i, st in enumerate(self._bus.stages) if st is self)
+            c = self._consumed[name] = any(i > me for i in self._bus.routes.get(name, ()))
+        return c
+
     def _emit_one(self, topic: str, out: Any, log_ns: int) -> None:
         assert self._bus is not None, "stage not bound to a pipeline"
+        if not self._has_consumer(self._out[topic]):
+            return
         handoff = self.proc.handoff(topic, out)
         value = None if handoff is NotImplemented else handoff
         self._bus.dispatch(Envelope(self._out[topic], log_ns, value=value,
