@@ -55,13 +55,18 @@ class StampRing(Generic[T]):
         """File a sample (after any of the same key); True if the ring was full and lost one.
         A key more than :data:`RESET_BACKWARD_NS` behind the newest is a restart: the ring is
         emptied first (else, full, it would drop every new sample as its lowest key)."""
-        if self.keys and key < self.keys[-1] - RESET_BACKWARD_NS:
-            self.clear()
-        i = bisect.bisect_right(self.keys, key)
-        self.keys.insert(i, key)
-        self.items.insert(i, item)
-        if len(self.keys) > self.depth:
-            del self.keys[0]
+        keys = self.keys
+        if not keys or key >= keys[-1]:         # in order (the usual case): at the end
+            keys.append(key)
+            self.items.append(item)
+        else:
+            if key < keys[-1] - RESET_BACKWARD_NS:
+                self.clear()
+            i = bisect.bisect_right(keys, key)
+            keys.insert(i, key)
+            self.items.insert(i, item)
+        if len(keys) > self.depth:
+            del keys[0]
             del self.items[0]
             return True
         return False
@@ -177,13 +182,15 @@ class TriggerMatcher(Generic[T, P]):
 
     def add_partner(self, stream: str, stamp_ns: int, item: P) -> list[Match[T, P]]:
         """File a partner sample; returns the triggers now complete."""
-        if stream not in self.rings:
+        ring = self.rings.get(stream)
+        if ring is None:
             raise KeyError(f"unknown stream {stream!r}")
-        ring = self.rings[stream]
-        if ring.keys and int(stamp_ns) < ring.keys[-1] - RESET_BACKWARD_NS:
+        stamp = int(stamp_ns)
+        if ring.keys and stamp < ring.keys[-1] - RESET_BACKWARD_NS:
             self.reset()
-        ring.add(int(stamp_ns), item)
-        self.counters.filed[stream] = self.counters.filed.get(stream, 0) + 1
+        ring.add(stamp, item)
+        filed = self.counters.filed
+        filed[stream] = filed.get(stream, 0) + 1
         return self._drain()
 
     def add_trigger(self, stamp_ns: int, item: T) -> list[Match[T, P]]:

@@ -5,7 +5,8 @@ message is decoded by the processor (malformed: counted and dropped, the live po
 an earlier processor stage handed on is used as it is. Each core output is emitted as an
 :class:`~shoe_floor_ros.offline.pipeline.Envelope` carrying the hand-over value (for topics a
 processor consumes) and the message, built only if a later stage reads it; an output no later
-stage consumes is only recorded (no hand-over value, no envelope). Model stages subclass it to keep per-sample rows (``record``) and write their CSV files (``finish``).
+stage consumes is only recorded (no hand-over value, no envelope). Model stages subclass it to
+keep per-sample rows (``record``) and write their CSV files (``finish``).
 
 ``floor_changes`` (``offline.floor.changes_for``): recorded floor changes, each applied before
 the first message logged at or after its stamp, as the live node took the parameter change.
