@@ -99,7 +99,8 @@ CASES = [(b, 2) for b in BAGS] + [(CAMERA_BAG, 4)]   # 4: the vision stage in a 
 
 @pytest.mark.parametrize(("bag", "threads"), CASES, ids=[f"{b.name}-{n}" for b, n in CASES])
 def test_threaded_equals_serial_on_every_bag(bag: Path, threads: int, serial: Any,
-                                             tmp_path: Path) -> None:
+                                             tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(threaded, "MIN_GAIN", 1.0)          # a split even where it cannot pay
     files1, summary1, seen1 = serial(bag)
     stages = build_stages(_params(bag), FEET)
     with BagReader(bag) as r:
@@ -169,6 +170,20 @@ def test_stage_error_in_a_worker_names_the_stage_and_nothing_hangs(
     pipe.finish(None)                                       # the pipeline is serial again
 
 
+def test_plan_balances_and_stays_serial_where_a_split_cannot_pay() -> None:
+    stages = build_stages(_params(CAMERA_BAG), ["left"], ["rcof", "vision", "pressure", "slip"])
+    names = [st.name for st in stages]
+    with BagReader(CAMERA_BAG) as r:
+        counts = dict(r.message_counts)
+    sensors = {t: n for t, n in counts.items() if not t.startswith("/camera/")}
+    pipe = Pipeline(stages)
+    # no camera: pressure and slip, the two heavy stages, in a thread each
+    assert [names[lo] for lo, _ in pipe.plan(2, sensors)] == ["rcof_left", "slip_left"]
+    # camera: the vision stage carries most of the work, a split would not gain MIN_GAIN
+    assert pipe.plan(2, counts) == [(0, len(stages))]
+    assert pipe.plan(1, sensors) == [(0, len(stages))]
+
+
 def test_feed_error_stops_the_workers(tmp_path: Path) -> None:
     """An error of the feed (the caller's thread) is re-raised as it is, workers stopped."""
     stages = build_stages(_params(CAMERA_BAG), ["left"], ["rcof", "pressure", "slip"])
@@ -194,6 +209,7 @@ def test_malformed_messages_counted_and_dropped_alike(tmp_path: Path) -> None:
         pipe = Pipeline(build_stages(params, ["left"], ["rcof", "pressure", "slip"]))
         assert len(pipe.plan(threads)) == threads
         n = pipe.run_bag(bag, progress=False, threads=threads)
+        assert bool(pipe.thread_cpu_s) == (threads > 1)     # it ran threaded
         out.append((n, _strip(json.loads(json.dumps(pipe.finish(None), default=str)))))
     assert out[0] == out[1]
     assert out[0][1]["pressure_left"]["malformed"] == 2

@@ -207,8 +207,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         best = {w: min(p, key=lambda r: r[0]) for w, p in passes.items()}
         (wall1, per_stage, stages, _), (wall_t, per_stage_t, _, cpu) = best["serial"], best["threaded"]
         cpu_lines[label] = (", ".join(f"{k} {1e3 * v:.1f}" for k, v in cpu.items())
-                            + f"; {sum(cpu.values()) / wall_t:.2f} cores busy on average")
-        figures[f"threads_{key}_cores_busy"] = round(sum(cpu.values()) / wall_t, 3)
+                            + f"; {sum(cpu.values()) / wall_t:.2f} cores busy on average" if cpu
+                            else "one thread (no split predicted to gain threaded.MIN_GAIN)")
+        figures[f"threads_{key}_cores_busy"] = round(sum(cpu.values()) / wall_t, 3) if cpu else None
         rows.append((label, 1e3 * wall1, duration_s / wall1, 1e3 * wall_t, duration_s / wall_t))
         figures[f"x_realtime_{key}"] = round(duration_s / wall_t, 2)
         figures[f"x_realtime_{key}_serial"] = round(duration_s / wall1, 2)

@@ -44,10 +44,15 @@ POLL_S = 0.05
 #: effect); restored after the run. As the live alert chain's (``nodes/alert_chain.py``).
 SWITCH_INTERVAL_S = 0.0005
 
-#: relative cost per routed bag message of the heavy stages (measured ``bench throughput``
-#: per-stage times; only the ratios matter): the plan balances the threads with them
-STAGE_COST: dict[str, float] = {"VisionStage": 3.4, "PressureStage": 0.25, "SlipStage": 0.2,
-                                "RcofFootStage": 0.02}
+#: cost of the heavy stages per message of their busiest bag input [ms] (``bench throughput``
+#: per-stage times per pass / messages; only the ratios matter): the plan balances with them
+STAGE_COST: dict[str, float] = {"VisionStage": 3.4, "PressureStage": 0.25, "SlipStage": 0.22,
+                                "RcofFootStage": 0.016}
+#: a split into threads is used only if it is predicted this much faster than one thread (the
+#: serial cost / the costliest thread's): the hand-over and the GIL waits of the threads cost
+#: about 10-20 % of each stage's time, so a lopsided split (one stage carrying nearly all the
+#: work, as the vision stage does on a camera bag) measured slower than serial
+MIN_GAIN = 1.25
 
 
 class StageError(RuntimeError):
@@ -66,8 +71,9 @@ class _StoppedError(Exception):
 def plan_groups(stages: Sequence[Stage], threads: int,
                 counts: Mapping[str, int] | None = None) -> list[tuple[int, int]]:
     """Contiguous ``[lo, hi)`` slices of ``stages``, at most ``threads``, balancing the estimated
-    cost (:data:`STAGE_COST` x the bag messages a stage consumes, ``counts``: topic -> messages;
-    without counts every heavy stage weighs its cost once). A slice starts at a heavy stage."""
+    cost (:data:`STAGE_COST` x the messages of a stage's busiest bag input, ``counts``: topic ->
+    messages; without counts every heavy stage weighs its cost once). A slice starts at a heavy
+    stage. With counts, one slice (serial) unless the split gains :data:`MIN_GAIN`."""
     n = len(stages)
     cost = [_cost(st, counts) for st in stages]
     cuts = [i for i in range(1, n) if cost[i] > 0]            # a slice may start there
@@ -79,6 +85,8 @@ def plan_groups(stages: Sequence[Stage], threads: int,
         worst = max(sum(cost[a:b]) for a, b in pairwise(bounds))
         if worst < best[0] - 1e-12:
             best = (worst, list(chosen))
+    if counts is not None and best[0] > 0 and sum(cost) / best[0] < MIN_GAIN:
+        return [(0, n)]
     bounds = [0, *best[1], n]
     return list(pairwise(bounds))
 
@@ -94,7 +102,7 @@ def _cost(st: Stage, counts: Mapping[str, int] | None) -> float:
         return 0.0
     if counts is None:
         return per
-    return per * sum(counts.get(t, 0) for t in st.inputs)
+    return per * max((counts.get(t, 0) for t in st.inputs), default=0)
 
 
 class ThreadedRun:
