@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
@@ -197,3 +198,20 @@ def test_explicit_frame_decimation_is_counted_not_missed() -> None:
     assert (h["frames"], h["decimated_frames"], h["missing_frames_by_stamp"]) == (4, 3, 1)
     with pytest.raises(ValueError, match="frame_decimation"):
         VisionProcessor(ContourExtractorConfig(frame_decimation=0), "left", live=False)
+
+
+def test_opencv_threads_is_applied_and_checked() -> None:
+    from shoe_floor_ros.core.vision.pipeline import ContourExtractorConfig
+    from shoe_floor_ros.processors.vision import VisionProcessor
+
+    before = cv2.getNumThreads()
+    try:
+        cv2.setNumThreads(2)
+        VisionProcessor(ContourExtractorConfig(opencv_threads=0), "left", live=False)
+        assert cv2.getNumThreads() == 2                 # 0: left as it was
+        VisionProcessor(ContourExtractorConfig(), "left", live=False)
+        assert cv2.getNumThreads() == 1                 # the default: single-threaded OpenCV
+        with pytest.raises(ValueError, match="opencv_threads"):
+            VisionProcessor(ContourExtractorConfig(opencv_threads=-1), "left", live=False)
+    finally:
+        cv2.setNumThreads(before)
