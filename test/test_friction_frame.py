@@ -150,3 +150,36 @@ def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective:
         assert ra.iterations == rb.iterations
         assert np.array_equal(ra.friction_x_n, rb.friction_x_n)
         assert np.array_equal(ra.deflection_y_m, rb.deflection_y_m)
+
+
+def test_compiled_carry_of_beams_out_of_key_order_equals_numpy_reference() -> None:
+    """A network built by hand with its beams not in key order (build_network's always are):
+    the compiled step's searched carry and sorted store agree with the reference bit for bit."""
+    from dataclasses import replace as dc_replace
+
+    rng = np.random.default_rng(7)
+
+    def shuffled(net):  # the same beams in another order, neighbour lists renumbered
+        perm = rng.permutation(net.n_beams)
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(perm.size)
+        counts = np.diff(net.nb_indptr)[perm]
+        indptr = np.zeros(perm.size + 1, dtype=np.int64)
+        np.cumsum(counts, out=indptr[1:])
+        nbr = np.concatenate([inv[net.nb_index[net.nb_indptr[i]:net.nb_indptr[i + 1]]]
+                              for i in perm]).astype(np.int64)
+        return dc_replace(net, ix=net.ix[perm], iy=net.iy[perm], x_m=net.x_m[perm],
+                          y_m=net.y_m[perm], fz_n=net.fz_n[perm], nb_indptr=indptr, nb_index=nbr)
+
+    sa = StatefulFrictionSolver(FrictionSolverConfig(backend="numba"))
+    sb = StatefulFrictionSolver(FrictionSolverConfig(backend="numpy"))
+    for f, fx, fy in _frames()[:8]:
+        net = build_network(f, HARD_SOLE)
+        if net.n_beams > 1:
+            net = shuffled(net)
+            assert np.any(np.diff(net.keys()) < 0)
+        ra, rb = sa.step(net, fx, fy, MU), sb.step(net, fx, fy, MU)
+        assert ra.iterations == rb.iterations
+        assert np.array_equal(ra.friction_x_n, rb.friction_x_n)
+        for name in ("_keys", "_dx", "_dy"):
+            assert np.array_equal(getattr(sa, name), getattr(sb, name)), name
