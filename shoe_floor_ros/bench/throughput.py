@@ -8,21 +8,22 @@ counted). Its input is what ``shoe-floor analyze`` feeds (:meth:`Pipeline.run_ba
 topics as NumPy columns turned into core values (``offline/column_feed.py``), other topics
 (camera) as decoded messages. x real time = recorded duration / wall time of the best of
 ``--repeat`` passes. Each configuration runs two ways, alternately in the same process: serial
-(``threads=1``) and threaded (``--threads``, default that of ``shoe-floor analyze``: the stages
-in a chain of worker threads, :mod:`shoe_floor_ros.offline.threaded`); the threaded figure is
-the default path's. Per stage, the exclusive wall time (a stage's ``on_message`` minus the
-stages it hands outputs to) in ms per shoe sample (per total-wrench message) and per pass;
-serial, ``bus`` is the rest (dispatch, envelopes, ``finish``); threaded, a stage's time is
-measured in its own thread (waiting for the GIL included), they overlap, and the pass's wall
-time is given instead of a rest. The vision stage's time (serial pass) is split into the image
+(``threads=1``, the default path of ``shoe-floor analyze``) and threaded (``--threads``, default
+2: the stages in a chain of worker threads, :mod:`shoe_floor_ros.offline.threaded`).
+Per stage, the exclusive wall time (a stage's ``on_message`` minus the stages it hands outputs to)
+in ms per shoe sample (per total-wrench message) and per pass; serial, ``bus`` is the rest
+(dispatch, envelopes, ``finish``); threaded, a stage's time is measured in its own thread (waiting
+for the GIL included), they overlap, and the pass's wall time is given instead of a rest. The vision
+stage's time (serial pass) is split into the image
 decode + resize and the contour pipeline.
 
 Baselines in the same run: decode-only, the bag read and every message deserialised (no stage),
 also per message vs as columns for the sensor topics; and end to end (read + decode + analyse, no
 camera) per message vs columns. The report stage (figures) is timed separately.
 
-Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` (threaded, the
-default path), ``x_realtime_no_camera_serial``, ``x_realtime_camera_serial``, ``threads``,
+Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` (the default path,
+serial; the same figures also as ``*_serial``), ``x_realtime_no_camera_threaded``,
+``x_realtime_camera_threaded``, ``threads``,
 ``threaded_speedup_no_camera`` / ``_camera`` (serial time / threaded time, best of each),
 ``decode_x_realtime``, ``stages_no_camera_ms_per_sample``, ``stages_camera_ms_per_sample``
 (serial), ``stages_no_camera_threaded_ms_per_sample`` / ``stages_camera_threaded_ms_per_sample``,
@@ -152,8 +153,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
                     help=f"bag with camera frames (default: bags/{DEFAULT_BAG})")
     ap.add_argument("--config", type=Path, default=None, help="params file (default: config/graph.yaml)")
     ap.add_argument("--repeat", type=int, default=3, help="timed passes per configuration and way")
-    ap.add_argument("--threads", type=int, default=default_threads(),
-                    help="threads of the threaded passes (default: that of shoe-floor analyze)")
+    ap.add_argument("--threads", type=int, default=2,
+                    help="threads of the threaded passes (default 2; shoe-floor analyze runs "
+                         f"{default_threads()} by default)")
     args = ap.parse_args(argv)
     args.bag = args.bag or bags_dir() / DEFAULT_BAG
     args.config = args.config or config_file("graph.yaml")
@@ -211,8 +213,10 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
                             else "one thread (no split predicted to gain threaded.MIN_GAIN)")
         figures[f"threads_{key}_cores_busy"] = round(sum(cpu.values()) / wall_t, 3) if cpu else None
         rows.append((label, 1e3 * wall1, duration_s / wall1, 1e3 * wall_t, duration_s / wall_t))
-        figures[f"x_realtime_{key}"] = round(duration_s / wall_t, 2)
+        default_wall = wall1 if default_threads() == 1 else wall_t
+        figures[f"x_realtime_{key}"] = round(duration_s / default_wall, 2)
         figures[f"x_realtime_{key}_serial"] = round(duration_s / wall1, 2)
+        figures[f"x_realtime_{key}_threaded"] = round(duration_s / wall_t, 2)
         figures[f"threaded_speedup_{key}"] = round(wall1 / wall_t, 3)
         per_stage["bus"] = max(wall1 - sum(per_stage.values()), 0.0)
         per_stage_t["pass wall"] = wall_t

@@ -24,8 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "the bag's own (metadata or /floor/condition), else the params file's")
     p.add_argument("--stages", nargs="*", default=None, help="only these stages")
     p.add_argument("--threads", type=int, default=None, metavar="N",
-                   help="worker threads of the analysis (default: 2 on a machine with 2 or more "
-                        "cores; 1 = serial); the outputs are the same")
+                   help="worker threads of the analysis (default 1 = serial; 2: the stages in a "
+                        "chain of threads, same outputs, measured no faster on 2 cores)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
 

@@ -8,14 +8,15 @@ core code runs on the same inputs. A stage's outputs replace any recorded copy o
 the bag (when the pressure stage runs, the bag's pressure fields are ignored), so a bag
 recorded from the live graph can be recomputed and compared.
 
-``threads`` > 1 (the default of :meth:`Pipeline.run_bag`, ``shoe-floor analyze --threads N``):
-the stages run in a chain of worker threads with the serial run's order exactly
-(:mod:`shoe_floor_ros.offline.threaded`); ``threads=1`` is the serial depth-first dispatch.
+``threads`` > 1 (:meth:`Pipeline.run_bag`, ``shoe-floor analyze --threads N``): the stages run
+in a chain of worker threads with the serial run's order exactly
+(:mod:`shoe_floor_ros.offline.threaded`); ``threads=1``, the default, is the serial depth-first
+dispatch (on this project's 2-core machine the threaded chain measured no faster: ``bench
+throughput``, docs/benchmarks.md).
 """
 
 from __future__ import annotations
 
-import os
 from collections import Counter, defaultdict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -29,13 +30,11 @@ if TYPE_CHECKING:
 
 
 def default_threads() -> int:
-    """Threads of the offline analysis by default: 2 where this process may use 2 cores, else 1
-    (a chain of more threads than cores only adds hand-over costs)."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        cores = os.cpu_count() or 1
-    return 2 if cores >= 2 else 1
+    """Threads of the offline analysis by default: 1 (serial). The stages' Python between their
+    GIL-free kernels runs one thread at a time, and on the 2-core machine the threaded chain
+    measured 0.96-1.07x of serial when idle and 0.87x under load (``bench throughput``,
+    docs/benchmarks.md), for about 1.3-1.5 cores of CPU instead of one; ``--threads 2`` runs it."""
+    return 1
 
 
 class Envelope:

@@ -46,8 +46,8 @@ SWITCH_INTERVAL_S = 0.0005
 
 #: cost of the heavy stages per message of their busiest bag input [ms] (``bench throughput``
 #: per-stage times per pass / messages; only the ratios matter): the plan balances with them
-STAGE_COST: dict[str, float] = {"VisionStage": 3.4, "PressureStage": 0.25, "SlipStage": 0.22,
-                                "RcofFootStage": 0.016}
+STAGE_COST: dict[str, float] = {"VisionStage": 3.1, "PressureStage": 0.15, "SlipStage": 0.16,
+                                "RcofFootStage": 0.017}
 #: a split into threads is used only if it is predicted this much faster than one thread (the
 #: serial cost / the costliest thread's): the hand-over and the GIL waits of the threads cost
 #: about 10-20 % of each stage's time, so a lopsided split (one stage carrying nearly all the
