@@ -89,6 +89,9 @@ class SlipProcessor(Processor):
         #: time in :meth:`step` (pairing, the fused detector on every wrench, the friction solve)
         #: and in the friction solve alone (``ms_per_frame`` / ``solve_ms_*`` on /diagnostics)
         self.compute_s = 0.0
+        #: time in :meth:`step_fused` (the fused detector run apart, as the alert chain does: kept
+        #: out of ``ms_per_frame``, which is per solved frame)
+        self.fused_s = 0.0
         self.solve_s = 0.0
         self.max_solve_s = 0.0
         #: publish time - sample stamp (live): friction field per sample, alert per decision
@@ -108,7 +111,7 @@ class SlipProcessor(Processor):
         try:
             return self._fused(w)
         finally:
-            self.compute_s += time.perf_counter() - t0
+            self.fused_s += time.perf_counter() - t0
 
     def step_models(self, w: StampedWrench) -> list[Output]:
         """The total wrench's second half: paired with the pressure fields, the friction solves
@@ -215,7 +218,8 @@ class SlipProcessor(Processor):
             fc = self.fused.counters
             h.values.update(fused_alerts=self.fused_alerts, fused_sliding=self.fused.sliding,
                             fused_mu_hat=self.fused.mu_hat, fused_learned=fc.learned,
-                            fused_bad_input=fc.bad_input)
+                            fused_bad_input=fc.bad_input,
+                            fused_us_per_wrench=1e6 * self.fused_s / max(fc.samples, 1))
         for k, v in self.latency.summary().items():
             h.values[f"field_{k}"] = v
         for k, v in self.alert_latency.summary().items():
