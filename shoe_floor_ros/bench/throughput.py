@@ -25,7 +25,8 @@ Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` (the
 serial; the same figures also as ``*_serial``), ``x_realtime_no_camera_threaded``,
 ``x_realtime_camera_threaded``, ``threads``,
 ``threaded_speedup_no_camera`` / ``_camera`` (serial time / threaded time, best of each),
-``decode_x_realtime``, ``stages_no_camera_ms_per_sample``, ``stages_camera_ms_per_sample``
+``decode_x_realtime``, ``x_decode_only_no_camera`` / ``_camera`` (the default path's speed over
+the decode-only baseline's), ``stages_no_camera_ms_per_sample``, ``stages_camera_ms_per_sample``
 (serial), ``stages_no_camera_threaded_ms_per_sample`` / ``stages_camera_threaded_ms_per_sample``,
 ``threads_no_camera_cores_busy`` / ``_camera`` (CPU time of every thread of the best threaded
 pass / its wall time: 1.0 = no overlap at all) and the rest.
@@ -218,6 +219,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         figures[f"x_realtime_{key}_serial"] = round(duration_s / wall1, 2)
         figures[f"x_realtime_{key}_threaded"] = round(duration_s / wall_t, 2)
         figures[f"threaded_speedup_{key}"] = round(wall1 / wall_t, 3)
+        figures[f"x_decode_only_{key}"] = round(decode_s / default_wall, 3)
         per_stage["bus"] = max(wall1 - sum(per_stage.values()), 0.0)
         per_stage_t["pass wall"] = wall_t
         frames, process_s = _vision_split(stages)
@@ -262,10 +264,11 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
           f"{duration_s / decode_s:.1f} x real time")
     print(f"threaded passes: {threads} threads; " + "; ".join(f"{k}: {v}" for k, v in plans.items()))
     print(f"{'configuration':<12} {'serial ms':>10} {'x real time':>12} {'threaded ms':>12} "
-          f"{'x real time':>12} {'speedup':>8} {'x decode-only':>14}")
+          f"{'x real time':>12} {'speedup':>8} {'default x decode-only':>22}")
     for label, ms1, x1, ms_t, x_t in rows:
+        x_default = x1 if default_threads() == 1 else x_t
         print(f"{label:<12} {ms1:>10.1f} {x1:>12.2f} {ms_t:>12.1f} {x_t:>12.2f} "
-              f"{ms1 / ms_t:>8.2f} {x_t * decode_s / duration_s:>14.2f}")
+              f"{ms1 / ms_t:>8.2f} {x_default * decode_s / duration_s:>22.2f}")
     names = sorted({k for b in breakdown.values() for k in b},
                    key=lambda k: (k in ("bus", "pass wall"), k))
     print("\nwhere the time goes (exclusive wall time per stage; ms per pass, us per shoe sample;"
