@@ -1,4 +1,4 @@
-"""The threaded offline pipeline (offline/threaded.py, the default of ``Pipeline.run_bag``) gives
+"""The threaded offline pipeline (offline/threaded.py, ``Pipeline.run_bag(threads=N)``) gives
 exactly the serial run's files and summary on every committed bag (timing fields aside); a stage
 raising in a worker thread is one error naming the stage, and nothing hangs."""
 
@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import sys
 import threading
 from pathlib import Path
 from typing import Any
@@ -150,6 +151,7 @@ def test_stage_error_in_a_worker_names_the_stage_and_nothing_hangs(
     groups = pipe.plan(3)
     assert len(groups) == 3
     failed: list[BaseException] = []
+    switch = sys.getswitchinterval()
 
     def run() -> None:
         try:
@@ -167,6 +169,7 @@ def test_stage_error_in_a_worker_names_the_stage_and_nothing_hangs(
     assert isinstance(err.__cause__, ZeroDivisionError)
     assert not _offline_threads()
     assert boom.n == 5                                      # nothing after the failure
+    assert sys.getswitchinterval() == switch                # restored after the failed run
     pipe.finish(None)                                       # the pipeline is serial again
 
 

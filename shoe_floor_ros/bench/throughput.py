@@ -9,7 +9,9 @@ topics as NumPy columns turned into core values (``offline/column_feed.py``), ot
 (camera) as decoded messages. x real time = recorded duration / wall time of the best of
 ``--repeat`` passes. Each configuration runs two ways, alternately in the same process: serial
 (``threads=1``, the default path of ``shoe-floor analyze``) and threaded (``--threads``, default
-2: the stages in a chain of worker threads, :mod:`shoe_floor_ros.offline.threaded`).
+2: the stages in a chain of worker threads, :mod:`shoe_floor_ros.offline.threaded`); where the
+plan keeps every stage in one thread (the camera bag: vision carries the pass) the threaded way is
+not run and its figures are ``None`` (``threaded_split_<config>`` false).
 Per stage, the exclusive wall time (a stage's ``on_message`` minus the stages it hands outputs to)
 in ms per shoe sample (per total-wrench message) and per pass; serial, ``bus`` is the rest
 (dispatch, envelopes, ``finish``); threaded, a stage's time is measured in its own thread (waiting
@@ -199,8 +201,10 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         counts: dict[str, int] = defaultdict(int)
         for e in envs:
             counts[e.topic] += 1
-        plans[label] = describe_plan(analysis(), Pipeline(analysis()).plan(threads, counts))
-        ways = {"serial": 1, "threaded": threads}
+        groups = Pipeline(analysis()).plan(threads, counts)
+        plans[label] = describe_plan(analysis(), groups)
+        split = len(groups) > 1        # one group: a "threaded" pass would be a second serial one
+        ways = {"serial": 1, "threaded": threads} if split else {"serial": 1}
         for n in ways.values():
             _time_pass(analysis, envs, n)  # warm-up: numba compile, caches, threads
         passes: dict[str, list[Pass]] = {w: [] for w in ways}
@@ -208,31 +212,39 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
             for way, n in ways.items():
                 passes[way].append(_time_pass(analysis, envs, n))
         best = {w: min(p, key=lambda r: r[0]) for w, p in passes.items()}
-        (wall1, per_stage, stages, _), (wall_t, per_stage_t, _, cpu) = best["serial"], best["threaded"]
-        cpu_lines[label] = (", ".join(f"{k} {1e3 * v:.1f}" for k, v in cpu.items())
-                            + f"; {sum(cpu.values()) / wall_t:.2f} cores busy on average" if cpu
-                            else "one thread (no split predicted to gain threaded.MIN_GAIN)")
-        figures[f"threads_{key}_cores_busy"] = round(sum(cpu.values()) / wall_t, 3) if cpu else None
+        wall1, per_stage, stages, _ = best["serial"]
+        figures[f"threaded_split_{key}"] = split
+        if split:
+            wall_t, per_stage_t, _, cpu = best["threaded"]
+            cpu_lines[label] = (", ".join(f"{k} {1e3 * v:.1f}" for k, v in cpu.items())
+                                + f"; {sum(cpu.values()) / wall_t:.2f} cores busy on average")
+            figures[f"threads_{key}_cores_busy"] = round(sum(cpu.values()) / wall_t, 3)
+        else:                          # not run: the plan keeps every stage in one thread
+            wall_t, per_stage_t = float("nan"), {}
+            cpu_lines[label] = "not run: one thread (no split predicted to gain threaded.MIN_GAIN)"
+            figures[f"threads_{key}_cores_busy"] = None
         rows.append((label, 1e3 * wall1, duration_s / wall1, 1e3 * wall_t, duration_s / wall_t))
-        default_wall = wall1 if default_threads() == 1 else wall_t
+        default_wall = wall1 if default_threads() == 1 or not split else wall_t
         figures[f"x_realtime_{key}"] = round(duration_s / default_wall, 2)
         figures[f"x_realtime_{key}_serial"] = round(duration_s / wall1, 2)
-        figures[f"x_realtime_{key}_threaded"] = round(duration_s / wall_t, 2)
-        figures[f"threaded_speedup_{key}"] = round(wall1 / wall_t, 3)
+        figures[f"x_realtime_{key}_threaded"] = round(duration_s / wall_t, 2) if split else None
+        figures[f"threaded_speedup_{key}"] = round(wall1 / wall_t, 3) if split else None
         figures[f"x_decode_only_{key}"] = round(decode_s / default_wall, 3)
         per_stage["bus"] = max(wall1 - sum(per_stage.values()), 0.0)
-        per_stage_t["pass wall"] = wall_t
+        if split:
+            per_stage_t["pass wall"] = wall_t
         frames, process_s = _vision_split(stages)
         if frames and "vision" in per_stage:
             vision = {"frames": frames,
                       "decode_resize_ms_per_frame": 1e3 * (per_stage["vision"] - process_s) / frames,
                       "pipeline_ms_per_frame": 1e3 * process_s / frames}
         breakdown[key] = per_stage
-        breakdown[f"{key} threaded"] = per_stage_t
+        if split:
+            breakdown[f"{key} threaded"] = per_stage_t
         figures[f"stages_{key}_ms_per_sample"] = {k: round(1e3 * v / samples, 4)
                                                   for k, v in per_stage.items()}
         figures[f"stages_{key}_threaded_ms_per_sample"] = {k: round(1e3 * v / samples, 4)
-                                                           for k, v in per_stage_t.items()}
+                                                           for k, v in per_stage_t.items()} or None
 
     # end to end without camera: read + decode + analyse, messages vs columns, serial vs threaded
     ways_e2e = {"messages": ("messages", 1), "columns": ("columns", 1),
@@ -266,7 +278,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     print(f"{'configuration':<12} {'serial ms':>10} {'x real time':>12} {'threaded ms':>12} "
           f"{'x real time':>12} {'speedup':>8} {'default x decode-only':>22}")
     for label, ms1, x1, ms_t, x_t in rows:
-        x_default = x1 if default_threads() == 1 else x_t
+        x_default = x1 if default_threads() == 1 or x_t != x_t else x_t
         print(f"{label:<12} {ms1:>10.1f} {x1:>12.2f} {ms_t:>12.1f} {x_t:>12.2f} "
               f"{ms1 / ms_t:>8.2f} {x_default * decode_s / duration_s:>22.2f}")
     names = sorted({k for b in breakdown.values() for k in b},
@@ -292,8 +304,10 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
           f"({duration_s / col_decode_s:.1f} x real time)")
     print("end to end, no camera (read + decode + analyse): "
           + ", ".join(f"{k} {1e3 * v:.1f} ms = {duration_s / v:.2f} x real time" for k, v in e2e.items()))
-    print(f"threaded / serial, same run: no camera {figures.get('threaded_speedup_no_camera')}x, "
-          f"camera {figures.get('threaded_speedup_camera')}x, end to end (columns) "
+    speedup = {k: f"{v}x" if v is not None else "not run (one thread)"
+               for k in ("no_camera", "camera") for v in [figures.get(f"threaded_speedup_{k}")]}
+    print(f"threaded / serial, same run: no camera {speedup['no_camera']}, "
+          f"camera {speedup['camera']}, end to end (columns) "
           f"{e2e['columns'] / e2e['columns_threaded']:.2f}x")
     figures.update({"bag": str(args.bag), "recorded_s": round(duration_s, 3), "samples": samples,
                     "decode_x_realtime": round(duration_s / decode_s, 2),

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
 def default_threads() -> int:
     """Threads of the offline analysis by default: 1 (serial). The stages' Python between their
     GIL-free kernels runs one thread at a time, and on the 2-core machine the threaded chain
-    measured 0.96-1.07x of serial when idle and 0.87x under load (``bench throughput``,
+    measured 0.73-1.20x of serial when idle and 0.84-1.15x under load (``bench throughput``,
     docs/benchmarks.md), for about 1.3-1.5 cores of CPU instead of one; ``--threads 2`` runs it."""
     return 1
 

@@ -49,9 +49,10 @@ SWITCH_INTERVAL_S = 0.0005
 STAGE_COST: dict[str, float] = {"VisionStage": 3.1, "PressureStage": 0.15, "SlipStage": 0.16,
                                 "RcofFootStage": 0.017}
 #: a split into threads is used only if it is predicted this much faster than one thread (the
-#: serial cost / the costliest thread's): the hand-over and the GIL waits of the threads cost
-#: about 10-20 % of each stage's time, so a lopsided split (one stage carrying nearly all the
-#: work, as the vision stage does on a camera bag) measured slower than serial
+#: serial cost / the costliest thread's): the hand-over and the GIL waits of the threads stretch
+#: each stage's time (38-127 % in the idle runs of docs/benchmarks.md), so a lopsided split (one
+#: stage carrying nearly all the work, as the vision stage does on a camera bag) measured slower
+#: than serial
 MIN_GAIN = 1.25
 
 
@@ -108,7 +109,7 @@ def _cost(st: Stage, counts: Mapping[str, int] | None) -> float:
 class ThreadedRun:
     """One pass of a pipeline's stages in ``groups`` (worker threads, :func:`plan_groups`).
 
-    Built by :meth:`Pipeline.run_threaded <shoe_floor_ros.offline.pipeline.Pipeline.run_threaded>`;
+    Built by :meth:`Pipeline.run_chunks <shoe_floor_ros.offline.pipeline.Pipeline.run_chunks>`;
     :meth:`run` feeds the chunks from the calling thread and returns once every worker drained.
     """
 
@@ -160,10 +161,12 @@ class ThreadedRun:
         switch = sys.getswitchinterval()
         sys.setswitchinterval(min(switch, SWITCH_INTERVAL_S))
         cpu0 = time.thread_time()
-        for t in threads:
-            t.start()
+        started: list[threading.Thread] = []
         n = 0
         try:
+            for t in threads:
+                t.start()
+                started.append(t)
             first = self.queues[0]
             for chunk in chunks:
                 for i in range(0, len(chunk), CHUNK):
@@ -179,7 +182,7 @@ class ThreadedRun:
             self.fail(exc)
         finally:
             self.stop.set()                # every worker unwinds: none waits on a queue forever
-            for t in threads:
+            for t in started:
                 t.join()
             sys.setswitchinterval(switch)
         self.cpu_s = {"feed": time.thread_time() - cpu0, **{w.name: w.cpu_s for w in self.workers}}
