@@ -42,7 +42,7 @@
     foot: "left"
     frame_rate_hz: 112.0
     frame_decimation: 1         # process 1 frame in N (explicit; /diagnostics decimated_frames)
-    opencv_threads: 1           # cv2.setNumThreads of the process (0 = OpenCV's default, a thread per core)
+    opencv_threads: 1           # cv2.setNumThreads of the process (0 = leave the process's setting as it is)
     markers_rate_hz: 15.0
     use_camera_info: true
     vision:

@@ -213,5 +213,8 @@ def test_opencv_threads_is_applied_and_checked() -> None:
         assert cv2.getNumThreads() == 1                 # the default: single-threaded OpenCV
         with pytest.raises(ValueError, match="opencv_threads"):
             VisionProcessor(ContourExtractorConfig(opencv_threads=-1), "left", live=False)
+        with pytest.raises(ValueError, match="integer"):     # 1.5 from a YAML file
+            VisionProcessor(ContourExtractorConfig(opencv_threads=1.5), "left",  # type: ignore[arg-type]
+                            live=False)
     finally:
         cv2.setNumThreads(before)

@@ -64,8 +64,9 @@ class VisionProcessor(Processor):
         self.arrived = self.decimated = 0
         if cfg.frame_decimation < 1:
             raise ValueError(f"frame_decimation must be >= 1, got {cfg.frame_decimation}")
-        if cfg.opencv_threads < 0:
-            raise ValueError(f"opencv_threads must be >= 0, got {cfg.opencv_threads}")
+        if (not isinstance(cfg.opencv_threads, int) or isinstance(cfg.opencv_threads, bool)
+                or cfg.opencv_threads < 0):
+            raise ValueError(f"opencv_threads must be an integer >= 0, got {cfg.opencv_threads!r}")
         if cfg.opencv_threads:
             # the frame's OpenCV calls are small (~0.1 ms): a second worker thread costs more
             # CPU than it saves and competes with the other stages / the alert chain's core

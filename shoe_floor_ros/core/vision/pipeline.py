@@ -66,7 +66,7 @@ class ContourExtractorConfig:
     foot: str = "left"
     frame_rate_hz: float = 112.0        # nominal camera rate (gap / loss estimate)
     frame_decimation: int = 1           # process 1 frame in N (explicit, reported; 1 = every frame)
-    opencv_threads: int = 1             # cv2.setNumThreads for the process (0 = OpenCV's default)
+    opencv_threads: int = 1             # cv2.setNumThreads for the process (0 = leave as is)
     markers_rate_hz: float = 15.0
     use_camera_info: bool = True
     diagnostics_period_s: float = 1.0
