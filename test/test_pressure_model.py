@@ -247,3 +247,13 @@ def test_numba_estimator_agrees_with_numpy_reference() -> None:
         assert r[0].iterations == r[1].iterations
         assert np.allclose(r[0].field.values, r[1].field.values, rtol=1e-7, atol=1e-6)
         assert r[0].params.heel_mu == pytest.approx(r[1].params.heel_mu, abs=1e-9)
+
+
+@pytest.mark.parametrize("field", ["heel_round_m", "toe_round_m", "length_m"])
+@pytest.mark.parametrize("bad", [0.0, -0.01, float("nan")])
+def test_sole_outline_config_refuses_what_the_outline_divides_by(field: str, bad: float) -> None:
+    """Hard case: a rounding length of 0 divided by zero in every stance-model frame."""
+    from shoe_floor_ros.core.pressure.stance_contour import SoleOutlineConfig
+
+    with pytest.raises(ValueError, match=f"outline.{field}"):
+        SoleOutlineConfig(**{field: bad})

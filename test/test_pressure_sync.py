@@ -184,3 +184,19 @@ def test_stamps_that_jump_back_restart_matching(partners_first: bool) -> None:
     assert [m.psecr for m in got] == [f"b{k}" for k in range(5)]
     assert [item for _, item, _ in paired] == [f"b{k}" for k in range(5)]
     assert s.counters.resets == 1 and s.counters.late == 0
+
+
+def test_a_reset_counts_the_frames_it_gives_up() -> None:
+    """Hard case: a field waiting for its wrench when the wrench stamps jump back > 1 s is
+    dropped with the matcher's rings, and counted (it used to vanish from every counter)."""
+    from shoe_floor_ros.core.interfaces import StampedWrench
+    from shoe_floor_ros.core.pairing import StampPairer
+
+    pairer: StampPairer[str] = StampPairer(10 * MS, history=8)
+    for k in range(5):
+        pairer.add_wrench(StampedWrench(T0_NS + k * PERIOD_NS, 0.0, 0.0, 600.0))
+    assert pairer.add_item(T0_NS + 10 * PERIOD_NS, "waiting") == []
+    assert pairer.dropped == 0
+    pairer.add_wrench(StampedWrench(T0_NS - 5_000 * MS, 0.0, 0.0, 600.0))
+    assert pairer._m.counters.resets == 1
+    assert pairer.dropped == 1

@@ -173,9 +173,11 @@ class TriggerMatcher(Generic[T, P]):
         return len(self._pending)
 
     def reset(self) -> None:
-        """Forget every sample and waiting trigger (a stream restarted); counted in ``resets``."""
+        """Forget every sample and waiting trigger (a stream restarted); counted in ``resets``,
+        the triggers given up with it in ``unmatched``."""
         for ring in self.rings.values():
             ring.clear()
+        self.counters.unmatched += len(self._pending)
         self._pending.clear()
         self._last_out = None
         self.counters.resets += 1

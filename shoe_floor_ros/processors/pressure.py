@@ -81,10 +81,11 @@ class PressureProcessor(Processor):
         c = self.core.counters()
         h = Health({**c, "malformed": self.malformed.count,
                     "ms_per_frame": 1e3 * self.compute_s / max(self.fields, 1)})
-        if c["bad_frames"] or self.malformed.count or c["unmatched"] or c["late"] or c["overflow"]:
+        if (c["bad_frames"] or self.malformed.count or c["unmatched"] or c["late"]
+                or c["overflow"] or c["resets"]):
             h.warning = (f"{c['bad_frames']} bad frames, {self.malformed.count} malformed, "
                          f"{c['unmatched']} unmatched, {c['late']} late, "
-                         f"{c['overflow']} overflowed")
+                         f"{c['overflow']} overflowed, {c['resets']} resets (stamps jumped back)")
         return h
 
     def banner(self) -> str:

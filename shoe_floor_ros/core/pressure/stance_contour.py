@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shoe_floor_ros.core.checks import positive
 from shoe_floor_ros.core.interfaces import ContactPolygon, ContourSource
 from shoe_floor_ros.core.pressure.outline_numba import outline_between_nb
 
@@ -35,8 +36,9 @@ class SoleOutlineConfig:
     final_contact_fraction: float = 0.22     # at toe-off
 
     def __post_init__(self) -> None:
-        if not (self.length_m > 0 and self.heel_width_m > 0 and self.ball_width_m > 0):
-            raise ValueError("sole outline dimensions must be > 0")
+        # the rounding lengths divide in the outline (0 was a ZeroDivisionError per frame)
+        positive(self, "length_m", "heel_width_m", "ball_width_m", "heel_round_m", "toe_round_m",
+                 label="outline.")
         if not 0 <= self.flat_foot_from <= self.heel_off_from <= 1:
             raise ValueError("need 0 <= flat_foot_from <= heel_off_from <= 1")
         if self.points_per_side < 3:
