@@ -89,8 +89,9 @@ class SlipProcessor(Processor):
         #: time in :meth:`step` (pairing, the fused detector on every wrench, the friction solve)
         #: and in the friction solve alone (``ms_per_frame`` / ``solve_ms_*`` on /diagnostics)
         self.compute_s = 0.0
-        #: time in :meth:`step_fused` (the fused detector run apart, as the alert chain does: kept
-        #: out of ``ms_per_frame``, which is per solved frame)
+        #: time in the fused detector (``fused_us_per_wrench``; run apart by :meth:`step_fused`, as
+        #: the alert chain does, it is kept out of ``ms_per_frame``, which is per solved frame;
+        #: offline the record's pass at :meth:`flush`)
         self.fused_s = 0.0
         self.solve_s = 0.0
         self.max_solve_s = 0.0
@@ -126,7 +127,10 @@ class SlipProcessor(Processor):
         if topic == "pressure/field":
             return self._solve_pairs(self.pairer.add_item(value.stamp_ns, value.value))
         if topic == "ft/total_wrench":
-            return self._fused(value) + self._solve_pairs(self.pairer.add_wrench(value))
+            t0 = time.perf_counter()
+            fused = self._fused(value)
+            self.fused_s += time.perf_counter() - t0
+            return fused + self._solve_pairs(self.pairer.add_wrench(value))
         self.vision.add(value.stamp_ns, value.value)
         return []
 
@@ -167,8 +171,10 @@ class SlipProcessor(Processor):
         if self.fused_samples and self.fused is not None:
             cols = list(zip(*self.fused_samples, strict=True))
             self.fused_samples = []
+            t0 = time.perf_counter()
             alerts += detect_record(self.fused, np.array(cols[0], dtype=np.int64),
                                     *(np.array(c, dtype=np.float64) for c in cols[1:]))
+            self.fused_s += time.perf_counter() - t0
         self.fused_alerts += len(alerts)
         return [(ALERTS, a) for a in alerts]
 

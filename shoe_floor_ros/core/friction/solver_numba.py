@@ -132,6 +132,8 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
     its neighbours since (``upath``, ``nq``). It is skipped while that bound plus a rounding
     allowance far above the arithmetic's (1e-9 of its cone; (1e-10 + 1e-14 N) x the positions'
     scale) stays below the slack: its update would have left p^i = p_ref^i, moving nothing.
+    The bound assumes what ``build_network`` / ``frame_numba.build_beams`` build: symmetric
+    neighbour lists (j in i's list iff i in j's) of at most 4 neighbours per beam.
     """
     n = px.shape[0]
     cap = np.empty(n)
