@@ -3,8 +3,10 @@
 # receives the F/T and PSECR datagrams and runs pressure, friction, slip alerts and RCOF in its
 # reader thread (SCHED_FIFO rt_priority on rt_cpus; root or CAP_SYS_NICE, else a warning and
 # normal scheduling), publishing every topic of the separate graph. Pressure and friction are
-# decimated to chain.model_rate_hz. background_cpus pins background_nodes (e.g. the camera
-# pipeline of config/graph_camera.yaml, when added here) off the chain's CPU.
+# decimated to chain.model_rate_hz; with model_process: true (set it for a 1 kHz F/T stream) they
+# run in a process of their own (SCHED_FIFO model_rt_priority on model_cpus) and the reader keeps
+# RCOF and the fused detector. background_cpus pins background_nodes (e.g. the camera pipeline of
+# config/graph_camera.yaml, when added here) off the chain's CPU.
 #   shoe-floor graph --config config/graph_fast.yaml
 /shoe_floor_graph:
   ros__parameters:
@@ -111,6 +113,8 @@
       model_rate_hz: 100.0
     rt_priority: 20
     rt_cpus: [1]
+    model_process: false
+    model_rt_priority: 10
 /right/alert_chain:
   ros__parameters:
     foot: right
@@ -208,3 +212,5 @@
       model_rate_hz: 100.0
     rt_priority: 20
     rt_cpus: [1]
+    model_process: false
+    model_rt_priority: 10

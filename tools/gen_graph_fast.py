@@ -22,8 +22,10 @@ HEADER = """\
 # receives the F/T and PSECR datagrams and runs pressure, friction, slip alerts and RCOF in its
 # reader thread (SCHED_FIFO rt_priority on rt_cpus; root or CAP_SYS_NICE, else a warning and
 # normal scheduling), publishing every topic of the separate graph. Pressure and friction are
-# decimated to chain.model_rate_hz. background_cpus pins background_nodes (e.g. the camera
-# pipeline of config/graph_camera.yaml, when added here) off the chain's CPU.
+# decimated to chain.model_rate_hz; with model_process: true (set it for a 1 kHz F/T stream) they
+# run in a process of their own (SCHED_FIFO model_rt_priority on model_cpus) and the reader keeps
+# RCOF and the fused detector. background_cpus pins background_nodes (e.g. the camera pipeline of
+# config/graph_camera.yaml, when added here) off the chain's CPU.
 #   shoe-floor graph --config config/graph_fast.yaml
 """
 

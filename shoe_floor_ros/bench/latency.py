@@ -7,7 +7,10 @@ psecr_reader -> pressure_estimator -> slip_predictor, rcof_monitor, one process 
 to contour_extractor at the same time (niced, pinned to ``--camera-cpus``). A probe subscriber in
 this process records receive times. Protocol: configurations 100 Hz, 100 Hz + camera
 and 1 kHz, each ``--runs`` 5 runs of ``--duration-s`` 20 s; every figure is the median over the
-runs of each run's percentile.
+runs of each run's percentile. The fused chain runs as the graph file configures it for the rate:
+at 100 Hz the models inline in the reader thread, at 1 kHz in a process of their own
+(``model_process``, ``--model-process auto``; ``on`` / ``off`` force one way for an A/B); the
+model process's stages are reported as ``alert_chain_models``.
 
 Latencies (host clock, docs/topics.md "Clocks"):
 
@@ -64,6 +67,7 @@ import numpy as np
 from shoe_floor_ros.core.friction.alerts import SOURCE_FUSED, SOURCE_MODEL
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.resources import bags_dir
+from shoe_floor_ros.ros.fastgraph import MODEL_RATE_HZ
 from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
 
 DEFAULT_BAG = "delayed_slip_soap"   # in the installed bags/
@@ -102,8 +106,8 @@ def _latency_values(m: Any) -> dict[str, dict[str, float]]:
     out = {}
     for st in m.status:
         vals = {kv.key: float(kv.value) for kv in st.values
-                if "latency" in kv.key or kv.key.startswith("stage_") or kv.key in CAMERA_COUNTERS
-                or kv.key == "frame_decimation"}
+                if "latency" in kv.key or kv.key.startswith(("stage_", "model_inputs_"))
+                or kv.key in CAMERA_COUNTERS or kv.key == "frame_decimation"}
         if vals:
             out[st.name] = vals
     return out
@@ -125,7 +129,7 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
              foot: str = "left", single_process: bool = False,
              group_models: bool = False, camera_nice: int = 0, fused: bool = False,
              camera_cpus: tuple[int, ...] = (), idle_s: float = 3.0,
-             camera_decimation: int = 1) -> dict[str, Any]:
+             camera_decimation: int = 1, model_process: bool = False) -> dict[str, Any]:
     idle_before = idle_probe(idle_s)
     idle_fifo = idle_probe(idle_s, fifo=20)
     import rclpy
@@ -157,7 +161,9 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
                                                            group_models=group_models,
                                                            camera_nice=camera_nice, fused=fused,
                                                            camera_cpus=camera_cpus,
-                                                           camera_decimation=camera_decimation) as g:
+                                                           camera_decimation=camera_decimation,
+                                                           chain_params={"model_process": model_process}
+                                                           if fused else None) as g:
             deadline = time.monotonic() + 30
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.02)
@@ -180,7 +186,7 @@ def run_once(rate_hz: float, duration_s: float, camera: bool, bag: Path,
         probe.destroy_node()
         rclpy.try_shutdown()
     out = _figures(probe.records, p, rate_hz, camera, triggers, base,
-                   {k: round(100 * (cpu1[k] - cpu0[k]) / wall, 1) for k in cpu0})
+                   {k: round(100 * (cpu1.get(k, float("nan")) - cpu0[k]) / wall, 1) for k in cpu0})
     out["platform_idle"] = [idle_before, idle_probe(idle_s)]
     out["platform_idle_fifo"] = idle_fifo
     return out
@@ -254,17 +260,23 @@ def _json_safe(v: Any) -> Any:
 
 
 def _node(run: dict, node: str, key: str) -> float:
-    """A value the first node whose status name contains ``node`` reported (nan if none)."""
+    """A value the first status of node ``node`` reported (nan if none)."""
     for name, vals in run["reported"].items():
-        if node in name and key in vals:
+        if _is_node(name, node) and key in vals:
             return vals[key]
     return float("nan")
 
 
-# the alert path's nodes in path order (status-name fragments), per graph
+def _is_node(status_name: str, node: str) -> bool:
+    """``left/alert_chain: alert chain`` is a status of node ``alert_chain``."""
+    return status_name.split(":", 1)[0].rsplit("/", 1)[-1] == node
+
+
+# the alert path's nodes in path order (node names), per graph; alert_chain_models: the fused
+# chain's model process (model_process)
 PATH_NODES = {"nodes": ("psecr_reader", "ft_driver", "pressure_estimator", "slip_predictor",
                         "rcof_monitor"),
-              "fast": ("alert_chain",)}
+              "fast": ("alert_chain", "alert_chain_models")}
 CONFIGS = (("100hz", 100.0, False), ("100hz_camera", 100.0, True), ("1khz", 1000.0, False))
 
 
@@ -273,7 +285,7 @@ def _stages(run: dict, graph: str) -> list[tuple[str, str, float, float, float]]
     rows = []
     for node in PATH_NODES[graph]:
         for name, vals in run["reported"].items():
-            if node not in name:
+            if not _is_node(name, node):
                 continue
             for k in vals:
                 if k.startswith("stage_") and k.endswith("_p50_ms"):
@@ -304,7 +316,9 @@ def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
                          "loss": _med([r["loss"] for r in runs]),
                          "alerts": _med([float(len(r["alert"])) for r in runs]),
                          "camera_frames_processed": _med([1.0 - r["camera_missed"] for r in runs]),
-                         "cpu_percent": runs[-1]["cpu_percent"]}
+                         "cpu_percent": runs[-1]["cpu_percent"],
+                         "model_inputs_dropped": _med([_node(r, "alert_chain", "model_inputs_dropped")
+                                                       for r in runs])}
     for key, _ in ROWS:
         s[key] = {q: _med([pct(r[key], q) for r in runs]) for q in (50, 99)}
         s[key]["max"] = _med([max(r[key], default=float("nan")) for r in runs])
@@ -329,7 +343,8 @@ def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
 def _print(label: str, s: dict[str, Any]) -> None:
     idle = s["platform_idle_p99_ms"]
     print(f"\n== {label}: median of {s['runs']} run(s); x idle = figure / idle platform p99 "
-          f"({idle:.2f} ms) of the same runs")
+          f"({idle:.2f} ms) of the same runs"
+          + ("; models in a process of their own (model_process)" if s.get("model_process") else ""))
     print(f"{'what':<30} {'n':>7} {'p50':>8} {'p99':>8} {'max':>8} {'p99 x idle':>11}")
     for key, name in ROWS:
         v = s[key]
@@ -344,7 +359,8 @@ def _print(label: str, s: dict[str, Any]) -> None:
           f"idle under SCHED_FIFO p99 {s['platform_idle_fifo_p99_ms']:.2f}; during the graph p99 "
           f"{s['platform_loaded_p99_ms']:.2f} ms")
     print(f"loss {s['loss']:.4f}; alerts per run {s['alerts']:.0f}; camera frames processed "
-          f"{100 * s['camera_frames_processed']:.1f} %; CPU % (last run): "
+          f"{100 * s['camera_frames_processed']:.1f} %; model inputs dropped "
+          f"{s['model_inputs_dropped']:.0f}; CPU % (last run): "
           + ", ".join(f"{k} {v}" for k, v in s["cpu_percent"].items()))
 
 
@@ -376,6 +392,10 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     ap.add_argument("--with-viewer", type=int, default=0, metavar="PAIRS",
                     help="comparison mode: PAIRS x (a run of the first of --configs without, then "
                          "with shoe-floor view and a client subscribed to everything); bench/_viewer.py")
+    ap.add_argument("--model-process", choices=("auto", "off", "on"), default="auto",
+                    help="fused graph: the pressure and friction models in a process of their own "
+                         "(alert_chain model_process; nodes/alert_chain_models.py); auto (default): "
+                         "on where the F/T rate exceeds the models' 100 Hz (the 1 kHz configuration)")
     args = ap.parse_args(argv)
     args.bag = args.bag or bags_dir() / DEFAULT_BAG
     # a DDS domain of its own (unless one is set): another graph on the machine must not answer
@@ -388,18 +408,27 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     mode = {"single_process": args.single_process, "group_models": args.group_models,
             "camera_nice": args.camera_nice, "fused": fused, "camera_cpus": cpus,
             "camera_decimation": args.camera_decimation}
+
+    def model_process(rate_hz: float) -> bool:
+        """``--model-process auto``: on where the F/T stream outruns the models' rate (1 kHz)."""
+        return fused and (args.model_process == "on" or (args.model_process == "auto"
+                                                          and rate_hz > MODEL_RATE_HZ))
+
     if args.with_viewer:
         from shoe_floor_ros.bench._viewer import compare
 
         label, rate, camera = wanted[0]
         return compare(lambda: run_once(rate, args.duration_s, camera, args.bag,
-                                        idle_s=args.idle_s, **mode),
+                                        idle_s=args.idle_s, model_process=model_process(rate),
+                                        **mode),
                        args.with_viewer, f"{label}, graph {args.graph}")
     results = {}
     for label, rate, camera in wanted:
-        runs = [run_once(rate, args.duration_s, camera, args.bag, idle_s=args.idle_s, **mode)
+        runs = [run_once(rate, args.duration_s, camera, args.bag, idle_s=args.idle_s,
+                         model_process=model_process(rate), **mode)
                 for _ in range(args.runs)]
         results[label] = summarise(runs, args.graph)
+        results[label]["model_process"] = model_process(rate)
     print(f"machine: {os.cpu_count()} cores; ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}; graph {args.graph} "
           f"({'fused alert_chain' if fused else 'one process per node'}); {args.runs} run(s) x "
           f"{args.duration_s:g} s per configuration; camera 112 fps 1024x1024 at nice "
@@ -428,6 +457,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         out[f"rcof_arrival_node_p99_ms_{label}"] = r3(s["rcof_arrival_node_p99_ms"])
         out[f"stages_{label}"] = {f"{n}.{st}": [r3(p50), r3(p99)] for n, st, _, p50, p99 in s["stages"]}
         out[f"cpu_percent_{label}"] = s["cpu_percent"]
+        out[f"model_inputs_dropped_{label}"] = r3(s["model_inputs_dropped"])
+        out[f"model_process_{label}"] = s["model_process"]
     a, c, k = results.get("100hz"), results.get("100hz_camera"), results.get("1khz")
     out.update({
         "alert_arrival_p50_ms_100hz": r3(a["alert_arrival"][50]) if a else None,

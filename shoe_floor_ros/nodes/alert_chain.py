@@ -14,12 +14,23 @@ graph, and ``/floor/condition`` (latched) as the slip predictor and RCOF monitor
 RCOF monitor's ``LIVE_PARAMETERS`` under ``chain.slip.`` / ``chain.rcof.``) are taken on the
 executor thread and handed to the reader thread through a lock-free queue.
 
+With ``model_process`` the pressure and friction models (and the model's slip alerts, and the
+``pressure/field`` / ``friction/field`` topics) run in a process of their own,
+:mod:`shoe_floor_ros.nodes.alert_chain_models`, started by this node and fed every model input in
+arrival order through a socket the reader never waits on
+(:mod:`shoe_floor_ros.processors.model_link`); the reader keeps RCOF and the fused detector, so
+a long friction solve no longer holds up the datagrams behind it. If that process cannot start
+or exits, the models run in the reader thread again (a warning, and ``model_process`` on
+/diagnostics says so).
+
 The reader thread runs under SCHED_FIFO ``rt_priority`` on ``rt_cpus`` (root or CAP_SYS_NICE;
-without it a warning and normal scheduling). Parameters: ``ft.*`` (FtDriverConfig; shoe protocol
+without it a warning and normal scheduling); the model process's thread under
+``model_rt_priority`` on ``model_cpus``. Parameters: ``ft.*`` (FtDriverConfig; shoe protocol
 only), ``psecr.*`` (PsecrReaderConfig), ``pressure.*`` (PressureStreamConfig), ``slip.*``
 (SlipPredictorConfig), ``rcof.*`` (RcofMonitorConfig), ``model_rate_hz``, ``rt_priority``,
-``rt_cpus``, ``diagnostics_period_s``; the foot is the last namespace token unless ``foot`` is
-set. ``config/graph_fast.yaml`` is the graph (generated from ``config/graph.yaml`` by
+``rt_cpus``, ``model_process``, ``model_rt_priority``, ``model_cpus``, ``model_start_timeout_s``,
+``diagnostics_period_s``; the foot is the last namespace token unless ``foot`` is set.
+``config/graph_fast.yaml`` is the graph (generated from ``config/graph.yaml`` by
 ``tools/gen_graph_fast.py``).
 """
 
@@ -27,7 +38,9 @@ from __future__ import annotations
 
 import functools
 import gc
+import select
 import selectors
+import subprocess
 import sys
 import threading
 import time
@@ -52,7 +65,8 @@ from shoe_floor_ros.nodes.ft_driver import FtTopics
 from shoe_floor_ros.nodes.psecr_reader import PsecrTopic
 from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainConfig, ChainOutput
 from shoe_floor_ros.processors.base import Processor
-from shoe_floor_ros.ros.diagnostics import ERROR, WARN, Diagnostics, Status
+from shoe_floor_ros.processors.model_link import READY, Item, ModelFeed, ModelsInit, socket_pair
+from shoe_floor_ros.ros.diagnostics import ERROR, OK, WARN, Diagnostics, Status
 from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.params import declare_config
@@ -91,6 +105,11 @@ class AlertChainConfig:
     # the reader: holding the GIL it then cannot be preempted by other processes while the
     # reader waits for it (0 = normal scheduling)
     executor_rt_priority: int = 1
+    # the pressure and friction models in a process of their own (nodes/alert_chain_models.py)
+    model_process: bool = False
+    model_rt_priority: int = 10        # its thread's SCHED_FIFO priority (below rt_priority)
+    model_cpus: tuple[int, ...] = (-1,)  # its CPUs (-1 = any)
+    model_start_timeout_s: float = 60.0  # to come up, else the models run in the reader thread
     diagnostics_period_s: float = 1.0
 
 
@@ -111,6 +130,14 @@ class AlertChain(Node):
         except (ValueError, OSError, KeyError) as exc:
             raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
         self.core = AlertChainCore(self.cfg.chain, foot, live=True)
+        #: the model process (``model_process``): its socket feed and process, None = inline.
+        #: Started (and waited for) before any publisher exists, so a subscriber that waits for
+        #: this node's topics finds the chain ready to read.
+        self.models: ModelFeed | None = None
+        self.models_proc: subprocess.Popen[bytes] | None = None
+        self.model_process = "inline"
+        if self.cfg.model_process:
+            self._start_models()
         groups = {"chain.slip.": self.cfg.chain.slip, "chain.rcof.": self.cfg.chain.rcof}
         self.floors = {prefix: FloorPublisher(self, kind, groups[prefix])
                        for prefix, kind, _ in FLOOR_GROUPS}
@@ -163,12 +190,72 @@ class AlertChain(Node):
         print(f"[alert_chain] {self.get_fully_qualified_name()} foot={foot} ft on "
               f"{self.ft_ep.address[0]}:{self.ft_ep.port}, psecr on {self.psecr_ep.address[0]}:"
               f"{self.psecr_ep.port}, model_rate_hz={self.cfg.chain.model_rate_hz:g}, "
+              f"models: {self.model_process}, "
               f"reader thread: {self.scheduling}; executor thread: {self.executor_scheduling}",
               flush=True)
 
     # --- executor thread: camera inputs, live parameters ----------------------------------------
     def _reconfigure(self, changed: dict) -> None:
         self._inbox.append(("reconfigure", changed))
+
+    def _start_models(self) -> None:
+        """Start the model process and wait for it; on failure the models stay inline."""
+        log = self.get_logger()
+        mine, theirs = socket_pair()
+        cmd = [sys.executable, "-m", "shoe_floor_ros.nodes.alert_chain_models",
+               "--fd", str(theirs.fileno()), "--name", f"{self.get_name()}_models",
+               "--namespace", self.get_namespace()]
+        try:
+            proc = subprocess.Popen(cmd, pass_fds=(theirs.fileno(),))
+        except OSError as exc:
+            theirs.close()
+            mine.close()
+            self.model_process = f"inline (model process did not start: {exc})"
+            log.warning(self.model_process)
+            return
+        theirs.close()
+        feed = ModelFeed(mine)
+        feed.send_control(ModelsInit(self.cfg.chain, self.foot, self.cfg.model_rt_priority,
+                                     tuple(self.cfg.model_cpus), self.cfg.diagnostics_period_s))
+        deadline = time.monotonic() + self.cfg.model_start_timeout_s
+        ready = b""
+        while not ready and proc.poll() is None and time.monotonic() < deadline:
+            feed.flush()
+            if select.select([mine], [], [], 0.1)[0]:
+                try:
+                    ready = mine.recv(1)
+                except BlockingIOError:
+                    continue
+                if not ready:
+                    break                      # closed: it exited
+        if ready != READY:
+            why = (f"exited with code {proc.poll()}" if proc.poll() is not None
+                   else f"not up in {self.cfg.model_start_timeout_s:g} s")
+            self._stop_models(feed, proc)
+            self.model_process = f"inline (model process {why})"
+            log.warning(self.model_process)
+            return
+        self.models, self.models_proc = feed, proc
+        self.model_process = f"process {proc.pid}"
+
+    @staticmethod
+    def _stop_models(feed: ModelFeed, proc: subprocess.Popen[bytes]) -> None:
+        feed.close()                     # it exits at the end of its input
+        try:
+            proc.wait(5.0)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+    def _models_gone(self) -> None:
+        """The model process exited: the models run in the reader thread from now on."""
+        assert self.models is not None and self.models_proc is not None
+        code = self.models_proc.poll()
+        self._stop_models(self.models, self.models_proc)
+        self.models = None
+        self.model_process = f"inline (model process exited with code {code})"
+        self.get_logger().error(f"{self.model_process}; models in the reader thread from now on")
+        self.diag.publish()
 
     def _on_contour(self, msg: ContactContour) -> None:
         value = self.core.pressure.decode("contact/contour", msg)   # malformed: counted there
@@ -206,15 +293,19 @@ class AlertChain(Node):
         while self._inbox:
             kind, value = self._inbox.popleft()
             now = time.time_ns()
-            if kind == "dots":
-                self._emit(self.core.add_dots(value, now))
-            elif kind == "contour":
-                self._emit(self.core.add_contour(value, now))
+            if kind in ("dots", "contour"):
+                if self.models is not None:
+                    self.models.send(now, [(kind, value)])
+                else:
+                    self._emit(self.core.add_dots(value, now) if kind == "dots"
+                               else self.core.add_contour(value, now))
             else:
                 for prefix, floor in self.floors.items():
                     rel = {k[len(prefix):]: v for k, v in value.items() if k.startswith(prefix)}
                     if rel:
                         (self.core.slip if "slip" in prefix else self.core.rcof).reconfigure(rel)
+                        if self.models is not None and "slip" in prefix:
+                            self.models.send(now, [("reconfigure", rel)])
                         floor.changed(rel)
 
     def _on_ft(self, data: bytes, receive_ns: int) -> None:
@@ -223,17 +314,27 @@ class AlertChain(Node):
             return
         now = time.time_ns()
         self.stages.add_ns("decode", now - receive_ns)
-        self._emit(self.core.add_sensor(SENSOR_STREAM[reading.sensor],
-                                        StampedWrench(reading.stamp_ns, *reading.wrench), now))
-        t0 = time.perf_counter_ns()
-        self.ft_topics.publish(reading)
-        self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
+        sensor = (SENSOR_STREAM[reading.sensor], StampedWrench(reading.stamp_ns, *reading.wrench))
+        handed: list[Item] = []
+        if self.models is not None:
+            handed.append(("sensor", *sensor))
+        else:
+            self._emit(self.core.add_sensor(*sensor, now))
         if total is not None:
             w = StampedWrench(total.stamp_ns, *total.wrench)
             # RCOF first (cheap), then the models this sample may complete
             self._emit(self.core.add_total_alerts(w, time.time_ns()))
-            self._emit(self.core.add_total_models(w, time.time_ns()))
+            if self.models is not None:
+                handed.append(("total", w))
+            else:
+                self._emit(self.core.add_total_models(w, time.time_ns()))
+        if handed and self.models is not None:
+            self.models.send(receive_ns, handed)
+        t0 = time.perf_counter_ns()
+        self.ft_topics.publish(reading)
+        if total is not None:
             self.ft_topics.publish_total(total)
+        self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
 
     def _on_psecr(self, data: bytes, receive_ns: int) -> None:
         o = self.psecr.process(data, receive_ns)
@@ -241,8 +342,11 @@ class AlertChain(Node):
             return
         now = time.time_ns()
         self.stages.add_ns("decode", now - receive_ns)
-        frame = CalibratedPsecrFrame(o.force_n, o.status, *self._layout)
-        self._emit(self.core.add_psecr(Stamped(o.stamp_ns, frame), now))
+        frame = Stamped(o.stamp_ns, CalibratedPsecrFrame(o.force_n, o.status, *self._layout))
+        if self.models is None:
+            self._emit(self.core.add_psecr(frame, now))
+        elif self.core.psecr_due(o.stamp_ns):
+            self.models.send(receive_ns, [("psecr", frame)])
         t0 = time.perf_counter_ns()
         self.psecr_topic.publish(o)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
@@ -273,6 +377,11 @@ class AlertChain(Node):
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
 
     def _housekeeping(self, now_ns: int) -> None:
+        if self.models is not None:
+            self.models.flush()
+            if self.models.closed or (self.models_proc is not None
+                                      and self.models_proc.poll() is not None):
+                self._models_gone()
         alive = {"ft": not all(self.ft.stale(s, now_ns) for s in self.ft.sensors),
                  "psecr": not self.psecr.stale(now_ns)}
         if alive != self._alive:
@@ -289,6 +398,16 @@ class AlertChain(Node):
         st.set("psecr_lost", self.psecr.seq.lost)
         st.set("psecr_malformed", sum(self.psecr.malformed.values()))
         st.set("decimated_frames", self.core.decimated)
+        st.set("model_process", self.model_process)
+        if self.models is not None:
+            st.set("model_inputs_sent", self.models.sent)
+            st.set("model_inputs_dropped", self.models.dropped)
+            st.set("model_link_pending_bytes", self.models.pending_bytes)
+            if self.models.dropped:
+                st.worst(WARN, f"{self.models.dropped} model inputs dropped: the model process "
+                               "does not keep up")
+        elif self.cfg.model_process:
+            st.worst(WARN, f"models {self.model_process}")
         st.set("alerts", self.alerts)
         st.set("scheduling", self.scheduling)
         st.set("executor_scheduling", self.executor_scheduling)
@@ -300,8 +419,8 @@ class AlertChain(Node):
                                  ("psecr", not self.psecr.stale(now))) if not ok]
         if stale:
             st.worst(ERROR, f"no data from {', '.join(stale)}")
-        else:
-            st.message = f"streaming; reader thread {self.scheduling}"
+        elif st.level == OK:
+            st.message = f"streaming; reader thread {self.scheduling}; models {self.model_process}"
 
     def _diagnose_processor(self, proc: Processor, st: Status) -> None:
         h = proc.health()
@@ -313,6 +432,9 @@ class AlertChain(Node):
     def close(self) -> None:
         self._stop.set()
         self._thread.join(2.0)
+        if self.models is not None and self.models_proc is not None:
+            self._stop_models(self.models, self.models_proc)
+            self.models = None
         self.ft_ep.close()
         self.psecr_ep.close()
 

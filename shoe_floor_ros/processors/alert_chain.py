@@ -117,11 +117,17 @@ class AlertChainCore:
 
     def add_psecr(self, frame: Stamped[CalibratedPsecrFrame], now_ns: int | None) -> ChainOutput:
         out = self._begin()
-        if self._period_ns and not self._due(frame.stamp_ns):
-            self.decimated += 1
-            return out
-        self._pressure("psecr/readings", frame, now_ns)
+        if self.psecr_due(frame.stamp_ns):
+            self._pressure("psecr/readings", frame, now_ns)
         return out
+
+    def psecr_due(self, stamp_ns: int) -> bool:
+        """The decimation's verdict on a PSECR frame: modelled, or counted in ``decimated``
+        (a reader handing its frames to a model process asks before it hands one over)."""
+        if self._period_ns and not self._due(stamp_ns):
+            self.decimated += 1
+            return False
+        return True
 
     def add_contour(self, polygon: Stamped[ContactPolygon], now_ns: int | None) -> ChainOutput:
         out = self._begin()

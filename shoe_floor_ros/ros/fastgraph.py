@@ -18,6 +18,10 @@ SOURCES = (("ft", "ft_driver"), ("psecr", "psecr_reader"), ("chain.pressure", "p
 MODEL_RATE_HZ = 100.0     # pressure + friction at most at 100 Hz (1 kHz F/T: RCOF at every sample)
 RT_PRIORITY = 20          # above the drivers' 10
 RT_CPUS = [1]             # the chain's core; the camera pipeline is pinned off it (CPU 0)
+# the models in a process of their own: off at 100 Hz (inline measured the lower alert p50), on
+# for a 1 kHz F/T stream (docs/latency.md, docs/benchmarks.md; ``shoe-floor bench latency``)
+MODEL_PROCESS = False
+MODEL_RT_PRIORITY = 10    # below the reader's RT_PRIORITY
 
 
 def _merge(into: dict[str, Any], new: dict[str, Any]) -> None:
@@ -53,6 +57,8 @@ def fused_entry(raw: dict[str, Any], foot: str, rt_cpus: list[int] | None = None
     out["chain"]["model_rate_hz"] = MODEL_RATE_HZ
     out["rt_priority"] = RT_PRIORITY
     out["rt_cpus"] = list(RT_CPUS if rt_cpus is None else rt_cpus)
+    out["model_process"] = MODEL_PROCESS
+    out["model_rt_priority"] = MODEL_RT_PRIORITY
     return out
 
 

@@ -46,6 +46,17 @@ def cpu_s(pid: int) -> float:
         return float("nan")
 
 
+def child_pids(pid: int) -> list[int]:
+    """The live child processes of ``pid`` (``/proc/<pid>/task/*/children``)."""
+    out: list[int] = []
+    for children in Path(f"/proc/{pid}/task").glob("*/children"):
+        try:
+            out += [int(c) for c in children.read_text().split()]
+        except (FileNotFoundError, ValueError):
+            continue
+    return sorted(set(out))
+
+
 class LiveGraph:
     """Nodes of one foot (+ optional camera) from the default params, on free loopback ports."""
 
@@ -53,7 +64,8 @@ class LiveGraph:
                  extra_nodes: tuple[NodeSpec, ...] = (), base_config: Path | None = None,
                  single_process: bool = False, group_models: bool = False,
                  camera_nice: int = 0, fused: bool = False,
-                 camera_cpus: tuple[int, ...] = (), camera_decimation: int = 1) -> None:
+                 camera_cpus: tuple[int, ...] = (), camera_decimation: int = 1,
+                 chain_params: dict[str, Any] | None = None) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
@@ -76,6 +88,7 @@ class LiveGraph:
             over = floor_overrides(floor, (foot,))
             chain["chain"]["slip"].update(over.get(f"/{foot}/slip_predictor", {}))
             chain["chain"]["rcof"].update(over.get(f"/{foot}/rcof_monitor", {}))
+            chain.update(chain_params or {})     # e.g. model_process (nodes/alert_chain.py)
             self.nodes = [NodeSpec("alert_chain", f"/{foot}", "alert_chain")]
         else:
             # group_models: the foot's pressure estimator and slip predictor share one process
@@ -152,7 +165,15 @@ class LiveGraph:
             raise RuntimeError(f"nodes died: {names}")
 
     def cpu(self) -> dict[str, float]:
-        return {k: cpu_s(p.pid) for k, p in self.procs.items()}
+        """CPU seconds per node process, and of the processes a node started itself (the alert
+        chain's model process) as ``<node> children``."""
+        out: dict[str, float] = {}
+        for k, p in self.procs.items():
+            out[k] = cpu_s(p.pid)
+            children = child_pids(p.pid)
+            if children:
+                out[f"{k} children"] = sum(cpu_s(c) for c in children)
+        return out
 
     def stop(self) -> None:
         self.sup.stop()

@@ -1,0 +1,262 @@
+"""The alert chain's model process (``model_process``: nodes/alert_chain_models.py, the hand-over
+processors/model_link.py).
+
+Split equals inline: the committed bags' sensor topics fed to a reader-side core that keeps RCOF
+and the fused detector and hands every model input over a real socket to a model-side core give,
+sample for sample, the friction fields, alerts and RCOF states of one inline core. The hand-over
+never blocks the reader and never corrupts the stream: inputs the peer cannot take are buffered,
+beyond the bound dropped whole and counted. Live: the node starts its model process, which
+publishes the fields and the model's alerts, and the chain survives the process being killed
+(the models go back into the reader thread)."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from shoe_floor_ros.bag.reader import BagReader
+from shoe_floor_ros.config import config_from_dict, load_params_file, node_params
+from shoe_floor_ros.core.friction.floors import FLOORS
+from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
+from shoe_floor_ros.core.pressure.stream import PressureStreamConfig
+from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
+from shoe_floor_ros.core.timebase import stamp_to_ns
+from shoe_floor_ros.processors import model_link
+from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainConfig, ChainOutput
+from shoe_floor_ros.processors.model_link import ModelFeed, ModelInbox, apply, socket_pair
+from shoe_floor_ros.processors.values import decode_psecr, decode_wrench
+
+ROOT = Path(__file__).resolve().parents[1]
+BAGS = [ROOT / "bags" / "delayed_slip_soap", ROOT / "bags" / "slip_and_stop_soap"]
+OUTPUTS = ("friction/field", "pressure/field", "slip/alerts", "rcof/state")
+SENSOR = {"ft/forefoot/wrench": "fore", "ft/hindfoot/wrench": "hind"}
+TOPICS = ["/left/ft/total_wrench", "/left/ft/forefoot/wrench", "/left/ft/hindfoot/wrench",
+          "/left/psecr/readings"]
+
+
+def _config(model_rate_hz: float) -> ChainConfig:
+    params = load_params_file(ROOT / "config" / "graph.yaml")
+    params.setdefault("/left/slip_predictor", {}).update(FLOORS["soap"])
+    return ChainConfig(
+        pressure=config_from_dict(PressureStreamConfig, node_params(params, "/left/pressure_estimator")),
+        slip=config_from_dict(SlipPredictorConfig, node_params(params, "/left/slip_predictor")),
+        rcof=config_from_dict(RcofMonitorConfig, node_params(params, "/left/rcof_monitor")),
+        model_rate_hz=model_rate_hz)
+
+
+def _inputs(bag: Path) -> list[tuple[str, Any]]:
+    with BagReader(bag) as r:
+        return [(m.topic.split("/", 2)[2], r.decode(m)) for m in r.messages(TOPICS)]
+
+
+class _Sink:
+    def __init__(self) -> None:
+        self.got: dict[str, list] = {t: [] for t in OUTPUTS}
+
+    def take(self, out: ChainOutput | None) -> None:
+        for topic, value, proc in [] if out is None else [*out.alerts, *out.rest]:
+            if topic in self.got:
+                self.got[topic].append(proc.encode(topic, value, None))
+
+
+def _inline(inputs: list[tuple[str, Any]], cfg: ChainConfig) -> dict[str, list]:
+    core, sink = AlertChainCore(cfg, "left", live=False), _Sink()
+    for rel, msg in inputs:
+        if rel == "psecr/readings":
+            sink.take(core.add_psecr(decode_psecr(msg), None))
+        elif rel == "ft/total_wrench":
+            sink.take(core.add_total_alerts(decode_wrench(msg), None))
+            sink.take(core.add_total_models(decode_wrench(msg), None))
+        else:
+            sink.take(core.add_sensor(SENSOR[rel], decode_wrench(msg), None))
+    return sink.got
+
+
+def _split(inputs: list[tuple[str, Any]], cfg: ChainConfig) -> dict[str, list]:
+    """The reader's side as nodes/alert_chain.py runs it with ``model_process``, the model side
+    as nodes/alert_chain_models.py does, over a real socket pair (the model side in a thread)."""
+    from dataclasses import replace
+
+    reader, sink = AlertChainCore(cfg, "left", live=False), _Sink()
+    models, model_sink = AlertChainCore(replace(cfg, model_rate_hz=0.0), "left", live=False), _Sink()
+    mine, theirs = socket_pair()
+    feed, inbox = ModelFeed(mine), ModelInbox(theirs)
+
+    def model_side() -> None:
+        try:
+            while True:
+                _, items = inbox.recv()
+                for item in items:
+                    model_sink.take(apply(models, item, None))
+        except EOFError:
+            pass
+
+    t = threading.Thread(target=model_side)
+    t.start()
+    for k, (rel, msg) in enumerate(inputs):
+        if rel == "psecr/readings":
+            frame = decode_psecr(msg)
+            if reader.psecr_due(frame.stamp_ns):
+                feed.send(k, [("psecr", frame)])
+        elif rel == "ft/total_wrench":
+            w = decode_wrench(msg)
+            sink.take(reader.add_total_alerts(w, None))
+            feed.send(k, [("total", w)])
+        else:
+            feed.send(k, [("sensor", SENSOR[rel], decode_wrench(msg))])
+    while feed.pending_bytes:
+        feed.flush()
+        time.sleep(0.001)
+    assert feed.dropped == 0
+    feed.close()
+    t.join(30)
+    assert not t.is_alive()
+    for topic in OUTPUTS:
+        sink.got[topic] += model_sink.got[topic]
+    return sink.got
+
+
+def _alerts(d: dict) -> list:
+    return sorted((stamp_to_ns(a.trigger_stamp), stamp_to_ns(a.decision_stamp), a.type, a.source,
+                   a.sequence) for a in d["slip/alerts"])
+
+
+@pytest.mark.parametrize("model_rate_hz", [0.0, 50.0])
+@pytest.mark.parametrize("bag", BAGS, ids=lambda b: b.name)
+def test_split_chain_equals_inline(bag: Path, model_rate_hz: float) -> None:
+    if not bag.exists():
+        pytest.skip("committed bag missing")
+    inputs = _inputs(bag)
+    want, got = _inline(inputs, _config(model_rate_hz)), _split(inputs, _config(model_rate_hz))
+    assert _alerts(want), "no slip alert on the bag: nothing to compare"
+    assert _alerts(got) == _alerts(want)
+    for topic in ("friction/field", "pressure/field"):
+        assert len(got[topic]) == len(want[topic]) > 20, topic
+    for a, b in zip(want["friction/field"], got["friction/field"], strict=True):
+        assert stamp_to_ns(a.header.stamp) == stamp_to_ns(b.header.stamp)
+        np.testing.assert_array_equal(a.friction_x_n, b.friction_x_n)
+        np.testing.assert_array_equal(a.stick, b.stick)
+    for a, b in zip(want["pressure/field"], got["pressure/field"], strict=True):
+        np.testing.assert_array_equal(a.pressure_pa, b.pressure_pa)
+    assert ([(stamp_to_ns(s.header.stamp), s.rcof) for s in got["rcof/state"]]
+            == [(stamp_to_ns(s.header.stamp), s.rcof) for s in want["rcof/state"]])
+
+
+def test_feed_never_blocks_and_drops_whole_inputs(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A peer that reads nothing: the feed returns at once every time, buffers up to the bound,
+    then drops and counts whole inputs; what the peer finally reads decodes frame by frame and is
+    exactly what was not dropped, in order."""
+    monkeypatch.setattr(model_link, "MAX_PENDING_BYTES", 64 << 10)
+    mine, theirs = socket_pair()
+    feed, inbox = ModelFeed(mine), ModelInbox(theirs)
+    payload = np.arange(64, dtype=float)
+    slowest = 0.0
+    for k in range(20_000):
+        t0 = time.perf_counter()
+        feed.send(k, [("dots", (k, payload))])
+        slowest = max(slowest, time.perf_counter() - t0)
+        if feed.dropped > 100:
+            break
+    assert feed.dropped > 100, "the bound never reached"
+    assert feed.pending_bytes <= model_link.MAX_PENDING_BYTES + 2_000
+    assert slowest < 0.5     # not a timing target: a blocked send would hang here for ever
+    feed.flush()
+    seen = []
+    while feed.pending_bytes or len(seen) < feed.sent:
+        rx, _items = inbox.recv()
+        seen.append(rx)
+        feed.flush()
+    assert len(seen) == feed.sent
+    assert seen == sorted(seen) and seen[0] == 0
+    assert seen == list(range(len(seen)))   # every input before the bound, none after it
+
+
+def test_feed_to_a_closed_peer_counts_and_does_not_raise() -> None:
+    mine, theirs = socket_pair()
+    feed = ModelFeed(mine)
+    theirs.close()
+    for k in range(5):
+        feed.send(k, [("dots", (k, 0.5))])
+    assert feed.closed and feed.dropped >= 4
+
+
+def test_unknown_input_kind_is_a_clear_error() -> None:
+    core = AlertChainCore(ChainConfig(), "left", live=False)
+    with pytest.raises(ValueError, match="unknown input kind 'bogus'"):
+        apply(core, ("bogus", 1), None)
+
+
+# ---------------------------------------------------------------------- live
+def _diag(m) -> dict[str, dict[str, str]]:
+    return {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}
+
+
+@pytest.mark.skipif(not BAGS[0].exists(), reason="committed bag missing")
+def test_model_process_live_and_survives_its_death(tmp_path: Path) -> None:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
+    from shoe_floor_ros.ros.probe import Probe
+
+    rclpy.init(args=[])
+    probe = Probe({"/left/slip/alerts": lambda m: m.source, "/left/friction/field": lambda m: m.valid,
+                   "/left/rcof/state": lambda m: m.rcof, "/diagnostics": _diag})
+    ex = SingleThreadedExecutor()
+    ex.add_node(probe)
+
+    def spin_until(cond: Any, timeout_s: float) -> bool:
+        deadline = time.monotonic() + timeout_s
+        while not cond() and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        return bool(cond())
+
+    def chain_status() -> dict[str, str]:
+        reports = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
+                   if n.endswith("alert_chain: alert chain")]
+        return reports[-1] if reports else {}
+
+    try:
+        with LiveGraph(tmp_path, "left", "soap", fused=True,
+                       chain_params={"model_process": True}) as g:
+            assert spin_until(probe.matched, 60), "alert_chain did not come up on every topic"
+            assert spin_until(lambda: chain_status().get("model_process", "").startswith("process"),
+                              30), chain_status()
+            pid = int(re.findall(r"\d+", chain_status()["model_process"])[0])
+            g.stream(f"bag:{BAGS[0]}", 100.0, 4.0)
+            while g.streaming():
+                ex.spin_once(timeout_sec=0.02)
+            wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns, quiet_s=1.2)
+            models = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
+                      if n.endswith("alert_chain_models: alert chain models")]
+            fields_before = len(probe.records["/left/friction/field"])
+            sources = {s for _, s in probe.records["/left/slip/alerts"]}
+            # the model process killed: the chain goes on, the models inline
+            os.kill(pid, signal.SIGKILL)
+            assert spin_until(lambda: chain_status().get("model_process", "").startswith("inline"),
+                              30), chain_status()
+            g.stream(f"bag:{BAGS[0]}", 100.0, 2.0)
+            while g.streaming():
+                ex.spin_once(timeout_sec=0.02)
+            wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns, quiet_s=1.2)
+            g.check_alive()
+            log = (tmp_path / "alert_chain.log").read_text()
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        rclpy.try_shutdown()
+    assert "models: process" in log, log
+    assert fields_before > 50, log
+    assert models and int(models[-1]["inputs"]) > 100, models[-1:]
+    assert float(models[-1]["stage_friction_compute_n"]) > 0
+    assert len(sources) == 2, f"model and fused alerts expected, got sources {sources}"
+    assert len(probe.records["/left/friction/field"]) > fields_before + 20, "no fields inline"
+    assert "exited with code" in chain_status()["model_process"]
