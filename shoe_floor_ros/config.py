@@ -90,6 +90,14 @@ def field_default(f: dataclasses.Field) -> Any:  # type: ignore[type-arg]
     raise ConfigError(f"config field {f.name!r} has no default")
 
 
+def set_field(cfg: Any, dotted: str, value: Any) -> None:
+    """Set the (nested) config field ``a.b.c`` of a config dataclass to ``value``."""
+    *path, last = dotted.split(".")
+    for part in path:
+        cfg = getattr(cfg, part)
+    setattr(cfg, last, value)
+
+
 def config_from_dict(cls: type[C], flat: dict[str, Any], prefix: str = "") -> C:
     """The offline twin of :func:`declare_config`: build ``cls`` from flat params-file values."""
     values: dict[str, Any] = {}

@@ -24,6 +24,7 @@ import pytest
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import config_from_dict, load_params_file, node_params
+from shoe_floor_ros.core.friction.alerts import SOURCE_MODEL
 from shoe_floor_ros.core.friction.floors import FLOORS
 from shoe_floor_ros.core.friction.predictor import SlipPredictorConfig
 from shoe_floor_ros.core.pressure.stream import PressureStreamConfig
@@ -31,7 +32,13 @@ from shoe_floor_ros.core.rcof.monitor import RcofMonitorConfig
 from shoe_floor_ros.core.timebase import stamp_to_ns
 from shoe_floor_ros.processors import model_link
 from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainConfig, ChainOutput
-from shoe_floor_ros.processors.model_link import ModelFeed, ModelInbox, apply, socket_pair
+from shoe_floor_ros.processors.model_link import (
+    ModelFeed,
+    ModelInbox,
+    ModelSide,
+    ModelsInit,
+    socket_pair,
+)
 from shoe_floor_ros.processors.values import decode_psecr, decode_wrench
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,9 +74,25 @@ class _Sink:
                 self.got[topic].append(proc.encode(topic, value, None))
 
 
-def _inline(inputs: list[tuple[str, Any]], cfg: ChainConfig) -> dict[str, list]:
+#: a live floor change (the slip predictor's COF, as ``shoe-floor floor set`` makes it) at this
+#: input index of the bag
+FLOOR_CHANGE = {"mu_static": (None, 0.2), "mu_dynamic": (None, 0.15)}
+
+
+def _floor_change(cfg: SlipPredictorConfig) -> dict[str, tuple[Any, Any]]:
+    """Apply the change to ``cfg`` as the parameter service does; the hook's argument."""
+    changed = {}
+    for name, (_, new) in FLOOR_CHANGE.items():
+        changed[name] = (getattr(cfg, name), new)
+        setattr(cfg, name, new)
+    return changed
+
+
+def _inline(inputs: list[tuple[str, Any]], cfg: ChainConfig, change_at: int) -> dict[str, list]:
     core, sink = AlertChainCore(cfg, "left", live=False), _Sink()
-    for rel, msg in inputs:
+    for k, (rel, msg) in enumerate(inputs):
+        if k == change_at:
+            core.slip.reconfigure(_floor_change(core.slip.cfg))
         if rel == "psecr/readings":
             sink.take(core.add_psecr(decode_psecr(msg), None))
         elif rel == "ft/total_wrench":
@@ -80,45 +103,58 @@ def _inline(inputs: list[tuple[str, Any]], cfg: ChainConfig) -> dict[str, list]:
     return sink.got
 
 
-def _split(inputs: list[tuple[str, Any]], cfg: ChainConfig) -> dict[str, list]:
+def _split(inputs: list[tuple[str, Any]], cfg: ChainConfig, change_at: int) -> dict[str, list]:
     """The reader's side as nodes/alert_chain.py runs it with ``model_process``, the model side
-    as nodes/alert_chain_models.py does, over a real socket pair (the model side in a thread)."""
-    from dataclasses import replace
+    as nodes/alert_chain_models.py does, over a real socket pair (the model side in a thread):
+    the model side gets its configuration pickled (:class:`ModelsInit`), the PSECR layout once."""
+    import pickle
 
     reader, sink = AlertChainCore(cfg, "left", live=False), _Sink()
-    models, model_sink = AlertChainCore(replace(cfg, model_rate_hz=0.0), "left", live=False), _Sink()
+    first = next(decode_psecr(m).value for rel, m in inputs if rel == "psecr/readings")
+    init = pickle.loads(pickle.dumps(ModelsInit(cfg, "left", (first.unit_x_m, first.unit_y_m,
+                                                                first.section_index))))
+    side, model_sink = ModelSide(init, live=False), _Sink()
     mine, theirs = socket_pair()
     feed, inbox = ModelFeed(mine), ModelInbox(theirs)
+    failed: list[BaseException] = []
 
     def model_side() -> None:
         try:
             while True:
                 _, items = inbox.recv()
                 for item in items:
-                    model_sink.take(apply(models, item, None))
+                    model_sink.take(side.apply(item, None))
         except EOFError:
             pass
+        except BaseException as exc:  # noqa: BLE001 - the test reports it
+            failed.append(exc)
 
     t = threading.Thread(target=model_side)
     t.start()
     for k, (rel, msg) in enumerate(inputs):
+        if k == change_at:    # the reader applies it, then hands it over (alert_chain._inbox_inputs)
+            changed = _floor_change(reader.slip.cfg)
+            reader.slip.reconfigure(changed)
+            feed.send_control((k, [("reconfigure", changed)]))
         if rel == "psecr/readings":
             frame = decode_psecr(msg)
             if reader.psecr_due(frame.stamp_ns):
-                feed.send(k, [("psecr", frame)])
+                feed.send(k, [("psecr", frame.stamp_ns, frame.value.force_n, frame.value.status)])
         elif rel == "ft/total_wrench":
             w = decode_wrench(msg)
             sink.take(reader.add_total_alerts(w, None))
             feed.send(k, [("total", w)])
         else:
             feed.send(k, [("sensor", SENSOR[rel], decode_wrench(msg))])
-    while feed.pending_bytes:
+    deadline = time.monotonic() + 60
+    while feed.pending_bytes and t.is_alive() and time.monotonic() < deadline:
         feed.flush()
-        time.sleep(0.001)
-    assert feed.dropped == 0
+        time.sleep(0.001)   # polling a non-blocking socket for the other thread to drain it
+    assert not failed, failed
+    assert feed.pending_bytes == 0 and feed.dropped == 0
     feed.close()
     t.join(30)
-    assert not t.is_alive()
+    assert not t.is_alive() and not failed, failed
     for topic in OUTPUTS:
         sink.got[topic] += model_sink.got[topic]
     return sink.got
@@ -129,15 +165,22 @@ def _alerts(d: dict) -> list:
                    a.sequence) for a in d["slip/alerts"])
 
 
-@pytest.mark.parametrize("model_rate_hz", [0.0, 50.0])
+@pytest.mark.parametrize(("model_rate_hz", "change_at"), [(0.0, -1), (50.0, -1), (0.0, 0.45)])
 @pytest.mark.parametrize("bag", BAGS, ids=lambda b: b.name)
-def test_split_chain_equals_inline(bag: Path, model_rate_hz: float) -> None:
+def test_split_chain_equals_inline(bag: Path, model_rate_hz: float, change_at: float) -> None:
+    """Also with a live floor change part-way (``change_at``: that fraction of the inputs), which
+    must reach the model process's copy of the configuration."""
     if not bag.exists():
         pytest.skip("committed bag missing")
     inputs = _inputs(bag)
-    want, got = _inline(inputs, _config(model_rate_hz)), _split(inputs, _config(model_rate_hz))
+    at = int(change_at * len(inputs)) if change_at >= 0 else -1
+    want = _inline(inputs, _config(model_rate_hz), at)
+    got = _split(inputs, _config(model_rate_hz), at)
     assert _alerts(want), "no slip alert on the bag: nothing to compare"
+    assert SOURCE_MODEL in {a[3] for a in _alerts(want)}, "no model alert: nothing to compare"
     assert _alerts(got) == _alerts(want)
+    if at >= 0:   # the change mattered: without it the alerts differ
+        assert _alerts(want) != _alerts(_inline(inputs, _config(model_rate_hz), -1))
     for topic in ("friction/field", "pressure/field"):
         assert len(got[topic]) == len(want[topic]) > 20, topic
     for a, b in zip(want["friction/field"], got["friction/field"], strict=True):
@@ -189,9 +232,11 @@ def test_feed_to_a_closed_peer_counts_and_does_not_raise() -> None:
 
 
 def test_unknown_input_kind_is_a_clear_error() -> None:
-    core = AlertChainCore(ChainConfig(), "left", live=False)
+    empty = np.zeros(0)
+    side = ModelSide(ModelsInit(ChainConfig(), "left", (empty, empty, empty.astype(np.int64))),
+                     live=False)
     with pytest.raises(ValueError, match="unknown input kind 'bogus'"):
-        apply(core, ("bogus", 1), None)
+        side.apply(("bogus", 1), None)
 
 
 # ---------------------------------------------------------------------- live
@@ -260,3 +305,29 @@ def test_model_process_live_and_survives_its_death(tmp_path: Path) -> None:
     assert len(sources) == 2, f"model and fused alerts expected, got sources {sources}"
     assert len(probe.records["/left/friction/field"]) > fields_before + 20, "no fields inline"
     assert "exited with code" in chain_status()["model_process"]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"      # a zombie has ended
+
+
+def test_model_process_ends_with_the_node(tmp_path: Path) -> None:
+    """Stopping the node (SIGTERM from the launcher) ends its model process too: none is left."""
+    from shoe_floor_ros.ros.livegraph import LiveGraph, child_pids
+
+    with LiveGraph(tmp_path, "left", "soap", fused=True, chain_params={"model_process": True}) as g:
+        node = g.procs["/left/alert_chain"]
+        deadline = time.monotonic() + 60
+        while not child_pids(node.pid) and time.monotonic() < deadline:
+            g.check_alive()
+            time.sleep(0.05)    # polling /proc for the process the node starts
+        children = child_pids(node.pid)
+        assert children, "alert_chain started no model process"
+    deadline = time.monotonic() + 15
+    while any(_alive(c) for c in children) and time.monotonic() < deadline:
+        time.sleep(0.05)        # polling /proc: the model process exits at the end of its input
+    assert not any(_alive(c) for c in children), f"model process {children} outlived its node"

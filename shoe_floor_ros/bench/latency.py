@@ -7,10 +7,11 @@ psecr_reader -> pressure_estimator -> slip_predictor, rcof_monitor, one process 
 to contour_extractor at the same time (niced, pinned to ``--camera-cpus``). A probe subscriber in
 this process records receive times. Protocol: configurations 100 Hz, 100 Hz + camera
 and 1 kHz, each ``--runs`` 5 runs of ``--duration-s`` 20 s; every figure is the median over the
-runs of each run's percentile. The fused chain runs as the graph file configures it for the rate:
-at 100 Hz the models inline in the reader thread, at 1 kHz in a process of their own
-(``model_process``, ``--model-process auto``; ``on`` / ``off`` force one way for an A/B); the
-model process's stages are reported as ``alert_chain_models``.
+runs of each run's percentile. The fused chain runs at 100 Hz with the models inline in the
+reader thread (``graph_fast.yaml`` as shipped), at 1 kHz with ``model_process`` on (the models in
+a process of their own, as a lab sets it in the graph file for a 1 kHz stream): ``--model-process
+auto``; ``on`` / ``off`` force one way for an A/B. The model process's stages are reported as
+``alert_chain_models``.
 
 Latencies (host clock, docs/topics.md "Clocks"):
 
@@ -267,6 +268,15 @@ def _node(run: dict, node: str, key: str) -> float:
     return float("nan")
 
 
+def _first(run: dict, nodes: tuple[str, ...], key: str) -> float:
+    """The value of the first of ``nodes`` that reported ``key`` (nan if none did)."""
+    for node in nodes:
+        v = _node(run, node, key)
+        if np.isfinite(v):
+            return v
+    return float("nan")
+
+
 def _is_node(status_name: str, node: str) -> bool:
     """``left/alert_chain: alert chain`` is a status of node ``alert_chain``."""
     return status_name.split(":", 1)[0].rsplit("/", 1)[-1] == node
@@ -324,11 +334,14 @@ def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
         s[key]["max"] = _med([max(r[key], default=float("nan")) for r in runs])
         s[key]["n"] = sum(len(r[key]) for r in runs)
     # node-reported publish time - sample stamp (every sample; no subscriber that could fall behind)
-    for what, node in (("rcof_state", "rcof_monitor" if graph == "nodes" else "alert_chain"),
-                       ("friction_field", "slip_predictor" if graph == "nodes" else "alert_chain")):
+    # (with model_process the friction field comes from the model process: first that, else the
+    # reader's)
+    for what, nodes in (("rcof_state", ("rcof_monitor",) if graph == "nodes" else ("alert_chain",)),
+                        ("friction_field", ("slip_predictor",) if graph == "nodes"
+                         else ("alert_chain_models", "alert_chain"))):
         key = what.split("_")[1]
         for q in ("p50", "p99"):
-            s[f"{what}_node_{q}_ms"] = _med([_node(r, node, f"{key}_latency_{q}_ms") for r in runs])
+            s[f"{what}_node_{q}_ms"] = _med([_first(r, nodes, f"{key}_latency_{q}_ms") for r in runs])
     s["rcof_arrival_node_p99_ms"] = _med([_node(r, "alert_chain", "stage_arrival_to_rcof_state_p99_ms")
                                           for r in runs])
     stages: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
@@ -359,8 +372,9 @@ def _print(label: str, s: dict[str, Any]) -> None:
           f"idle under SCHED_FIFO p99 {s['platform_idle_fifo_p99_ms']:.2f}; during the graph p99 "
           f"{s['platform_loaded_p99_ms']:.2f} ms")
     print(f"loss {s['loss']:.4f}; alerts per run {s['alerts']:.0f}; camera frames processed "
-          f"{100 * s['camera_frames_processed']:.1f} %; model inputs dropped "
-          f"{s['model_inputs_dropped']:.0f}; CPU % (last run): "
+          f"{100 * s['camera_frames_processed']:.1f} %; "
+          + (f"model inputs dropped {s['model_inputs_dropped']:.0f}; " if s.get("model_process")
+             else "") + "CPU % (last run): "
           + ", ".join(f"{k} {v}" for k, v in s["cpu_percent"].items()))
 
 

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import functools
 import gc
-import select
+import math
 import selectors
 import subprocess
 import sys
@@ -112,6 +112,13 @@ class AlertChainConfig:
     model_start_timeout_s: float = 60.0  # to come up, else the models run in the reader thread
     diagnostics_period_s: float = 1.0
 
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.model_start_timeout_s) and self.model_start_timeout_s > 0):
+            raise ValueError(f"model_start_timeout_s must be > 0, got {self.model_start_timeout_s}")
+        if self.model_process and 0 < self.rt_priority <= self.model_rt_priority:
+            raise ValueError(f"model_rt_priority ({self.model_rt_priority}) must be below "
+                             f"rt_priority ({self.rt_priority}): the reader goes first")
+
 
 class AlertChain(Node):
     def __init__(self, node_name: str = "alert_chain", namespace: str = "") -> None:
@@ -130,20 +137,35 @@ class AlertChain(Node):
         except (ValueError, OSError, KeyError) as exc:
             raise ConfigError(f"node {self.get_fully_qualified_name()}: {exc}") from None
         self.core = AlertChainCore(self.cfg.chain, foot, live=True)
-        #: the model process (``model_process``): its socket feed and process, None = inline.
-        #: Started (and waited for) before any publisher exists, so a subscriber that waits for
-        #: this node's topics finds the chain ready to read.
-        self.models: ModelFeed | None = None
-        self.models_proc: subprocess.Popen[bytes] | None = None
-        self.model_process = "inline"
-        if self.cfg.model_process:
-            self._start_models()
-        groups = {"chain.slip.": self.cfg.chain.slip, "chain.rcof.": self.cfg.chain.rcof}
-        self.floors = {prefix: FloorPublisher(self, kind, groups[prefix])
-                       for prefix, kind, _ in FLOOR_GROUPS}
         lay = self.psecr.layout   # as a subscriber of psecr/readings reads it (msgconv.pressure)
         self._layout = (np.asarray(lay.x_m, dtype=float), np.asarray(lay.y_m, dtype=float),
                         np.asarray(lay.section_index, dtype=np.int64))
+        self.ft_ep = UdpEndpoint(self.cfg.ft.bind_host, self.cfg.ft.listen_port,
+                                 self.cfg.ft.allowed_sources, max_datagram_bytes=512)
+        self.psecr_ep = UdpEndpoint(self.cfg.psecr.bind_host, self.cfg.psecr.listen_port,
+                                    self.cfg.psecr.allowed_sources,
+                                    max_datagram_bytes=protocol.frame_size(self.cfg.psecr.n_units) + 64)
+        #: the model process (``model_process``): its socket feed and process, None = inline;
+        #: ``models_state`` says which. Started (and waited for) before any publisher exists, so
+        #: a subscriber that waits for this node's topics finds the chain ready to read.
+        self.models: ModelFeed | None = None
+        self.models_proc: subprocess.Popen[bytes] | None = None
+        self.models_state = "inline"
+        self._exited: list[subprocess.Popen[bytes]] = []   # model processes still to reap
+        if self.cfg.model_process:
+            self._start_models()
+        try:
+            self._start()
+        except BaseException:
+            self._close_models()
+            raise
+
+    def _start(self) -> None:
+        """The rest of the start-up, after the model process (if any) is up."""
+        foot = self.foot
+        groups = {"chain.slip.": self.cfg.chain.slip, "chain.rcof.": self.cfg.chain.rcof}
+        self.floors = {prefix: FloorPublisher(self, kind, groups[prefix])
+                       for prefix, kind, _ in FLOOR_GROUPS}
         # outputs: the same topics as ft_driver, psecr_reader and the pressure, slip and RCOF nodes
         self.ft_topics = FtTopics(self, tuple(self.ft.sensors), foot)
         self.psecr_topic = PsecrTopic(self, self.psecr, foot)
@@ -160,11 +182,6 @@ class AlertChain(Node):
         self.stages = StageStats(STAGES)
         # bounded rings: the executor thread's percentiles hold the GIL the reader thread needs
         self.alerts = 0
-        self.ft_ep = UdpEndpoint(self.cfg.ft.bind_host, self.cfg.ft.listen_port,
-                                 self.cfg.ft.allowed_sources, max_datagram_bytes=512)
-        self.psecr_ep = UdpEndpoint(self.cfg.psecr.bind_host, self.cfg.psecr.listen_port,
-                                    self.cfg.psecr.allowed_sources,
-                                    max_datagram_bytes=protocol.frame_size(self.cfg.psecr.n_units) + 64)
         self._alive = {"ft": False, "psecr": False}
         self._rx_ns = 0          # arrival of the datagram being handled (reader thread)
         self.scheduling = "starting"
@@ -190,7 +207,7 @@ class AlertChain(Node):
         print(f"[alert_chain] {self.get_fully_qualified_name()} foot={foot} ft on "
               f"{self.ft_ep.address[0]}:{self.ft_ep.port}, psecr on {self.psecr_ep.address[0]}:"
               f"{self.psecr_ep.port}, model_rate_hz={self.cfg.chain.model_rate_hz:g}, "
-              f"models: {self.model_process}, "
+              f"models: {self.models_state}, "
               f"reader thread: {self.scheduling}; executor thread: {self.executor_scheduling}",
               flush=True)
 
@@ -210,52 +227,75 @@ class AlertChain(Node):
         except OSError as exc:
             theirs.close()
             mine.close()
-            self.model_process = f"inline (model process did not start: {exc})"
-            log.warning(self.model_process)
+            self.models_state = f"inline (model process did not start: {exc})"
+            log.error(self.models_state)
             return
         theirs.close()
         feed = ModelFeed(mine)
-        feed.send_control(ModelsInit(self.cfg.chain, self.foot, self.cfg.model_rt_priority,
-                                     tuple(self.cfg.model_cpus), self.cfg.diagnostics_period_s))
+        feed.send_control(ModelsInit(self.cfg.chain, self.foot, self._layout,
+                                     self.cfg.model_rt_priority, tuple(self.cfg.model_cpus),
+                                     self.cfg.diagnostics_period_s))
         deadline = time.monotonic() + self.cfg.model_start_timeout_s
         ready = b""
-        while not ready and proc.poll() is None and time.monotonic() < deadline:
-            feed.flush()
-            if select.select([mine], [], [], 0.1)[0]:
-                try:
-                    ready = mine.recv(1)
-                except BlockingIOError:
-                    continue
-                if not ready:
-                    break                      # closed: it exited
+        with selectors.DefaultSelector() as sel:
+            sel.register(mine, selectors.EVENT_READ)
+            while not ready and proc.poll() is None and time.monotonic() < deadline:
+                feed.flush()
+                if sel.select(0.1):
+                    try:
+                        ready = mine.recv(1)
+                    except BlockingIOError:
+                        continue
+                    if not ready:
+                        break                      # closed: it exited
         if ready != READY:
             why = (f"exited with code {proc.poll()}" if proc.poll() is not None
                    else f"not up in {self.cfg.model_start_timeout_s:g} s")
-            self._stop_models(feed, proc)
-            self.model_process = f"inline (model process {why})"
-            log.warning(self.model_process)
-            return
-        self.models, self.models_proc = feed, proc
-        self.model_process = f"process {proc.pid}"
-
-    @staticmethod
-    def _stop_models(feed: ModelFeed, proc: subprocess.Popen[bytes]) -> None:
-        feed.close()                     # it exits at the end of its input
-        try:
-            proc.wait(5.0)
-        except subprocess.TimeoutExpired:
+            feed.close()
             proc.kill()
             proc.wait()
+            self.models_state = f"inline (model process {why})"
+            log.error(self.models_state)
+            return
+        self.models, self.models_proc = feed, proc
+        self.models_state = f"process {proc.pid}"
+
+    def _close_models(self) -> None:
+        """Close the link (the model process exits at the end of its input) and reap it; kill
+        it if it lingers. Called once the reader thread is gone (or never started)."""
+        if self.models is not None:
+            self.models.close()
+            self.models = None
+        procs = [p for p in (self.models_proc, *self._exited) if p is not None]
+        self.models_proc, self._exited = None, []
+        for proc in procs:
+            try:
+                proc.wait(5.0)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
 
     def _models_gone(self) -> None:
-        """The model process exited: the models run in the reader thread from now on."""
+        """(Reader thread) The model process exited or closed its end: the models run in the
+        reader thread from now on, starting cold (the model process's stance state is lost; its
+        alerts' sequence numbers start again). Never waits: a process still exiting is killed
+        and reaped later (:meth:`_reap`)."""
         assert self.models is not None and self.models_proc is not None
-        code = self.models_proc.poll()
-        self._stop_models(self.models, self.models_proc)
-        self.models = None
-        self.model_process = f"inline (model process exited with code {code})"
-        self.get_logger().error(f"{self.model_process}; models in the reader thread from now on")
+        proc = self.models_proc
+        code = proc.poll()
+        self.models.close()
+        self.models, self.models_proc = None, None
+        if code is None:
+            proc.kill()
+        self._exited.append(proc)
+        self.models_state = (f"inline (model process exited with code {code})" if code is not None
+                             else "inline (model process closed its link; killed)")
+        self.get_logger().error(f"{self.models_state}; models in the reader thread from now on")
         self.diag.publish()
+
+    def _reap(self) -> None:
+        """(Reader thread) Reap the exited model processes without waiting."""
+        self._exited = [p for p in self._exited if p.poll() is None]
 
     def _on_contour(self, msg: ContactContour) -> None:
         value = self.core.pressure.decode("contact/contour", msg)   # malformed: counted there
@@ -295,7 +335,7 @@ class AlertChain(Node):
             now = time.time_ns()
             if kind in ("dots", "contour"):
                 if self.models is not None:
-                    self.models.send(now, [(kind, value)])
+                    self.models.send(self._rx_ns, [(kind, value)])
                 else:
                     self._emit(self.core.add_dots(value, now) if kind == "dots"
                                else self.core.add_contour(value, now))
@@ -305,7 +345,7 @@ class AlertChain(Node):
                     if rel:
                         (self.core.slip if "slip" in prefix else self.core.rcof).reconfigure(rel)
                         if self.models is not None and "slip" in prefix:
-                            self.models.send(now, [("reconfigure", rel)])
+                            self.models.send_control((self._rx_ns, [("reconfigure", rel)]))
                         floor.changed(rel)
 
     def _on_ft(self, data: bytes, receive_ns: int) -> None:
@@ -315,26 +355,27 @@ class AlertChain(Node):
         now = time.time_ns()
         self.stages.add_ns("decode", now - receive_ns)
         sensor = (SENSOR_STREAM[reading.sensor], StampedWrench(reading.stamp_ns, *reading.wrench))
+        models = self.models
         handed: list[Item] = []
-        if self.models is not None:
+        if models is not None:
             handed.append(("sensor", *sensor))
         else:
             self._emit(self.core.add_sensor(*sensor, now))
+        t0 = time.perf_counter_ns()
+        self.ft_topics.publish(reading)
+        self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
         if total is not None:
             w = StampedWrench(total.stamp_ns, *total.wrench)
             # RCOF first (cheap), then the models this sample may complete
             self._emit(self.core.add_total_alerts(w, time.time_ns()))
-            if self.models is not None:
+            if models is not None:
                 handed.append(("total", w))
             else:
                 self._emit(self.core.add_total_models(w, time.time_ns()))
-        if handed and self.models is not None:
-            self.models.send(receive_ns, handed)
-        t0 = time.perf_counter_ns()
-        self.ft_topics.publish(reading)
+        if models is not None:
+            models.send(receive_ns, handed)
         if total is not None:
             self.ft_topics.publish_total(total)
-        self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
 
     def _on_psecr(self, data: bytes, receive_ns: int) -> None:
         o = self.psecr.process(data, receive_ns)
@@ -342,11 +383,11 @@ class AlertChain(Node):
             return
         now = time.time_ns()
         self.stages.add_ns("decode", now - receive_ns)
-        frame = Stamped(o.stamp_ns, CalibratedPsecrFrame(o.force_n, o.status, *self._layout))
         if self.models is None:
-            self._emit(self.core.add_psecr(frame, now))
-        elif self.core.psecr_due(o.stamp_ns):
-            self.models.send(receive_ns, [("psecr", frame)])
+            frame = CalibratedPsecrFrame(o.force_n, o.status, *self._layout)
+            self._emit(self.core.add_psecr(Stamped(o.stamp_ns, frame), now))
+        elif self.core.psecr_due(o.stamp_ns):     # the layout went once, at start-up
+            self.models.send(receive_ns, [("psecr", o.stamp_ns, o.force_n, o.status)])
         t0 = time.perf_counter_ns()
         self.psecr_topic.publish(o)
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
@@ -382,6 +423,8 @@ class AlertChain(Node):
             if self.models.closed or (self.models_proc is not None
                                       and self.models_proc.poll() is not None):
                 self._models_gone()
+        if self._exited:
+            self._reap()
         alive = {"ft": not all(self.ft.stale(s, now_ns) for s in self.ft.sensors),
                  "psecr": not self.psecr.stale(now_ns)}
         if alive != self._alive:
@@ -398,16 +441,17 @@ class AlertChain(Node):
         st.set("psecr_lost", self.psecr.seq.lost)
         st.set("psecr_malformed", sum(self.psecr.malformed.values()))
         st.set("decimated_frames", self.core.decimated)
-        st.set("model_process", self.model_process)
-        if self.models is not None:
-            st.set("model_inputs_sent", self.models.sent)
-            st.set("model_inputs_dropped", self.models.dropped)
-            st.set("model_link_pending_bytes", self.models.pending_bytes)
-            if self.models.dropped:
-                st.worst(WARN, f"{self.models.dropped} model inputs dropped: the model process "
+        st.set("model_process", self.models_state)
+        models = self.models            # the reader thread may drop it meanwhile
+        if models is not None:
+            st.set("model_inputs_sent", models.sent)
+            st.set("model_inputs_dropped", models.dropped)
+            st.set("model_link_pending_bytes", models.pending_bytes)
+            if models.dropped:
+                st.worst(WARN, f"{models.dropped} model inputs dropped: the model process "
                                "does not keep up")
         elif self.cfg.model_process:
-            st.worst(WARN, f"models {self.model_process}")
+            st.worst(WARN, f"models {self.models_state}")
         st.set("alerts", self.alerts)
         st.set("scheduling", self.scheduling)
         st.set("executor_scheduling", self.executor_scheduling)
@@ -420,9 +464,12 @@ class AlertChain(Node):
         if stale:
             st.worst(ERROR, f"no data from {', '.join(stale)}")
         elif st.level == OK:
-            st.message = f"streaming; reader thread {self.scheduling}; models {self.model_process}"
+            st.message = f"streaming; reader thread {self.scheduling}; models {self.models_state}"
 
     def _diagnose_processor(self, proc: Processor, st: Status) -> None:
+        if self.models is not None and proc is self.core.pressure:
+            st.message = "in the model process (alert_chain_models)"
+            return
         h = proc.health()
         for k, v in h.values.items():
             st.set(k, v)
@@ -432,9 +479,7 @@ class AlertChain(Node):
     def close(self) -> None:
         self._stop.set()
         self._thread.join(2.0)
-        if self.models is not None and self.models_proc is not None:
-            self._stop_models(self.models, self.models_proc)
-            self.models = None
+        self._close_models()
         self.ft_ep.close()
         self.psecr_ep.close()
 

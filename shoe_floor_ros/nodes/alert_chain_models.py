@@ -9,8 +9,10 @@ then ``pressure/field`` and ``friction/field``; the reader keeps RCOF and the fu
 That thread runs under SCHED_FIFO ``model_rt_priority`` (below the reader's, so on a shared CPU
 the reader always goes first) on ``model_cpus``. ``/diagnostics``: the pressure and slip
 processors' health and the stages of this side (``link`` = datagram arrival -> input taken here,
-``pressure_compute``, ``friction_compute``, ``arrival_to_alert``, ``arrival_to_field``). The
-process ends when the reader's end of the socket closes (the alert chain stopped or died).
+``pressure_compute``, ``friction_compute``, ``alert_publish``, ``arrival_to_alert``,
+``arrival_to_field``). The process starts at normal scheduling on every CPU, whatever the thread
+that started it ran under. It ends when the reader's end of the socket closes (the alert chain
+stopped or died), with exit code 1 if its thread failed (the error in its log).
 """
 
 from __future__ import annotations
@@ -18,19 +20,26 @@ from __future__ import annotations
 import argparse
 import functools
 import gc
+import os
 import socket
 import sys
 import threading
 import time
-from dataclasses import replace
+import traceback
 from typing import Any
 
 from rclpy.node import Node
 
 from shoe_floor_ros.core.latency import StageStats
-from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainOutput
+from shoe_floor_ros.processors.alert_chain import ChainOutput
 from shoe_floor_ros.processors.base import Processor
-from shoe_floor_ros.processors.model_link import READY, ModelInbox, ModelsInit, apply
+from shoe_floor_ros.processors.model_link import (
+    DATAGRAM_KINDS,
+    READY,
+    ModelInbox,
+    ModelSide,
+    ModelsInit,
+)
 from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
 from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.qos import for_topic
@@ -40,27 +49,31 @@ from shoe_floor_ros.topics import topic as contract_topic
 
 GIL_SWITCH_S = 0.0005
 #: link = datagram arrival (reader) -> the input taken here; the rest as the inline chain's
-STAGES = ("link", "arrival_to_alert", "arrival_to_field")
+STAGES = ("link", "alert_publish", "arrival_to_alert", "arrival_to_field")
 
 
 class AlertChainModels(Node):
+    """The model half of one foot's alert chain, fed by ``inbox`` (see the module docstring)."""
+
     def __init__(self, inbox: ModelInbox, init: ModelsInit, node_name: str, namespace: str) -> None:
         super().__init__(node_name, namespace=namespace)
         self.inbox = inbox
         self.init = init
-        # the reader decimated already: every frame handed over is modelled
-        self.core = AlertChainCore(replace(init.chain, model_rate_hz=0.0), init.foot, live=True)
-        self.models: tuple[Processor, ...] = (self.core.pressure, self.core.slip)
+        self.side = ModelSide(init)
+        self.core = self.side.core
+        self.processors: tuple[Processor, ...] = (self.core.pressure, self.core.slip)
         self.pubs = {t: self.create_publisher(message_class(contract_topic(t).msgtype), t, for_topic(t))
-                     for proc in self.models for t in proc.outputs}
+                     for proc in self.processors for t in proc.outputs}
         self.stages = StageStats(STAGES)
         self.inputs = 0
         self.alerts = 0
+        #: 0, or 1 once the model thread failed (the process's exit code)
+        self.exit_code = 0
         self._rx_ns = 0
         self.scheduling = "starting"
         self.diag = Diagnostics(self, init.diagnostics_period_s, hardware_id=f"shoe_{init.foot}")
         self.diag.add("alert chain models", self._diagnose)
-        for proc in self.models:
+        for proc in self.processors:
             self.diag.add(proc.diag_name, functools.partial(self._diagnose_processor, proc))
         gc.collect()
         gc.freeze()
@@ -70,42 +83,48 @@ class AlertChainModels(Node):
 
     # --- the model thread ----------------------------------------------------------------------
     def _run(self) -> None:
+        import rclpy
+
         self.scheduling = set_thread_realtime(self.init.rt_priority, self.init.rt_cpus, self.get_logger())
         try:
             self.inbox.sock.sendall(READY)
             while True:
                 rx_ns, items = self.inbox.recv()
                 self._rx_ns = rx_ns
-                self.stages.add_ns("link", time.time_ns() - rx_ns)
+                if items and all(it[0] in DATAGRAM_KINDS for it in items):
+                    self.stages.add_ns("link", time.time_ns() - rx_ns)
                 for item in items:
                     self.inputs += 1
-                    out = apply(self.core, item, time.time_ns())
+                    out = self.side.apply(item, time.time_ns())
                     if out is not None:
                         self._emit(out)
         except (EOFError, OSError):
-            pass
+            pass                           # the reader's end closed
+        except Exception as exc:  # noqa: BLE001 - reported, and the process exits non-zero
+            if not (isinstance(exc, ValueError) and self.inbox.closing):  # closed under the read
+                print(f"[alert_chain_models] model thread failed:\n{traceback.format_exc()}",
+                      file=sys.stderr, flush=True)
+                self.exit_code = 1
         finally:
-            import rclpy
-
             rclpy.try_shutdown()     # the reader is gone: so is this process
 
     def _emit(self, out: ChainOutput) -> None:
         for topic, value, proc in out.alerts:
-            now = self._publish(topic, value, proc)
-            self.stages.add_ns("arrival_to_alert", now - self._rx_ns)
+            t0 = time.perf_counter_ns()
+            self._publish(topic, value, proc)
+            self.stages.add_ns("alert_publish", time.perf_counter_ns() - t0)
+            self.stages.add_ns("arrival_to_alert", time.time_ns() - self._rx_ns)
             self.alerts += 1
         for topic, value, proc in out.rest:
-            now = self._publish(topic, value, proc)
+            self._publish(topic, value, proc)
             if topic == "friction/field":
-                self.stages.add_ns("arrival_to_field", now - self._rx_ns)
+                self.stages.add_ns("arrival_to_field", time.time_ns() - self._rx_ns)
 
-    def _publish(self, topic: str, value: Any, proc: Processor) -> int:
-        now = time.time_ns()
-        self.pubs[topic].publish(proc.encode(topic, value, now))
+    def _publish(self, topic: str, value: Any, proc: Processor) -> None:
+        self.pubs[topic].publish(proc.encode(topic, value, time.time_ns()))
         line = proc.describe(topic, value)
         if line:
             print(f"[alert_chain_models] {line}", flush=True)
-        return now
 
     # --- diagnostics -----------------------------------------------------------------------------
     def _diagnose(self, st: Status) -> None:
@@ -125,8 +144,24 @@ class AlertChainModels(Node):
             st.worst(WARN, h.warning)
 
     def close(self) -> None:
-        self.inbox.close()
+        self.inbox.shutdown()          # wakes the model thread's read
         self._thread.join(2.0)
+        self.inbox.close()
+
+
+def _normal_scheduling() -> None:
+    """SCHED_OTHER on every CPU for this process (and the threads it starts): not what the
+    thread that started it ran under (the reader's executor may be SCHED_FIFO and pinned)."""
+    if hasattr(os, "sched_setscheduler"):
+        try:
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        except OSError:
+            pass
+    if hasattr(os, "sched_setaffinity"):
+        try:
+            os.sched_setaffinity(0, range(os.cpu_count() or 1))
+        except OSError:
+            pass
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -135,6 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--name", required=True)
     ap.add_argument("--namespace", default="")
     args = ap.parse_args(argv)
+    _normal_scheduling()
     sock = socket.socket(fileno=args.fd)
     inbox = ModelInbox(sock)
     try:
@@ -145,7 +181,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"alert_chain_models: expected the start-up configuration, got {type(init).__name__}",
               file=sys.stderr)
         return 2
-    return spin_nodes([lambda: AlertChainModels(inbox, init, args.name, args.namespace)], args=[])
+    nodes: list[AlertChainModels] = []
+
+    def make() -> AlertChainModels:
+        nodes.append(AlertChainModels(inbox, init, args.name, args.namespace))
+        return nodes[0]
+
+    code = spin_nodes([make], args=[])
+    return code or max((n.exit_code for n in nodes), default=0)
 
 
 if __name__ == "__main__":

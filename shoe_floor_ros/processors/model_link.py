@@ -10,9 +10,12 @@ patch (milliseconds) never holds up a datagram, and the models have a core and a
 of their own.
 
 The reader never waits on the model process: :class:`ModelFeed` frames each input (length prefix
-+ pickle) into a byte buffer and writes what the non-blocking stream socket takes; while the
-buffer is over :data:`MAX_PENDING_BYTES` (a stalled or dead model process) whole inputs are
-dropped and counted, never part of one. :class:`ModelInbox` reads the frames on the other end.
++ pickle) into a byte buffer and writes what the non-blocking stream socket takes. While the
+oldest input not yet taken is older than :data:`MAX_BACKLOG_S` or the buffer holds more than
+:data:`MAX_PENDING_BYTES` (a stalled or dead model process), new inputs are dropped whole and
+counted (never part of one); a live parameter change is never dropped. A PSECR frame goes as its
+forces and status, the array's layout once at start-up (:class:`ModelsInit`).
+:class:`ModelInbox` reads the frames on the other end.
 """
 
 from __future__ import annotations
@@ -20,20 +23,33 @@ from __future__ import annotations
 import pickle
 import socket
 import struct
+import time
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
+from shoe_floor_ros.config import set_field
+from shoe_floor_ros.core.interfaces import CalibratedPsecrFrame, Stamped
 from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainConfig, ChainOutput
 
 HEADER = struct.Struct("!I")
 #: bytes the reader buffers for a model process that does not keep up; beyond, inputs are dropped
 MAX_PENDING_BYTES = 4 << 20
-#: the socket buffers asked for (the kernel may cap them)
-SOCKET_BUFFER_BYTES = 4 << 20
+#: age of the oldest input not yet taken beyond which inputs are dropped [s]: a model alert that
+#: late is of no use to a wearer, and a stalled model process must not grow a backlog of seconds
+MAX_BACKLOG_S = 0.5
+#: the socket buffers asked for (small: a backlog waits in :class:`ModelFeed`, where its age is
+#: known and bounded, not in the kernel)
+SOCKET_BUFFER_BYTES = 128 << 10
 
 #: an input: (kind, *arguments); kinds: "sensor" (stream, wrench), "total" (wrench), "psecr"
-#: (frame), "contour" (polygon), "dots" (slip fraction), "reconfigure" (changed slip parameters)
+#: (stamp [ns], force [N], status), "contour" (polygon), "dots" (slip fraction), "reconfigure"
+#: (changed slip parameters: {name: (old, new)})
 Item = tuple[Any, ...]
+#: the kinds a datagram brings (their ``rx_ns`` is its kernel arrival)
+DATAGRAM_KINDS = frozenset({"sensor", "total", "psecr"})
 #: the model process's answer once its node is up
 READY = b"R"
 
@@ -44,6 +60,8 @@ class ModelsInit:
 
     chain: ChainConfig
     foot: str
+    #: the PSECR array's unit positions [m] and sections (CalibratedPsecrFrame's layout fields)
+    layout: tuple[np.ndarray, np.ndarray, np.ndarray]
     rt_priority: int = 10
     rt_cpus: tuple[int, ...] = (-1,)
     diagnostics_period_s: float = 1.0
@@ -68,27 +86,41 @@ class ModelFeed:
         self.sock = sock
         self.sock.setblocking(False)
         self._pending = bytearray()
+        #: (monotonic time it was framed [s], end offset in the buffer) of each buffered frame
+        self._frames: deque[tuple[float, int]] = deque()
+        self._written = 0      # bytes written since the start (offsets are counted on it)
         self.sent = 0          # inputs framed onto the socket (written or buffered)
         self.dropped = 0       # inputs dropped: the model process did not keep up
         self.closed = False    # the model process's end is gone
 
     def send(self, rx_ns: int, items: list[Item]) -> None:
-        """Hand over ``items`` (one datagram's model inputs; ``rx_ns`` its arrival)."""
-        if self.closed or len(self._pending) > MAX_PENDING_BYTES:
+        """Hand over ``items`` (one datagram's model inputs; ``rx_ns`` its arrival [ns, host
+        clock])."""
+        self.flush()
+        if self.closed or self.backlogged():
             self.dropped += len(items)
-            self.flush()
             return
-        body = pickle.dumps((rx_ns, items), protocol=pickle.HIGHEST_PROTOCOL)
-        self._pending += HEADER.pack(len(body))
-        self._pending += body
+        self._frame((rx_ns, items))
         self.sent += len(items)
         self.flush()
 
     def send_control(self, msg: Any) -> None:
-        """A control message (start-up configuration), framed like the inputs."""
+        """A message that is never dropped (start-up configuration, a live parameter change):
+        buffered past the bounds (it is small and rare)."""
+        if not self.closed:
+            self._frame(msg)
+            self.flush()
+
+    def backlogged(self) -> bool:
+        """The model process is behind: too many bytes, or its oldest input too old."""
+        return (len(self._pending) > MAX_PENDING_BYTES
+                or (bool(self._frames) and time.monotonic() - self._frames[0][0] > MAX_BACKLOG_S))
+
+    def _frame(self, msg: Any) -> None:
         body = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
-        self._pending += HEADER.pack(len(body)) + body
-        self.flush()
+        self._pending += HEADER.pack(len(body))
+        self._pending += body
+        self._frames.append((time.monotonic(), self._written + len(self._pending)))
 
     def flush(self) -> None:
         """Write what the socket takes now (also from the reader's idle loop)."""
@@ -102,12 +134,17 @@ class ModelFeed:
             self.closed = True
             return
         del self._pending[:n]
+        self._written += n
+        while self._frames and self._frames[0][1] <= self._written:
+            self._frames.popleft()
 
     @property
     def pending_bytes(self) -> int:
+        """Bytes framed but not yet taken by the socket."""
         return len(self._pending)
 
     def close(self) -> None:
+        """Close the reader's end: the model process reads the end of its input and exits."""
         self.closed = True
         self.sock.close()
 
@@ -119,6 +156,8 @@ class ModelInbox:
         self.sock = sock
         self.sock.setblocking(True)
         self._file = sock.makefile("rb", buffering=1 << 16)
+        self._closed = False
+        self.closing = False      # :meth:`shutdown` was called (a read error is then expected)
 
     def recv(self) -> Any:
         """The next message; EOFError once the reader's end is closed."""
@@ -131,26 +170,51 @@ class ModelInbox:
             raise EOFError("the model link ended inside a message")
         return pickle.loads(body)
 
+    def shutdown(self) -> None:
+        """Wake a :meth:`recv` blocked in another thread (it raises EOFError)."""
+        self.closing = True
+        try:
+            self.sock.shutdown(socket.SHUT_RDWR)
+        except OSError:
+            pass
+
     def close(self) -> None:
-        self._file.close()
-        self.sock.close()
+        """Close (after :meth:`shutdown` and the reading thread's end)."""
+        if not self._closed:
+            self._closed = True
+            self._file.close()
+            self.sock.close()
 
 
-def apply(core: AlertChainCore, item: Item, now_ns: int | None) -> ChainOutput | None:
-    """One handed-over input into the model process's core (its ``model_rate_hz`` is 0: the
-    reader decimated); returns what it produced (None for a reconfiguration)."""
-    kind = item[0]
-    if kind == "sensor":
-        return core.add_sensor(item[1], item[2], now_ns)
-    if kind == "total":
-        return core.add_total_models(item[1], now_ns)
-    if kind == "psecr":
-        return core.add_psecr(item[1], now_ns)
-    if kind == "contour":
-        return core.add_contour(item[1], now_ns)
-    if kind == "dots":
-        return core.add_dots(item[1], now_ns)
-    if kind == "reconfigure":
-        core.slip.reconfigure(item[1])
-        return None
-    raise ValueError(f"model link: unknown input kind {kind!r}")
+class ModelSide:
+    """The model process's half of the chain: handed-over inputs into its own core, as the
+    inline chain calls it (its ``model_rate_hz`` is 0: the reader decimated; its fused detector
+    is off: the reader runs it)."""
+
+    def __init__(self, init: ModelsInit, live: bool = True) -> None:
+        from dataclasses import replace
+
+        chain = replace(init.chain, model_rate_hz=0.0, slip=replace(init.chain.slip, fused=False))
+        self.core = AlertChainCore(chain, init.foot, live)
+        self.layout = init.layout
+
+    def apply(self, item: Item, now_ns: int | None) -> ChainOutput | None:
+        """One input; what it produced (None for a parameter change)."""
+        core, kind = self.core, item[0]
+        if kind == "sensor":
+            return core.add_sensor(item[1], item[2], now_ns)
+        if kind == "total":
+            return core.add_total_models(item[1], now_ns)
+        if kind == "psecr":
+            frame = CalibratedPsecrFrame(item[2], item[3], *self.layout)
+            return core.add_psecr(Stamped(item[1], frame), now_ns)
+        if kind == "contour":
+            return core.add_contour(item[1], now_ns)
+        if kind == "dots":
+            return core.add_dots(item[1], now_ns)
+        if kind == "reconfigure":        # the new values onto this copy of the config, then as
+            for name, (_old, new) in item[1].items():      # the parameter service's hook does
+                set_field(core.slip.cfg, name, new)
+            core.slip.reconfigure(item[1])
+            return None
+        raise ValueError(f"model link: unknown input kind {kind!r}")

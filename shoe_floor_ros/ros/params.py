@@ -29,7 +29,7 @@ from rclpy.exceptions import (
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from shoe_floor_ros.config import ConfigError, config_from_dict, field_default
+from shoe_floor_ros.config import ConfigError, config_from_dict, field_default, set_field
 
 C = TypeVar("C")
 #: ``on_change(changed)``: {parameter name: (old value, new value)} after a live change
@@ -100,13 +100,6 @@ def _get(cfg: Any, dotted: str) -> Any:
     return cfg
 
 
-def _set(cfg: Any, dotted: str, value: Any) -> None:
-    *path, last = dotted.split(".")
-    for part in path:
-        cfg = getattr(cfg, part)
-    setattr(cfg, last, value)
-
-
 def _flat(cfg: Any, rel: str = "") -> dict[str, Any]:
     out: dict[str, Any] = {}
     for f in dataclasses.fields(cfg):
@@ -155,7 +148,7 @@ class LiveConfig:
             old = _get(self.cfg, rel)
             new = tuple(p.value) if isinstance(old, tuple) else p.value
             if new != old:
-                _set(self.cfg, rel, new)
+                set_field(self.cfg, rel, new)
                 changed[p.name] = (old, new)
         if not changed:
             return
