@@ -115,6 +115,7 @@
     rt_cpus: [1]
     model_process: false
     model_rt_priority: 10
+    model_cpus: [0]
 /right/alert_chain:
   ros__parameters:
     foot: right
@@ -214,3 +215,4 @@
     rt_cpus: [1]
     model_process: false
     model_rt_priority: 10
+    model_cpus: [0]

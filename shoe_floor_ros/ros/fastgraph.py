@@ -22,6 +22,9 @@ RT_CPUS = [1]             # the chain's core; the camera pipeline is pinned off 
 # for a 1 kHz F/T stream (docs/latency.md, docs/benchmarks.md; ``shoe-floor bench latency``)
 MODEL_PROCESS = False
 MODEL_RT_PRIORITY = 10    # below the reader's RT_PRIORITY
+# the model process off the reader's core: there its SCHED_FIFO thread would preempt the node's
+# executor thread (SCHED_FIFO 1) while that holds the GIL the reader waits for
+MODEL_CPUS = [0]
 
 
 def _merge(into: dict[str, Any], new: dict[str, Any]) -> None:
@@ -59,6 +62,7 @@ def fused_entry(raw: dict[str, Any], foot: str, rt_cpus: list[int] | None = None
     out["rt_cpus"] = list(RT_CPUS if rt_cpus is None else rt_cpus)
     out["model_process"] = MODEL_PROCESS
     out["model_rt_priority"] = MODEL_RT_PRIORITY
+    out["model_cpus"] = list(MODEL_CPUS)
     return out
 
 
