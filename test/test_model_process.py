@@ -6,8 +6,8 @@ and the fused detector and hands every model input over a real socket to a model
 sample for sample, the friction fields, alerts and RCOF states of one inline core. The hand-over
 never blocks the reader and never corrupts the stream: inputs the peer cannot take are buffered,
 beyond the bound dropped whole and counted. Live: the node starts its model process, which
-publishes the fields and the model's alerts, and the chain survives the process being killed
-(the models go back into the reader thread)."""
+publishes the fields and the model's alerts; the chain survives the process hanging (the reader
+kills it and the models go back into the reader thread); stopping the node ends it."""
 
 from __future__ import annotations
 
@@ -167,9 +167,12 @@ def _alerts(d: dict) -> list:
 
 @pytest.mark.parametrize(("model_rate_hz", "change_at"), [(0.0, -1), (50.0, -1), (0.0, 0.45)])
 @pytest.mark.parametrize("bag", BAGS, ids=lambda b: b.name)
-def test_split_chain_equals_inline(bag: Path, model_rate_hz: float, change_at: float) -> None:
+def test_split_chain_equals_inline(bag: Path, model_rate_hz: float, change_at: float,
+                                   monkeypatch: pytest.MonkeyPatch) -> None:
     """Also with a live floor change part-way (``change_at``: that fraction of the inputs), which
-    must reach the model process's copy of the configuration."""
+    must reach the model process's copy of the configuration. (The backlog's age bound is off:
+    the test feeds faster than real time, and nothing may be dropped.)"""
+    monkeypatch.setattr(model_link, "MAX_BACKLOG_S", float("inf"))
     if not bag.exists():
         pytest.skip("committed bag missing")
     inputs = _inputs(bag)
@@ -200,6 +203,7 @@ def test_feed_never_blocks_and_drops_whole_inputs(monkeypatch: pytest.MonkeyPatc
     monkeypatch.setattr(model_link, "MAX_PENDING_BYTES", 64 << 10)
     mine, theirs = socket_pair()
     feed, inbox = ModelFeed(mine), ModelInbox(theirs)
+    theirs.settimeout(10)      # a frame missing would fail the read, not hang it
     payload = np.arange(64, dtype=float)
     slowest = 0.0
     for k in range(20_000):
@@ -245,7 +249,7 @@ def _diag(m) -> dict[str, dict[str, str]]:
 
 
 @pytest.mark.skipif(not BAGS[0].exists(), reason="committed bag missing")
-def test_model_process_live_and_survives_its_death(tmp_path: Path) -> None:
+def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -284,13 +288,14 @@ def test_model_process_live_and_survives_its_death(tmp_path: Path) -> None:
                       if n.endswith("alert_chain_models: alert chain models")]
             fields_before = len(probe.records["/left/friction/field"])
             sources = {s for _, s in probe.records["/left/slip/alerts"]}
-            # the model process killed: the chain goes on, the models inline
-            os.kill(pid, signal.SIGKILL)
-            assert spin_until(lambda: chain_status().get("model_process", "").startswith("inline"),
-                              30), chain_status()
-            g.stream(f"bag:{BAGS[0]}", 100.0, 2.0)
+            # the model process hangs (stopped): the reader gives up on it once its inputs wait
+            # longer than STALLED_S, and the chain goes on with the models inline
+            os.kill(pid, signal.SIGSTOP)
+            g.stream(f"bag:{BAGS[0]}", 100.0, 4.0)
             while g.streaming():
                 ex.spin_once(timeout_sec=0.02)
+            assert spin_until(lambda: chain_status().get("model_process", "").startswith("inline"),
+                              30), chain_status()
             wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns, quiet_s=1.2)
             g.check_alive()
             log = (tmp_path / "alert_chain.log").read_text()
@@ -304,7 +309,8 @@ def test_model_process_live_and_survives_its_death(tmp_path: Path) -> None:
     assert float(models[-1]["stage_friction_compute_n"]) > 0
     assert len(sources) == 2, f"model and fused alerts expected, got sources {sources}"
     assert len(probe.records["/left/friction/field"]) > fields_before + 20, "no fields inline"
-    assert "exited with code" in chain_status()["model_process"]
+    assert "stopped reading its input" in chain_status()["model_process"], chain_status()
+    assert not _alive(pid), "the hung model process was not killed"
 
 
 def _alive(pid: int) -> bool:

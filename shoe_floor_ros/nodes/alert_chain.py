@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import rclpy
 from rclpy.node import Node
 from shoe_floor_msgs.msg import ContactContour, DotField
 
@@ -65,7 +66,14 @@ from shoe_floor_ros.nodes.ft_driver import FtTopics
 from shoe_floor_ros.nodes.psecr_reader import PsecrTopic
 from shoe_floor_ros.processors.alert_chain import AlertChainCore, ChainConfig, ChainOutput
 from shoe_floor_ros.processors.base import Processor
-from shoe_floor_ros.processors.model_link import READY, Item, ModelFeed, ModelsInit, socket_pair
+from shoe_floor_ros.processors.model_link import (
+    READY,
+    STALLED_S,
+    Item,
+    ModelFeed,
+    ModelsInit,
+    socket_pair,
+)
 from shoe_floor_ros.ros.diagnostics import ERROR, OK, WARN, Diagnostics, Status
 from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.msgtypes import message_class
@@ -115,9 +123,11 @@ class AlertChainConfig:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.model_start_timeout_s) and self.model_start_timeout_s > 0):
             raise ValueError(f"model_start_timeout_s must be > 0, got {self.model_start_timeout_s}")
-        if self.model_process and 0 < self.rt_priority <= self.model_rt_priority:
+        if self.model_process and self.model_rt_priority > 0 and (
+                self.rt_priority <= self.model_rt_priority):
             raise ValueError(f"model_rt_priority ({self.model_rt_priority}) must be below "
-                             f"rt_priority ({self.rt_priority}): the reader goes first")
+                             f"rt_priority ({self.rt_priority}; 0 = normal scheduling, then "
+                             f"model_rt_priority must be 0 too): the reader goes first")
 
 
 class AlertChain(Node):
@@ -152,9 +162,9 @@ class AlertChain(Node):
         self.models_proc: subprocess.Popen[bytes] | None = None
         self.models_state = "inline"
         self._exited: list[subprocess.Popen[bytes]] = []   # model processes still to reap
-        if self.cfg.model_process:
-            self._start_models()
         try:
+            if self.cfg.model_process:
+                self._start_models()
             self._start()
         except BaseException:
             self._close_models()
@@ -172,8 +182,10 @@ class AlertChain(Node):
         self.pubs = {t: self.create_publisher(message_class(contract_topic(t).msgtype), t, for_topic(t))
                      for proc in self.core.processors for t in proc.outputs}
         # camera inputs and live parameter changes: taken on the executor, applied by the reader
-        # thread between two datagrams
+        # thread between two datagrams (camera inputs bounded; a parameter change is never lost:
+        # the parameter service has already written it into the config)
         self._inbox: deque[tuple[str, Any]] = deque(maxlen=256)
+        self._changes: deque[dict[str, tuple[Any, Any]]] = deque()
         self.subs = [
             self.create_subscription(ContactContour, "contact/contour", self._on_contour,
                                      for_topic("contact/contour")),
@@ -213,7 +225,7 @@ class AlertChain(Node):
 
     # --- executor thread: camera inputs, live parameters ----------------------------------------
     def _reconfigure(self, changed: dict) -> None:
-        self._inbox.append(("reconfigure", changed))
+        self._changes.append(changed)
 
     def _start_models(self) -> None:
         """Start the model process and wait for it; on failure the models stay inline."""
@@ -222,8 +234,8 @@ class AlertChain(Node):
         cmd = [sys.executable, "-m", "shoe_floor_ros.nodes.alert_chain_models",
                "--fd", str(theirs.fileno()), "--name", f"{self.get_name()}_models",
                "--namespace", self.get_namespace()]
-        try:
-            proc = subprocess.Popen(cmd, pass_fds=(theirs.fileno(),))
+        try:     # its own session: a Ctrl-C of the graph reaches it through its input's end only
+            proc = subprocess.Popen(cmd, pass_fds=(theirs.fileno(),), start_new_session=True)
         except OSError as exc:
             theirs.close()
             mine.close()
@@ -239,7 +251,8 @@ class AlertChain(Node):
         ready = b""
         with selectors.DefaultSelector() as sel:
             sel.register(mine, selectors.EVENT_READ)
-            while not ready and proc.poll() is None and time.monotonic() < deadline:
+            while (not ready and proc.poll() is None and time.monotonic() < deadline
+                   and rclpy.ok()):
                 feed.flush()
                 if sel.select(0.1):
                     try:
@@ -275,7 +288,7 @@ class AlertChain(Node):
                 proc.kill()
                 proc.wait()
 
-    def _models_gone(self) -> None:
+    def _models_gone(self, why: str = "closed its link; killed") -> None:
         """(Reader thread) The model process exited or closed its end: the models run in the
         reader thread from now on, starting cold (the model process's stance state is lost; its
         alerts' sequence numbers start again). Never waits: a process still exiting is killed
@@ -289,7 +302,7 @@ class AlertChain(Node):
             proc.kill()
         self._exited.append(proc)
         self.models_state = (f"inline (model process exited with code {code})" if code is not None
-                             else "inline (model process closed its link; killed)")
+                             else f"inline (model process {why})")
         self.get_logger().error(f"{self.models_state}; models in the reader thread from now on")
         self.diag.publish()
 
@@ -330,23 +343,28 @@ class AlertChain(Node):
         sel.close()
 
     def _inbox_inputs(self) -> None:
+        while self._changes:
+            self._inbox_change(self._changes.popleft())
         while self._inbox:
             kind, value = self._inbox.popleft()
             now = time.time_ns()
-            if kind in ("dots", "contour"):
-                if self.models is not None:
-                    self.models.send(self._rx_ns, [(kind, value)])
-                else:
-                    self._emit(self.core.add_dots(value, now) if kind == "dots"
-                               else self.core.add_contour(value, now))
+            models = self.models
+            if models is not None:
+                models.send(self._rx_ns, [(kind, value)])
             else:
-                for prefix, floor in self.floors.items():
-                    rel = {k[len(prefix):]: v for k, v in value.items() if k.startswith(prefix)}
-                    if rel:
-                        (self.core.slip if "slip" in prefix else self.core.rcof).reconfigure(rel)
-                        if self.models is not None and "slip" in prefix:
-                            self.models.send_control((self._rx_ns, [("reconfigure", rel)]))
-                        floor.changed(rel)
+                self._emit(self.core.add_dots(value, now) if kind == "dots"
+                           else self.core.add_contour(value, now))
+
+    def _inbox_change(self, changed: dict[str, tuple[Any, Any]]) -> None:
+        """A live parameter change: to the processors it concerns (and the model process's)."""
+        for prefix, floor in self.floors.items():
+            rel = {k[len(prefix):]: v for k, v in changed.items() if k.startswith(prefix)}
+            if rel:
+                (self.core.slip if "slip" in prefix else self.core.rcof).reconfigure(rel)
+                models = self.models
+                if models is not None and "slip" in prefix:
+                    models.send_control((self._rx_ns, [("reconfigure", rel)]))
+                floor.changed(rel)
 
     def _on_ft(self, data: bytes, receive_ns: int) -> None:
         reading, total = self.ft.process(data, receive_ns)
@@ -423,6 +441,8 @@ class AlertChain(Node):
             if self.models.closed or (self.models_proc is not None
                                       and self.models_proc.poll() is not None):
                 self._models_gone()
+            elif self.models.oldest_age_s() > STALLED_S:     # alive but no longer reading
+                self._models_gone(f"stopped reading its input for {STALLED_S:g} s; killed")
         if self._exited:
             self._reap()
         alive = {"ft": not all(self.ft.stale(s, now_ns) for s in self.ft.sensors),
@@ -479,6 +499,9 @@ class AlertChain(Node):
     def close(self) -> None:
         self._stop.set()
         self._thread.join(2.0)
+        if self._thread.is_alive():     # the model process ends with this process (its input)
+            self.get_logger().warning("reader thread did not stop in 2 s")
+            return
         self._close_models()
         self.ft_ep.close()
         self.psecr_ep.close()

@@ -85,11 +85,19 @@ class AlertChainModels(Node):
     def _run(self) -> None:
         import rclpy
 
-        self.scheduling = set_thread_realtime(self.init.rt_priority, self.init.rt_cpus, self.get_logger())
         try:
+            self.scheduling = set_thread_realtime(self.init.rt_priority, self.init.rt_cpus,
+                                                  self.get_logger())
             self.inbox.sock.sendall(READY)
             while True:
-                rx_ns, items = self.inbox.recv()
+                try:
+                    rx_ns, items = self.inbox.recv()
+                except (EOFError, OSError):
+                    return                 # the reader's end closed
+                except ValueError:
+                    if self.inbox.closing:
+                        return             # closed under the read (this node is closing)
+                    raise
                 self._rx_ns = rx_ns
                 if items and all(it[0] in DATAGRAM_KINDS for it in items):
                     self.stages.add_ns("link", time.time_ns() - rx_ns)
@@ -98,15 +106,12 @@ class AlertChainModels(Node):
                     out = self.side.apply(item, time.time_ns())
                     if out is not None:
                         self._emit(out)
-        except (EOFError, OSError):
-            pass                           # the reader's end closed
-        except Exception as exc:  # noqa: BLE001 - reported, and the process exits non-zero
-            if not (isinstance(exc, ValueError) and self.inbox.closing):  # closed under the read
-                print(f"[alert_chain_models] model thread failed:\n{traceback.format_exc()}",
-                      file=sys.stderr, flush=True)
-                self.exit_code = 1
+        except Exception:  # noqa: BLE001 - reported, and the process exits non-zero
+            print(f"[alert_chain_models] model thread failed:\n{traceback.format_exc()}",
+                  file=sys.stderr, flush=True)
+            self.exit_code = 1
         finally:
-            rclpy.try_shutdown()     # the reader is gone: so is this process
+            rclpy.try_shutdown()     # the reader is gone (or this thread failed): so is this process
 
     def _emit(self, out: ChainOutput) -> None:
         for topic, value, proc in out.alerts:

@@ -40,9 +40,12 @@ MAX_PENDING_BYTES = 4 << 20
 #: age of the oldest input not yet taken beyond which inputs are dropped [s]: a model alert that
 #: late is of no use to a wearer, and a stalled model process must not grow a backlog of seconds
 MAX_BACKLOG_S = 0.5
-#: the socket buffers asked for (small: a backlog waits in :class:`ModelFeed`, where its age is
-#: known and bounded, not in the kernel)
-SOCKET_BUFFER_BYTES = 128 << 10
+#: the socket buffers asked for (small, Linux doubles it: a backlog waits in :class:`ModelFeed`,
+#: where its age is known and bounded, not in the kernel, which then holds ~30 ms of 1 kHz inputs)
+SOCKET_BUFFER_BYTES = 8 << 10
+#: a model process whose oldest input waits longer than this has stopped reading (hung): the
+#: reader gives up on it [s]
+STALLED_S = 2 * MAX_BACKLOG_S
 
 #: an input: (kind, *arguments); kinds: "sensor" (stream, wrench), "total" (wrench), "psecr"
 #: (stamp [ns], force [N], status), "contour" (polygon), "dots" (slip fraction), "reconfigure"
@@ -113,8 +116,11 @@ class ModelFeed:
 
     def backlogged(self) -> bool:
         """The model process is behind: too many bytes, or its oldest input too old."""
-        return (len(self._pending) > MAX_PENDING_BYTES
-                or (bool(self._frames) and time.monotonic() - self._frames[0][0] > MAX_BACKLOG_S))
+        return len(self._pending) > MAX_PENDING_BYTES or self.oldest_age_s() > MAX_BACKLOG_S
+
+    def oldest_age_s(self) -> float:
+        """How long the oldest input not yet taken by the socket has waited [s] (0: none)."""
+        return time.monotonic() - self._frames[0][0] if self._frames else 0.0
 
     def _frame(self, msg: Any) -> None:
         body = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
