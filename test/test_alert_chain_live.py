@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
+from shoe_floor_ros.ros.livegraph import LiveGraph
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "delayed_slip_soap"
@@ -40,10 +40,8 @@ def test_alert_chain_publishes_alerts_and_every_topic(tmp_path: Path) -> None:
             while not probe.matched() and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.05)
             assert probe.matched(), "alert_chain did not come up on every topic"
-            g.stream(f"bag:{BAG}", 100.0, 4.0)
-            while g.streaming():
-                ex.spin_once(timeout_sec=0.02)
-            wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns, quiet_s=1.2)
+            g.replay(f"bag:{BAG}", 100.0, 4.0, lambda: ex.spin_once(timeout_sec=0.02),
+                     lambda: probe.last_ns)
             g.check_alive()
             log = (tmp_path / "alert_chain.log").read_text()
     finally:

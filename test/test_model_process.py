@@ -253,7 +253,7 @@ def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from shoe_floor_ros.ros.livegraph import LiveGraph, wait_quiet
+    from shoe_floor_ros.ros.livegraph import LiveGraph
     from shoe_floor_ros.ros.probe import Probe
 
     rclpy.init(args=[])
@@ -280,10 +280,8 @@ def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
             assert spin_until(lambda: chain_status().get("model_process", "").startswith("process"),
                               30), chain_status()
             pid = int(re.findall(r"\d+", chain_status()["model_process"])[0])
-            g.stream(f"bag:{BAGS[0]}", 100.0, 4.0)
-            while g.streaming():
-                ex.spin_once(timeout_sec=0.02)
-            wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns, quiet_s=1.2)
+            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, lambda: ex.spin_once(timeout_sec=0.02),
+                     lambda: probe.last_ns)
             models = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
                       if n.endswith("alert_chain_models: alert chain models")]
             fields_before = len(probe.records["/left/friction/field"])
@@ -291,12 +289,10 @@ def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
             # the model process hangs (stopped): the reader gives up on it once its inputs wait
             # longer than STALLED_S, and the chain goes on with the models inline
             os.kill(pid, signal.SIGSTOP)
-            g.stream(f"bag:{BAGS[0]}", 100.0, 4.0)
-            while g.streaming():
-                ex.spin_once(timeout_sec=0.02)
+            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, lambda: ex.spin_once(timeout_sec=0.02),
+                     lambda: probe.last_ns)
             assert spin_until(lambda: chain_status().get("model_process", "").startswith("inline"),
                               30), chain_status()
-            wait_quiet(lambda: ex.spin_once(timeout_sec=0.05), lambda: probe.last_ns, quiet_s=1.2)
             g.check_alive()
             log = (tmp_path / "alert_chain.log").read_text()
     finally:

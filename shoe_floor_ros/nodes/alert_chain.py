@@ -74,10 +74,11 @@ from shoe_floor_ros.processors.model_link import (
     ModelsInit,
     socket_pair,
 )
-from shoe_floor_ros.ros.diagnostics import ERROR, OK, WARN, Diagnostics, Status
+from shoe_floor_ros.ros.diagnostics import ERROR, OK, WARN, Diagnostics, Status, report_health
 from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.params import declare_config
+from shoe_floor_ros.ros.publish import publish_output
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.realtime import set_thread_realtime
 from shoe_floor_ros.ros.runner import run_node
@@ -411,12 +412,7 @@ class AlertChain(Node):
         self.stages.add_ns("publish_rest", time.perf_counter_ns() - t0)
 
     def _publish(self, topic: str, value: Any, proc: Processor) -> int:
-        now = time.time_ns()
-        self.pubs[topic].publish(proc.encode(topic, value, now))
-        line = proc.describe(topic, value)
-        if line:
-            print(f"[alert_chain] {line}", flush=True)
-        return now
+        return publish_output(self.pubs[topic], proc, topic, value, "alert_chain")
 
     def _emit(self, out: ChainOutput) -> None:
         """Alerts first, then the rest of what one input produced."""
@@ -490,11 +486,7 @@ class AlertChain(Node):
         if self.models is not None and proc is self.core.pressure:
             st.message = "in the model process (alert_chain_models)"
             return
-        h = proc.health()
-        for k, v in h.values.items():
-            st.set(k, v)
-        if h.warning:
-            st.worst(WARN, h.warning)
+        report_health(st, proc.health())
 
     def close(self) -> None:
         self._stop.set()

@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import functools
 import gc
-import os
 import socket
 import sys
 import threading
@@ -40,10 +39,11 @@ from shoe_floor_ros.processors.model_link import (
     ModelSide,
     ModelsInit,
 )
-from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.diagnostics import Diagnostics, Status, report_health
 from shoe_floor_ros.ros.msgtypes import message_class
+from shoe_floor_ros.ros.publish import publish_output
 from shoe_floor_ros.ros.qos import for_topic
-from shoe_floor_ros.ros.realtime import set_thread_realtime
+from shoe_floor_ros.ros.realtime import set_normal_scheduling, set_thread_realtime
 from shoe_floor_ros.ros.runner import spin_nodes
 from shoe_floor_ros.topics import topic as contract_topic
 
@@ -126,10 +126,7 @@ class AlertChainModels(Node):
                 self.stages.add_ns("arrival_to_field", time.time_ns() - self._rx_ns)
 
     def _publish(self, topic: str, value: Any, proc: Processor) -> None:
-        self.pubs[topic].publish(proc.encode(topic, value, time.time_ns()))
-        line = proc.describe(topic, value)
-        if line:
-            print(f"[alert_chain_models] {line}", flush=True)
+        publish_output(self.pubs[topic], proc, topic, value, "alert_chain_models")
 
     # --- diagnostics -----------------------------------------------------------------------------
     def _diagnose(self, st: Status) -> None:
@@ -142,31 +139,12 @@ class AlertChainModels(Node):
         st.message = f"modelling; thread {self.scheduling}"
 
     def _diagnose_processor(self, proc: Processor, st: Status) -> None:
-        h = proc.health()
-        for k, v in h.values.items():
-            st.set(k, v)
-        if h.warning:
-            st.worst(WARN, h.warning)
+        report_health(st, proc.health())
 
     def close(self) -> None:
         self.inbox.shutdown()          # wakes the model thread's read
         self._thread.join(2.0)
         self.inbox.close()
-
-
-def _normal_scheduling() -> None:
-    """SCHED_OTHER on every CPU for this process (and the threads it starts): not what the
-    thread that started it ran under (the reader's executor may be SCHED_FIFO and pinned)."""
-    if hasattr(os, "sched_setscheduler"):
-        try:
-            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
-        except OSError:
-            pass
-    if hasattr(os, "sched_setaffinity"):
-        try:
-            os.sched_setaffinity(0, range(os.cpu_count() or 1))
-        except OSError:
-            pass
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -175,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--name", required=True)
     ap.add_argument("--namespace", default="")
     args = ap.parse_args(argv)
-    _normal_scheduling()
+    set_normal_scheduling()     # not what the thread that started it ran under
     sock = socket.socket(fileno=args.fd)
     inbox = ModelInbox(sock)
     try:

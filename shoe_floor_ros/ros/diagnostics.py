@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from shoe_floor_ros.processors.base import Health
 from shoe_floor_ros.ros.qos import for_topic
 
 # the rclpy constants are 1-byte ``bytes`` (b'\x02'); plain ints compare and pack cleanly
@@ -37,6 +38,14 @@ class Status:
 
 
 Task = Callable[[Status], None]
+
+
+def report_health(st: Status, h: Health) -> None:
+    """A processor's health into a status: its values, and WARN with its warning if degraded."""
+    for k, v in h.values.items():
+        st.set(k, v)
+    if h.warning:
+        st.worst(WARN, h.warning)
 
 
 class Diagnostics:

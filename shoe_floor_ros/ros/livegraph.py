@@ -150,6 +150,15 @@ class LiveGraph:
                 ("emulate", "psecr", "--dest-port", str(self.psecr_port), *common)),
                 log=self.workdir / "emu_psecr.log")]
 
+    def replay(self, source: str, rate_hz: float, duration_s: float, spin_once: Any,
+               last_ns: Any, quiet_s: float = 1.2) -> None:
+        """:meth:`stream` ``source``, spin (``spin_once``) until the emulators are done, then
+        until nothing has arrived for ``quiet_s`` (``last_ns``: the newest arrival, :func:`wait_quiet`)."""
+        self.stream(source, rate_hz, duration_s)
+        while self.streaming():
+            spin_once()
+        wait_quiet(spin_once, last_ns, quiet_s)
+
     def streaming(self) -> bool:
         return any(d.poll() is None for d in self.devices)
 

@@ -26,7 +26,7 @@ from rclpy.qos import QoSProfile
 from shoe_floor_ros.core.friction.floors import FLOOR_PARAMETERS
 from shoe_floor_ros.core.latency import StageStats
 from shoe_floor_ros.processors.base import Processor, resolve_foot
-from shoe_floor_ros.ros.diagnostics import WARN, Diagnostics, Status
+from shoe_floor_ros.ros.diagnostics import Diagnostics, Status, report_health
 from shoe_floor_ros.ros.floor import FloorPublisher
 from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.params import READ_ONLY_TEXT, declare_config
@@ -156,13 +156,9 @@ class ProcessorNode(Node):
                 self._print(f"{p.topic_name} matched {n} subscriber(s)")
 
     def _diagnose(self, st: Status) -> None:
-        h = self.proc.health()
-        for k, v in h.values.items():
-            st.set(k, v)
+        report_health(st, self.proc.health())
         for k, v in self.stages.summary().items():
             st.set(k, v)
-        if h.warning:
-            st.worst(WARN, h.warning)
 
     def close(self) -> None:
         line = self.proc.close()

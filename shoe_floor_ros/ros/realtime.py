@@ -13,6 +13,21 @@ from collections.abc import Sequence
 from typing import Any
 
 
+def set_normal_scheduling() -> None:
+    """SCHED_OTHER on every CPU for the calling thread (a new process's main thread: the threads
+    it then starts inherit it), whatever the thread that started the process ran under."""
+    if hasattr(os, "sched_setscheduler"):
+        try:
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        except OSError:
+            pass
+    if hasattr(os, "sched_setaffinity"):
+        try:
+            os.sched_setaffinity(0, range(os.cpu_count() or 1))
+        except OSError:
+            pass
+
+
 def set_thread_realtime(priority: int, cpus: Sequence[int], logger: Any) -> str:
     """SCHED_FIFO ``priority`` (0 = leave the policy alone) and affinity to ``cpus`` (empty =
     any CPU) for the calling thread. Returns what was applied, for the node's startup line."""
