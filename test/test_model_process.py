@@ -284,6 +284,8 @@ def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
                      lambda: probe.last_ns)
             models = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
                       if n.endswith("alert_chain_models: alert chain models")]
+            reader_slip = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
+                           if n.endswith("alert_chain: slip")]
             fields_before = len(probe.records["/left/friction/field"])
             sources = {s for _, s in probe.records["/left/slip/alerts"]}
             # the model process hangs (stopped): the reader gives up on it once its inputs wait
@@ -303,6 +305,9 @@ def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
     assert fields_before > 50, log
     assert models and int(models[-1]["inputs"]) > 100, models[-1:]
     assert float(models[-1]["stage_friction_compute_n"]) > 0
+    # the reader's slip status: its fused detector, not zero counters of a model it does not run
+    assert reader_slip and "fused_alerts" in reader_slip[-1], reader_slip[-1:]
+    assert "solved" not in reader_slip[-1], reader_slip[-1]
     assert len(sources) == 2, f"model and fused alerts expected, got sources {sources}"
     assert len(probe.records["/left/friction/field"]) > fields_before + 20, "no fields inline"
     assert "stopped reading its input" in chain_status()["model_process"], chain_status()
@@ -315,6 +320,52 @@ def _alive(pid: int) -> bool:
     except FileNotFoundError:
         return False
     return stat.rsplit(")", 1)[1].split()[0] != "Z"      # a zombie has ended
+
+
+@pytest.mark.skipif(not BAGS[0].exists(), reason="committed bag missing")
+def test_model_process_that_ends_is_reported_with_its_exit_code(tmp_path: Path) -> None:
+    """A model process that ends by itself (SIGTERM: it shuts down, closing its link before it
+    exits) is reported with its exit code once reaped, not killed in its grace; the chain goes
+    on with the models inline."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from shoe_floor_ros.ros.livegraph import LiveGraph, child_pids
+    from shoe_floor_ros.ros.probe import Probe
+
+    rclpy.init(args=[])
+    probe = Probe({"/left/friction/field": lambda m: m.valid, "/diagnostics": _diag})
+    ex = SingleThreadedExecutor()
+    ex.add_node(probe)
+
+    def chain_state() -> str:
+        reports = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
+                   if n.endswith("alert_chain: alert chain")]
+        return reports[-1].get("model_process", "") if reports else ""
+
+    def spin_until(cond: Any, timeout_s: float) -> bool:
+        deadline = time.monotonic() + timeout_s
+        while not cond() and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        return bool(cond())
+
+    try:
+        with LiveGraph(tmp_path, "left", "soap", fused=True,
+                       chain_params={"model_process": True}) as g:
+            assert spin_until(lambda: chain_state().startswith("process"), 60), chain_state()
+            (pid,) = child_pids(g.procs["/left/alert_chain"].pid)
+            os.kill(pid, signal.SIGTERM)
+            g.replay(f"bag:{BAGS[0]}", 100.0, 2.0, lambda: ex.spin_once(timeout_sec=0.02),
+                     lambda: probe.last_ns)
+            assert spin_until(lambda: "exited with code" in chain_state(), 30), chain_state()
+            g.check_alive()
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        rclpy.try_shutdown()
+    assert chain_state().startswith("inline (model process closed its link, exited with code"), \
+        chain_state()
+    assert probe.records["/left/friction/field"], "no fields inline after the model process died"
 
 
 def test_model_process_ends_with_the_node(tmp_path: Path) -> None:

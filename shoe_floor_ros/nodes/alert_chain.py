@@ -86,6 +86,9 @@ from shoe_floor_ros.topics import topic as contract_topic
 
 POLL_S = 0.01
 GIL_SWITCH_S = 0.0005
+#: a model process that closed its link has this long [s] to exit before it is killed
+EXIT_GRACE_S = 2.0
+CLOSED_LINK = "closed its link"
 SENSOR_STREAM = {"forefoot": "fore", "hindfoot": "hind"}
 # the node's own stages (the core adds pressure_compute, handoff, friction_compute, rcof_compute,
 # fused_compute):
@@ -162,7 +165,8 @@ class AlertChain(Node):
         self.models: ModelFeed | None = None
         self.models_proc: subprocess.Popen[bytes] | None = None
         self.models_state = "inline"
-        self._exited: list[subprocess.Popen[bytes]] = []   # model processes still to reap
+        #: model processes still to reap, each with the time [monotonic s] it is killed by
+        self._exited: list[tuple[subprocess.Popen[bytes], float]] = []
         try:
             if self.cfg.model_process:
                 self._start_models()
@@ -280,7 +284,7 @@ class AlertChain(Node):
         if self.models is not None:
             self.models.close()
             self.models = None
-        procs = [p for p in (self.models_proc, *self._exited) if p is not None]
+        procs = [p for p in (self.models_proc, *(p for p, _ in self._exited)) if p is not None]
         self.models_proc, self._exited = None, []
         for proc in procs:
             try:
@@ -289,27 +293,43 @@ class AlertChain(Node):
                 proc.kill()
                 proc.wait()
 
-    def _models_gone(self, why: str = "closed its link; killed") -> None:
-        """(Reader thread) The model process exited or closed its end: the models run in the
-        reader thread from now on, starting cold (the model process's stance state is lost; its
-        alerts' sequence numbers start again). Never waits: a process still exiting is killed
-        and reaped later (:meth:`_reap`)."""
+    def _models_gone(self, why: str | None = None) -> None:
+        """(Reader thread) The model process exited, closed its end or hung (``why``): the
+        models run in the reader thread from now on, starting cold (the model process's stance
+        state is lost; its alerts' sequence numbers start again). Never waits: a hung process
+        is killed at once; one that closed its link is given :data:`EXIT_GRACE_S` to exit, its
+        exit code reported when it is reaped (:meth:`_reap`), and killed after that."""
         assert self.models is not None and self.models_proc is not None
         proc = self.models_proc
         code = proc.poll()
         self.models.close()
         self.models, self.models_proc = None, None
-        if code is None:
+        if code is None and why is not None:
             proc.kill()
-        self._exited.append(proc)
-        self.models_state = (f"inline (model process exited with code {code})" if code is not None
-                             else f"inline (model process {why})")
+        self._exited.append((proc, time.monotonic() + EXIT_GRACE_S))
+        if code is not None:
+            self.models_state = f"inline (model process exited with code {code})"
+        else:
+            self.models_state = f"inline (model process {why or CLOSED_LINK})"
         self.get_logger().error(f"{self.models_state}; models in the reader thread from now on")
         self.diag.publish()
 
     def _reap(self) -> None:
-        """(Reader thread) Reap the exited model processes without waiting."""
-        self._exited = [p for p in self._exited if p.poll() is None]
+        """(Reader thread) Reap the exited model processes without waiting; a process that
+        closed its link is reported with its exit code, or killed once its grace is over."""
+        now = time.monotonic()
+        left = []
+        for proc, kill_at in self._exited:
+            code = proc.poll()
+            if code is None:
+                if now > kill_at:
+                    proc.kill()
+                left.append((proc, kill_at))
+            elif self.models_state.endswith(f"{CLOSED_LINK})"):
+                self.models_state = (f"inline (model process closed its link, exited with "
+                                     f"code {code})")
+                self.get_logger().error(self.models_state)
+        self._exited = left
 
     def _on_contour(self, msg: ContactContour) -> None:
         value = self.core.pressure.decode("contact/contour", msg)   # malformed: counted there
@@ -485,6 +505,12 @@ class AlertChain(Node):
     def _diagnose_processor(self, proc: Processor, st: Status) -> None:
         if self.models is not None and proc is self.core.pressure:
             st.message = "in the model process (alert_chain_models)"
+            return
+        if self.models is not None and proc is self.core.slip:
+            # the friction model's counters come from the model process; here, the fused
+            # detector (not a row of zeros for a model that does not run here)
+            st.message = "friction model in the model process (alert_chain_models); fused here"
+            report_health(st, self.core.slip.fused_health())
             return
         report_health(st, proc.health())
 

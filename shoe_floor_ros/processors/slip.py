@@ -220,12 +220,7 @@ class SlipProcessor(Processor):
                         solve_ms_mean=1e3 * self.solve_s / max(self.frames, 1),
                         solve_ms_max=1e3 * self.max_solve_s,
                         sliding=self.core.machine.sliding)
-        if self.fused is not None:
-            fc = self.fused.counters
-            h.values.update(fused_alerts=self.fused_alerts, fused_sliding=self.fused.sliding,
-                            fused_mu_hat=self.fused.mu_hat, fused_learned=fc.learned,
-                            fused_bad_input=fc.bad_input,
-                            fused_us_per_wrench=1e6 * self.fused_s / max(fc.samples, 1))
+        h.values.update(self._fused_values())
         for k, v in self.latency.summary().items():
             h.values[f"field_{k}"] = v
         for k, v in self.alert_latency.summary().items():
@@ -234,6 +229,23 @@ class SlipProcessor(Processor):
             h.warning = (f"{c.bad_input} bad input ({c.last_error}), {self.malformed.count} "
                          f"malformed, {c.unconverged} unconverged, "
                          f"{self.pairer.dropped} unpaired")
+        return h
+
+    def _fused_values(self) -> dict[str, Any]:
+        if self.fused is None:
+            return {}
+        fc = self.fused.counters
+        return {"fused_alerts": self.fused_alerts, "fused_sliding": self.fused.sliding,
+                "fused_mu_hat": self.fused.mu_hat, "fused_learned": fc.learned,
+                "fused_bad_input": fc.bad_input,
+                "fused_us_per_wrench": 1e6 * self.fused_s / max(fc.samples, 1)}
+
+    def fused_health(self) -> Health:
+        """The health of what runs here when the friction model runs elsewhere (the alert
+        chain's model process): the fused detector and the decoding of this node's inputs."""
+        h = Health({"malformed": self.malformed.count, **self._fused_values()})
+        if self.malformed.count:
+            h.warning = f"{self.malformed.count} malformed"
         return h
 
     def banner(self) -> str:
