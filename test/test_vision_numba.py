@@ -59,12 +59,14 @@ def test_weighted_centroids_match_the_reference() -> None:
                                rtol=0, atol=CENTROID_ATOL_PX)
             n += len(c)
     assert n > 500
-    # at the image border (edge-clamped patches) and in a flat patch (no weight: the pixel grid)
+    # at the image border (edge-clamped patches) and in flat patches (no weight: the rough
+    # centre is kept, not (0, 0))
     img = np.full((64, 64), 180, np.uint8)
     img[0:4, 0:4] = 20
     c = np.array([[1.0, 1.0], [62.4, 62.6], [30.0, 30.0]])
-    assert np.allclose(weighted_centroids_nb(img, c, 5.0), _weighted_centroids(img, c, 5.0),
-                       rtol=0, atol=CENTROID_ATOL_PX)
+    got = weighted_centroids_nb(img, c, 5.0)
+    assert np.allclose(got, _weighted_centroids(img, c, 5.0), rtol=0, atol=CENTROID_ATOL_PX)
+    assert np.array_equal(got[1:], c[1:]), got
 
 
 def test_points_in_polygon_matches_the_reference() -> None:

@@ -204,10 +204,12 @@ def _weighted_centroids(img: np.ndarray, centres: np.ndarray, radius_px: float) 
     dv = vv[:, :, None] - centres[:, 1, None, None]
     wgt *= (du * du + dv * dv) <= (radius_px + 2.0) ** 2
     s = wgt.sum(axis=(1, 2))
-    s = np.where(s > 0, s, 1.0)
+    has = s > 0
+    s = np.where(has, s, 1.0)
     cu = (wgt * uu[:, None, :]).sum(axis=(1, 2)) / s
     cv = (wgt * vv[:, :, None]).sum(axis=(1, 2)) / s
-    return np.column_stack([cu, cv])
+    # nothing darker than the floor: the rough centre, not (0, 0)
+    return np.where(has[:, None], np.column_stack([cu, cv]), centres)
 
 
 def _moment_centroids(img: np.ndarray, centres: np.ndarray, radius_px: float) -> np.ndarray:

@@ -101,8 +101,10 @@ def weighted_centroids_nb(img: np.ndarray, centres: np.ndarray, radius_px: float
                 s += wgt
                 su += wgt * uu[i]
                 sv += wgt * vv[j]
-        if s <= 0.0:
-            s = 1.0
+        if s <= 0.0:                            # nothing darker than the floor: keep the
+            out[k, 0] = centres[k, 0]           # rough centre, not (0, 0)
+            out[k, 1] = centres[k, 1]
+            continue
         out[k, 0] = su / s
         out[k, 1] = sv / s
     return out
