@@ -161,6 +161,25 @@ def test_point_matching_matches_the_k_d_tree_reference() -> None:
     det = np.array([[1.5e-3, 0.0]])
     for mutual in (False, True):
         assert [a.tolist() for a in match_points_nb(pred, det, 3e-3, mutual)] == [[1], [0]]
+    # exact ties (2- and 4-way: detections at the midpoints and centres of a lattice of
+    # predictions, binary-exact coordinates): the lower index, in both implementations
+    step = 2.0 ** -10                                   # ~1 mm
+    g = np.arange(6) * step
+    pred = np.array([[x, y] for y in g for x in g])
+    mid = np.concatenate([g[:-1] + step / 2, g])
+    det = rng.permutation(np.array([[x, y] for y in mid for x in mid]))
+    for mutual in (False, True):
+        li, di = match_points_nb(pred, det, 1.5 * step, mutual)
+        rli, rdi = (identify_dots(det, pred, 1.5 * step, use_numba=False) if mutual
+                    else _match(pred, cKDTree(det), 1.5 * step))
+        order = np.argsort(rdi)
+        assert np.array_equal(li, rli[order]) and np.array_equal(di, rdi[order]), mutual
+    one = np.array([[0.0, 0.0]])
+    two = np.array([[step, 0.0], [-step, 0.0]])         # index 1 comes first in x
+    assert [a.tolist() for a in match_points_nb(one, two, 3 * step, False)] == [[0], [0]]
+    assert [a.tolist() for a in _match(one, cKDTree(two), 3 * step)] == [[0], [0]]
+    assert [a.tolist() for a in match_points_nb(two, one, 3 * step, True)] == [[0], [0]]
+    assert [a.tolist() for a in identify_dots(one, two, 3 * step)] == [[0], [0]]
     # not mutual: prediction 0 takes detection 0, whose nearest prediction is 1 (matched to 1)
     pred = np.array([[0.0, 0.0], [2.0e-3, 0.0]])
     det = np.array([[1.2e-3, 0.0], [2.1e-3, 0.0]])

@@ -257,16 +257,46 @@ class Registration:
         return len(self.layout_index)
 
 
+#: equidistant points :func:`_nearest` resolves exactly (more at one distance: not in 2-D data)
+TIE_CANDIDATES = 4
+
+
+def _sq_dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Squared distances of paired rows, in :func:`.vision_numba.match_points_nb`'s arithmetic
+    (dx * dx + dy * dy), so its comparisons and ties are the same."""
+    d = b - a
+    return d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
+
+
+def _nearest(tree: cKDTree, pts: np.ndarray, upper: float = np.inf
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest tree point of each of ``pts`` closer than ``upper``: (squared distance, index;
+    inf and ``tree.n`` where none). Exact ties (the same squared distance) go to the lower index,
+    as in :func:`.vision_numba.match_points_nb`."""
+    if tree.n == 0:
+        return np.full(len(pts), np.inf), np.zeros(len(pts), int)
+    k = min(TIE_CANDIDATES, tree.n)
+    d, j = tree.query(pts, k=k, distance_upper_bound=upper)
+    d, j = d.reshape(len(pts), k), j.reshape(len(pts), k)
+    found = j < tree.n
+    data = np.vstack([tree.data, np.zeros((1, 2))])     # row tree.n: no neighbour
+    e = np.where(found, _sq_dist(pts[:, None, :], data[j]), np.inf)
+    best = e.min(axis=1)
+    j_best = np.where(found & (e == best[:, None]), j, tree.n).min(axis=1)
+    return best, j_best
+
+
 def _match(pred: np.ndarray, tree: cKDTree, gate: float) -> tuple[np.ndarray, np.ndarray]:
-    """Mutual nearest neighbours between predicted points and a tree of detections."""
-    d, j = tree.query(pred, k=1, distance_upper_bound=gate)
-    ok = np.isfinite(d)
+    """Mutual nearest neighbours between predicted points and a tree of detections (exact ties:
+    the lower index, as :func:`.vision_numba.match_points_nb`)."""
+    e, j = _nearest(tree, pred, gate)
+    ok = np.isfinite(e)
     i = np.flatnonzero(ok)
     j = j[ok]
     if len(i) == 0:
         return i, j
-    # unique detections: keep the closest prediction for each detection
-    order = np.argsort(d[ok])
+    # unique detections: keep the closest prediction for each detection (ties: the lower one)
+    order = np.argsort(e[ok], kind="stable")
     _, first = np.unique(j[order], return_index=True)
     keep = order[first]
     return i[keep], j[keep]
@@ -389,6 +419,6 @@ def identify_dots(det_m: np.ndarray, pred_m: np.ndarray, gate_m: float, use_numb
     if len(li) == 0:
         return li, di
     # mutual: the detection's nearest prediction must be that dot
-    _, back = cKDTree(pred_m).query(det_m[di], k=1)
+    _, back = _nearest(cKDTree(pred_m), det_m[di])
     mutual = back == li
     return li[mutual], di[mutual]

@@ -192,6 +192,7 @@ def match_points_nb(pred: np.ndarray, det: np.ndarray, gate: float, mutual: bool
     """:func:`.dots._match` (and, ``mutual``, :func:`.dots.identify_dots`) without k-d trees:
     each prediction (N, 2) takes its nearest detection (M, 2) closer than ``gate``, each detection
     keeps its closest prediction; ``mutual``: and only if no other prediction is closer to it.
+    Exact ties (the same squared distance) go to the lower index at every step.
     Candidates come from a window of detections and predictions sorted by x. Returns (prediction
     index, detection index), ordered by detection index."""
     n, m = pred.shape[0], det.shape[0]
@@ -211,7 +212,7 @@ def match_points_nb(pred: np.ndarray, det: np.ndarray, gate: float, mutual: bool
             j = order[q]
             dx, dy = det[j, 0] - px, det[j, 1] - py
             d2 = dx * dx + dy * dy
-            if d2 < db:
+            if d2 < db or (d2 == db and jb >= 0 and j < jb):    # exact ties: lower index
                 db, jb = d2, j
             q += 1
         if jb >= 0 and db < best_d2[jb]:
@@ -229,7 +230,9 @@ def match_points_nb(pred: np.ndarray, det: np.ndarray, gate: float, mutual: bool
             while q < n and pxs[q] <= x + r:
                 i = porder[q]
                 dx, dy = pred[i, 0] - x, pred[i, 1] - y
-                if i != best_i[j] and dx * dx + dy * dy < best_d2[j]:
+                d2 = dx * dx + dy * dy
+                # its nearest prediction (exact ties: the lower index) must be its match
+                if i != best_i[j] and (d2 < best_d2[j] or (d2 == best_d2[j] and i < best_i[j])):
                     best_i[j] = -1
                     break
                 q += 1
