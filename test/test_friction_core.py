@@ -97,6 +97,41 @@ def test_numba_matches_numpy_reference():
         assert np.max(np.abs(ra.friction_x_n - rb.friction_x_n)) <= 1e-9
 
 
+def test_collective_step_energy_change_is_the_energys() -> None:
+    """Consistency check of the collective step's closed form (its smooth energy terms exactly
+    quadratic in the common move t, the Coulomb terms summed over the moving beams): a step
+    it takes lowers the reference's full energy E(p); a step it refuses moves nothing; and the
+    numba kernel takes the same decisions, bit for bit."""
+    from shoe_floor_ros.core.friction import solver_numba, solver_numpy
+
+    net = _net()
+    n = net.n_beams
+    rng = np.random.default_rng(5)
+    taken = refused = 0
+    for trial in range(200):
+        prx, pry = rng.normal(0, 1e-4, n), rng.normal(0, 1e-4, n)
+        slip = rng.random(n) < rng.uniform(0.5, 1.0)
+        scale = 10.0 ** rng.uniform(-7, -4)
+        px = prx + np.where(slip, rng.normal(0, scale, n), 0.0)
+        py = pry + np.where(slip, rng.normal(0, scale, n), 0.0)
+        cap = MU * net.fz_n * rng.uniform(0.2, 2.0)
+        fx, fy = rng.normal(0, 50.0, 2)
+        args = (prx, pry, cap, net.nb_indptr, net.nb_index, net.kb_n_per_m, net.ke_n_per_m, fx, fy)
+        e0 = solver_numpy.energy(px, py, *args)
+        qx, qy = px.copy(), py.copy()
+        rx, ry = px.copy(), py.copy()
+        moved = solver_numpy.collective_step(qx, qy, *args, np.zeros(n, np.int64))
+        moved_nb = solver_numba.collective_step(rx, ry, *args, np.zeros(n, np.int64))
+        assert moved == moved_nb and np.array_equal(qx, rx) and np.array_equal(qy, ry), trial
+        if moved:
+            taken += 1
+            assert solver_numpy.energy(qx, qy, *args) < e0 + 1e-12 * abs(e0), trial
+        else:
+            refused += 1
+            assert np.array_equal(qx, px) and np.array_equal(qy, py), trial
+    assert taken > 20, (taken, refused)
+
+
 @pytest.mark.parametrize("ratio", [0.1, 0.5, 0.9, 0.99])
 def test_force_balance_and_friction_cone(ratio):
     net = _net(c=0.006)

@@ -17,40 +17,11 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def energy(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray, cap: np.ndarray,
-           indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float, fx: float, fy: float) -> float:
-    """Incremental potential E(p) of one load increment (see the module docstring)."""
-    n = px.shape[0]
-    sx = 0.0
-    sy = 0.0
-    for i in range(n):
-        sx += px[i]
-        sy += py[i]
-    ux = sx / n - fx / (n * kb)
-    uy = sy / n - fy / (n * kb)
-    e: float = fx * ux + fy * uy
-    for i in range(n):
-        dx = ux - px[i]
-        dy = uy - py[i]
-        e += 0.5 * kb * (dx * dx + dy * dy)
-        for k in range(indptr[i], indptr[i + 1]):
-            j = nbr[k]
-            if j > i:
-                ex = px[j] - px[i]
-                ey = py[j] - py[i]
-                e += 0.5 * ke * (ex * ex + ey * ey)
-        sx_ = px[i] - prx[i]
-        sy_ = py[i] - pry[i]
-        e += cap[i] * math.sqrt(sx_ * sx_ + sy_ * sy_)
-    return e
-
-
-@njit(cache=True, nogil=True)
 def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
                     cap: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
                     fx: float, fy: float, in_s: np.ndarray) -> bool:
-    """Move all slipping beams by one common vector t (Newton step along that mode). Returns
-    whether it wrote ``px, py`` (a rejected step's +t -t need not give back the same bits)."""
+    """Move all slipping beams by one common vector t (Newton step along that mode), halved
+    until the energy decreases (at most twice). Returns whether it moved them."""
     n = px.shape[0]
     n_s = 0
     for i in range(n):
@@ -72,6 +43,8 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
     uy = sy / n - fy / (n * kb)
     gx = 0.0
     gy = 0.0
+    rsx = 0.0                          # R_S: the non-friction forces on the moving beams
+    rsy = 0.0
     e_st = 0
     for i in range(n):
         if in_s[i] == 0:
@@ -89,27 +62,34 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         s = math.sqrt(dx * dx + dy * dy)
         gx += rx - cap[i] * dx / s
         gy += ry - cap[i] * dy / s
+        rsx += rx
+        rsy += ry
     d = kb * n_s * (1.0 - n_s / n) + ke * e_st
     if not d > 0.0:
         return False
     tx = gx / d
     ty = gy / d
-    e0 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
+    # E(p + t 1_S) - E(p) along the step, halved up to twice until it decreases: the smooth
+    # terms are exactly quadratic in t (slope -R_S, curvature d), the Coulomb terms are summed
+    # over the moving beams only; the beams move once, by the accepted t
     for _ in range(3):
+        de = 0.5 * d * (tx * tx + ty * ty) - (tx * rsx + ty * rsy)
         for i in range(n):
             if in_s[i] == 1:
-                px[i] += tx
-                py[i] += ty
-        e1 = energy(px, py, prx, pry, cap, indptr, nbr, kb, ke, fx, fy)
-        if e1 < e0:
+                dx = px[i] - prx[i]
+                dy = py[i] - pry[i]
+                ax = dx + tx
+                ay = dy + ty
+                de += cap[i] * (math.sqrt(ax * ax + ay * ay) - math.sqrt(dx * dx + dy * dy))
+        if de < 0.0:
+            for i in range(n):
+                if in_s[i] == 1:
+                    px[i] += tx
+                    py[i] += ty
             return True
-        for i in range(n):
-            if in_s[i] == 1:
-                px[i] -= tx
-                py[i] -= ty
         tx *= 0.5
         ty *= 0.5
-    return True
+    return False
 
 
 @njit(cache=True, nogil=True)
