@@ -3,7 +3,8 @@ camera, and where the time goes.
 
 The whole offline pipeline (``shoe-floor analyze`` stages: RCOF, pressure, friction/slip, the
 alerts file, and the vision stage on ``/camera/image_compressed`` when the camera is on) runs
-over a bag read into memory once, after one warm-up pass (numba compilation and caches are not
+over a bag read into memory once, on the bag's own floor as ``shoe-floor analyze`` takes it
+(:func:`~shoe_floor_ros.offline.floor.resolve`), after one warm-up pass (numba compilation and caches are not
 counted). Its input is what ``shoe-floor analyze`` feeds (:meth:`Pipeline.run_bag`): the sensor
 topics as NumPy columns turned into core values (``offline/column_feed.py``), other topics
 (camera) as decoded messages. x real time = recorded duration / wall time of the best of
@@ -163,13 +164,17 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     args.bag = args.bag or bags_dir() / DEFAULT_BAG
     args.config = args.config or config_file("graph.yaml")
 
+    from shoe_floor_ros.offline.floor import resolve
     from shoe_floor_ros.offline.stages import build_stages
 
-    params = load_params_file(args.config)
     with BagReader(args.bag) as r:
         all_topics = list(r.topics)
         n_messages = sum(r.message_counts.values())
     feet = sorted({t.split("/")[1] for t in all_topics if t.split("/")[1] in ("left", "right")})
+    # the bag's own floor (and its recorded changes), as shoe-floor analyze takes it
+    cfg = load_params_file(args.config)
+    floor = resolve(None, args.bag, cfg, str(args.config), feet)
+    params = floor.params_for(cfg, feet)
 
     def analysis() -> list[Stage]:
         return build_stages(params, feet, ANALYSIS)
@@ -186,7 +191,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
 
     threads = max(args.threads, 1)
     rows: list[tuple[str, float, float, float, float]] = []
-    figures: dict[str, Any] = {"threads": threads}
+    figures: dict[str, Any] = {"threads": threads, "floor": floor.describe()}
     breakdown: dict[str, dict[str, float]] = {}
     vision: dict[str, float] = {}
     plans: dict[str, str] = {}
@@ -271,7 +276,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         report_s = time.perf_counter() - t0
 
     print(f"bag: {args.bag} ({duration_s:.2f} s recorded, {n_messages} messages, "
-          f"{samples} shoe samples, feet {feet})")
+          f"{samples} shoe samples, feet {feet}); floor: {floor.describe()}")
     print(f"baseline, decode only (read + deserialise every message): {1e3 * decode_s:.1f} ms = "
           f"{duration_s / decode_s:.1f} x real time")
     print(f"threaded passes: {threads} threads; " + "; ".join(f"{k}: {v}" for k, v in plans.items()))

@@ -20,8 +20,10 @@ from numba import njit
 def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
                     cap: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
                     fx: float, fy: float, in_s: np.ndarray) -> bool:
-    """Move all slipping beams by one common vector t (Newton step along that mode), halved
-    until the energy decreases (at most twice). Returns whether it moved them."""
+    """Move all slipping beams by one common vector t, the Newton step along that mode (the
+    2 x 2 Hessian of E along it: the smooth terms' curvature d and the Coulomb terms'
+    cap_i / |d_i| across each beam's slip d_i), halved until the energy decreases (at most
+    twice). Returns whether it moved them."""
     n = px.shape[0]
     n_s = 0
     for i in range(n):
@@ -45,6 +47,9 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
     gy = 0.0
     rsx = 0.0                          # R_S: the non-friction forces on the moving beams
     rsy = 0.0
+    hxx = 0.0                          # the Coulomb terms' curvature along the move (2 x 2)
+    hxy = 0.0
+    hyy = 0.0
     e_st = 0
     for i in range(n):
         if in_s[i] == 0:
@@ -64,11 +69,20 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         gy += ry - cap[i] * dy / s
         rsx += rx
         rsy += ry
+        w = cap[i] / s                 # cap |d + t| curves as cap / |d| across d
+        ux_ = dx / s
+        uy_ = dy / s
+        hxx += w * (1.0 - ux_ * ux_)
+        hxy -= w * ux_ * uy_
+        hyy += w * (1.0 - uy_ * uy_)
     d = kb * n_s * (1.0 - n_s / n) + ke * e_st
     if not d > 0.0:
         return False
-    tx = gx / d
-    ty = gy / d
+    axx = d + hxx                      # t = H^-1 g, H the energy's Hessian along the move
+    ayy = d + hyy
+    det = axx * ayy - hxy * hxy
+    tx = (ayy * gx - hxy * gy) / det
+    ty = (axx * gy - hxy * gx) / det
     # E(p + t 1_S) - E(p) along the step, halved up to twice until it decreases: the smooth
     # terms are exactly quadratic in t (slope -R_S, curvature d), the Coulomb terms are summed
     # over the moving beams only; the beams move once, by the accepted t
