@@ -41,7 +41,9 @@ def test_camera_to_extractor_to_bag(tmp_path: Path, spawn, shoe_floor) -> None:
     frames = _frames(tmp_path / "frames")
     n = 12
     ext = spawn(*shoe_floor[:2], "shoe_floor_ros.nodes.contour_extractor", "--ros-args",
-                "-r", "__ns:=/left", "-p", "markers_rate_hz:=1000.0")
+                "-r", "__ns:=/left", "-p", "markers_rate_hz:=1000.0",
+                "-p", "max_frame_lag_s:=0.0",       # every frame, however late (CI load)
+                "-p", "image_queue_depth:=30")
     ext.wait_for("ready")
     rec = spawn(*shoe_floor, "record", str(tmp_path / "bag"), "--topics", "/left/contact/contour",
                 "/left/contact/dots", "/left/contact/markers", "--max-messages", str(3 * n))

@@ -39,7 +39,8 @@ Latencies (host clock, docs/topics.md "Clocks"):
 - **loss** = 1 - rcof states published / triggers the emulator sent (every trigger is one total
   wrench, hence one RCOF state).
 - **camera frames processed** = contour_extractor's frames / the frames due: (frames + frames
-  missed by stamp + frames skipped by the explicit ``--camera-decimation`` N) / N.
+  missed by stamp + frames skipped by the explicit ``--camera-decimation`` N + frames skipped as
+  stale, ``max_frame_lag_s``) / N.
 - **CPU per node** = user+system time of each process over the run / wall time (100 % = one core).
 
 Last stdout line: JSON with ``alert_arrival_p50_ms_100hz``, ``alert_arrival_p99_ms_100hz``,
@@ -85,7 +86,8 @@ ROWS = (("alert", "alert published, sample"), ("alert_arrival", "alert published
 
 
 # contour_extractor's /diagnostics
-CAMERA_COUNTERS = ("frames", "missing_frames_by_stamp", "decimated_frames")
+CAMERA_COUNTERS = ("frames", "missing_frames_by_stamp", "decimated_frames",
+                   "stale_frames_skipped")
 
 
 def _camera_missed(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> float:
@@ -97,8 +99,8 @@ def _camera_missed(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> floa
     if len(series) < 2:
         return float("nan")
     a, b = series[0], series[-1]
-    done, missed, skipped = (b[k] - a[k] for k in CAMERA_COUNTERS)
-    due = (done + missed + skipped) / max(b.get("frame_decimation", 1.0), 1.0)
+    done, missed, skipped, stale = (b[k] - a[k] for k in CAMERA_COUNTERS)
+    due = (done + missed + skipped + stale) / max(b.get("frame_decimation", 1.0), 1.0)
     return 1.0 - done / due if due > 0 else float("nan")
 
 
@@ -283,10 +285,12 @@ def _is_node(status_name: str, node: str) -> bool:
 
 
 # the alert path's nodes in path order (node names), per graph; alert_chain_models: the fused
-# chain's model process (model_process)
+# chain's model process (model_process); then the camera pipeline's, whose contour feeds the
+# pressure model (with the camera: frame transport, conversion, the vision pipeline per frame)
+CAMERA_NODES = ("camera_source", "contour_extractor")
 PATH_NODES = {"nodes": ("psecr_reader", "ft_driver", "pressure_estimator", "slip_predictor",
-                        "rcof_monitor"),
-              "fast": ("alert_chain", "alert_chain_models")}
+                        "rcof_monitor", *CAMERA_NODES),
+              "fast": ("alert_chain", "alert_chain_models", *CAMERA_NODES)}
 CONFIGS = (("100hz", 100.0, False), ("100hz_camera", 100.0, True), ("1khz", 1000.0, False))
 
 

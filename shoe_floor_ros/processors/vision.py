@@ -54,6 +54,11 @@ class VisionProcessor(Processor):
         self.types = rclpy_vision_types() if live else rosbags_vision_types()
         self.pipe = VisionPipeline(cfg.camera, make_sole_layout(cfg.layout), cfg.vision)
         self.decoders = {RAW: self._decode_raw}
+        if live:     # the newest frames, not a backlog (the recorder keeps its own queue)
+            if not (isinstance(cfg.image_queue_depth, int) and cfg.image_queue_depth >= 1):
+                raise ValueError(f"image_queue_depth must be an integer >= 1, got "
+                                 f"{cfg.image_queue_depth!r}")
+            self.queue_depth = {RAW: cfg.image_queue_depth}
         if not live:
             self.decoders[COMPRESSED] = self._decode_compressed
         if cfg.use_camera_info:
@@ -61,9 +66,12 @@ class VisionProcessor(Processor):
         self.outputs = (CONTOUR, DOTS, MARKERS) if live else (CONTOUR, DOTS)
         self.contact_frame = f"{foot}_contact"
         self.frames = self.invalid = self.gaps = self.rescaled = self.info_ignored = 0
-        self.arrived = self.decimated = 0
+        self.arrived = self.decimated = self.stale = 0
         if cfg.frame_decimation < 1:
             raise ValueError(f"frame_decimation must be >= 1, got {cfg.frame_decimation}")
+        if not cfg.max_frame_lag_s >= 0:
+            raise ValueError(f"max_frame_lag_s must be >= 0, got {cfg.max_frame_lag_s}")
+        self._max_lag_ns = round(cfg.max_frame_lag_s * 1e9)
         if (not isinstance(cfg.opencv_threads, int) or isinstance(cfg.opencv_threads, bool)
                 or cfg.opencv_threads < 0):
             raise ValueError(f"opencv_threads must be an integer >= 0, got {cfg.opencv_threads!r}")
@@ -111,6 +119,10 @@ class VisionProcessor(Processor):
         if (self.arrived - 1) % self.cfg.frame_decimation:   # explicit decimation (reported)
             self.decimated += 1
             return []
+        if (self.live and now_ns is not None and self._max_lag_ns > 0
+                and now_ns - frame.stamp_ns > self._max_lag_ns):
+            self.stale += 1                 # its contour would be too old to use: the next
+            return []                       # frame in the queue is newer
         try:
             res = self.pipe.process(frame.value, frame.stamp_ns)
         except DECODE_ERRORS as exc:       # an image the pipeline cannot take: malformed
@@ -157,6 +169,7 @@ class VisionProcessor(Processor):
         h = Health({"frames": self.frames, "dropped_malformed": self.malformed.count,
                     "invalid_frames": self.invalid, "missing_frames_by_stamp": self.gaps,
                     "decimated_frames": self.decimated,
+                    "stale_frames_skipped": self.stale,
                     "frame_decimation": self.cfg.frame_decimation,
                     "mean_process_ms": self.mean_process_ms()})
         if self.malformed.count:
@@ -170,4 +183,5 @@ class VisionProcessor(Processor):
 
     def close(self) -> str | None:
         return (f"frames={self.frames} dropped={self.malformed.count} invalid={self.invalid} "
-                f"missing={self.gaps} mean_process_ms={self.mean_process_ms():.2f}")
+                f"missing={self.gaps} stale={self.stale} "
+                f"mean_process_ms={self.mean_process_ms():.2f}")

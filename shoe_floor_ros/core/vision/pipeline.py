@@ -66,6 +66,14 @@ class ContourExtractorConfig:
     foot: str = "left"
     frame_rate_hz: float = 112.0        # nominal camera rate (gap / loss estimate)
     frame_decimation: int = 1           # process 1 frame in N (explicit, reported; 1 = every frame)
+    # live: a frame older than this [s] when its turn comes is skipped (counted,
+    # stale_frames_skipped) so a busy extractor catches up to the newest frames instead of
+    # working through its queue; = the pressure model's contour_max_age_s, beyond which a
+    # contour is not used anyway (0 = process every frame however late)
+    max_frame_lag_s: float = 0.05
+    # live: the image subscription's queue [frames]; small, so a busy extractor takes the newest
+    # frames (the qos.py image class keeps 30 = 270 ms, for recorders, which must lose none)
+    image_queue_depth: int = 2
     opencv_threads: int = 1             # cv2.setNumThreads for the process (0 = leave as is)
     markers_rate_hz: float = 15.0
     use_camera_info: bool = True
