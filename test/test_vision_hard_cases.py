@@ -223,7 +223,7 @@ def test_live_extractor_skips_stale_frames_and_counts_them() -> None:
     with pytest.raises(ValueError, match="max_frame_lag_s"):
         VisionProcessor(ContourExtractorConfig(max_frame_lag_s=-1.0), "left", live=False)
     # live, the image queue is the configured short one (a recorder's stays the image class's)
-    assert VisionProcessor(ContourExtractorConfig(), "left").queue_depth == {RAW: 2}
+    assert VisionProcessor(ContourExtractorConfig(), "left").queue_depth == {RAW: 5}
     with pytest.raises(ValueError, match="image_queue_depth"):
         VisionProcessor(ContourExtractorConfig(image_queue_depth=0), "left")
 

@@ -25,6 +25,8 @@ from shoe_floor_ros.msgconv.vision import (
     camera_from_info,
     compressed_to_numpy,
     dot_field_arrays,
+    image_from_cdr,
+    image_to_cdr,
     image_to_numpy,
     rclpy_vision_types,
     rosbags_vision_types,
@@ -63,6 +65,31 @@ def test_image_roundtrip_rclpy_and_rosbags() -> None:
     cmsg = rbt.Image(header=rmsg.header, height=img.shape[0], width=img.shape[1], encoding="bgr8",
                      is_bigendian=0, step=padded.shape[1], data=padded.ravel())
     assert np.abs(image_to_numpy(cmsg).astype(int) - img).max() <= 1
+
+
+def test_serialized_images_both_ways_and_malformed_bytes() -> None:
+    """camera_source publishes image_to_cdr's bytes and contour_extractor decodes raw frames
+    with image_from_cdr: both agree with rclpy's own (de)serialisation; truncated bytes are a
+    ValueError (counted and dropped by the processor, never a crash)."""
+    from shoe_floor_ros.core.interfaces import Stamped  # noqa: F401 - the decoder's value type
+    from shoe_floor_ros.core.vision.pipeline import ContourExtractorConfig
+    from shoe_floor_ros.processors.vision import RAW, VisionProcessor
+
+    img = SEQ[0][0]
+    rt = rclpy_vision_types()
+    raw = image_to_cdr(img, 123_456_789_012, "camera_optical")
+    back = deserialize_message(raw, rt.Image)           # what any rclpy subscriber gets
+    assert np.array_equal(image_to_numpy(back), img) and back.header.stamp.nanosec == 456_789_012
+    ours = serialize_message(build_image(rt, img, 123_456_789_012, "camera_optical"))
+    assert np.array_equal(image_to_numpy(image_from_cdr(ours)), img)
+    proc = VisionProcessor(ContourExtractorConfig(), "left")          # live: RAW taken raw
+    assert proc.raw_inputs == {RAW}
+    value = proc.decode(RAW, raw)
+    assert value is not None and np.array_equal(value.value, img)
+    assert value.stamp_ns == 123_456_789_012
+    with pytest.raises(ValueError, match="malformed serialized Image"):
+        image_from_cdr(raw[:40])
+    assert proc.decode(RAW, raw[: len(raw) // 2]) is None and proc.malformed.count == 1
 
 
 def test_bad_images_raise_clear_errors() -> None:

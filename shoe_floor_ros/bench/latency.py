@@ -40,7 +40,9 @@ Latencies (host clock, docs/topics.md "Clocks"):
   wrench, hence one RCOF state).
 - **camera frames processed** = contour_extractor's frames / the frames due: (frames + frames
   missed by stamp + frames skipped by the explicit ``--camera-decimation`` N + frames skipped as
-  stale, ``max_frame_lag_s``) / N.
+  stale, ``max_frame_lag_s``) / N, i.e. of the nominal 112 fps; also of the frames the camera
+  node published meanwhile (``camera_frames_processed_of_published``; the emulated camera falls
+  behind its 112 fps when its core is short, ``camera_rate_hz``).
 - **CPU per node** = user+system time of each process over the run / wall time (100 % = one core).
 
 Last stdout line: JSON with ``alert_arrival_p50_ms_100hz``, ``alert_arrival_p99_ms_100hz``,
@@ -90,18 +92,39 @@ CAMERA_COUNTERS = ("frames", "missing_frames_by_stamp", "decimated_frames",
                    "stale_frames_skipped")
 
 
-def _camera_missed(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> float:
-    """Share of the camera frames due for processing (after the explicit ``frame_decimation``)
-    that the contour extractor did not process while the probe listened (its counters' change
-    between the first and the last report; nan without the camera)."""
+def _camera_counts(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> dict[str, float]:
+    """The contour extractor's :data:`CAMERA_COUNTERS` while the probe listened (their change
+    between its first and last report; empty without the camera)."""
     series = [v for _, d in diags for name, v in d.items()
               if "contour_extractor" in name and all(k in v for k in CAMERA_COUNTERS)]
     if len(series) < 2:
-        return float("nan")
+        return {}
     a, b = series[0], series[-1]
-    done, missed, skipped, stale = (b[k] - a[k] for k in CAMERA_COUNTERS)
-    due = (done + missed + skipped + stale) / max(b.get("frame_decimation", 1.0), 1.0)
-    return 1.0 - done / due if due > 0 else float("nan")
+    cam = [(t, v["published"]) for t, d in diags for name, v in d.items()
+           if "camera_source" in name and "published" in v]
+    out = {**{k: b[k] - a[k] for k in CAMERA_COUNTERS},
+           "frame_decimation": max(b.get("frame_decimation", 1.0), 1.0)}
+    if len(cam) >= 2 and cam[-1][0] > cam[0][0]:
+        # what the camera itself published meanwhile (the emulated camera falls behind its
+        # 112 fps when its core is short; a hardware camera does not)
+        out["camera_published"] = cam[-1][1] - cam[0][1]
+        out["camera_rate_hz"] = out["camera_published"] / ((cam[-1][0] - cam[0][0]) / 1e9)
+    return out
+
+
+def _camera_missed(counts: dict[str, float]) -> float:
+    """Share of the camera frames due for processing (after the explicit ``frame_decimation``)
+    that the contour extractor did not process (nan without the camera)."""
+    if not counts:
+        return float("nan")
+    due = sum(counts[k] for k in CAMERA_COUNTERS) / counts["frame_decimation"]
+    return 1.0 - counts["frames"] / due if due > 0 else float("nan")
+
+
+def _processed_of_published(counts: dict[str, float]) -> float:
+    """The extractor's frames / the frames due of those the camera published (nan if unknown)."""
+    due = counts.get("camera_published", 0.0) / counts.get("frame_decimation", 1.0)
+    return min(counts["frames"] / due, 1.0) if due > 0 else float("nan")
 
 
 def _latency_values(m: Any) -> dict[str, dict[str, float]]:
@@ -110,7 +133,8 @@ def _latency_values(m: Any) -> dict[str, dict[str, float]]:
     for st in m.status:
         vals = {kv.key: float(kv.value) for kv in st.values
                 if "latency" in kv.key or kv.key.startswith(("stage_", "model_inputs_"))
-                or kv.key in CAMERA_COUNTERS or kv.key == "frame_decimation"}
+                or kv.key in CAMERA_COUNTERS or kv.key == "frame_decimation"
+                or (kv.key == "published" and "camera_source" in st.name)}
         if vals:
             out[st.name] = vals
     return out
@@ -244,7 +268,7 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
         "rcof": lat([(rx, st) for rx, st in rcof]),
         "rcof_arrival": lat([(rx, ft_arrival[st]) for rx, st in rcof if st in ft_arrival]),
         "reported": reported,
-        "platform": base, "cpu_percent": cpu, "camera_missed": _camera_missed(rec["/diagnostics"]),
+        "platform": base, "cpu_percent": cpu, "camera_counts": _camera_counts(rec["/diagnostics"]),
     }
     n_rcof = max((v.get("state_latency_n", 0.0) for k, v in reported.items()
                   if k.startswith(p.strip("/") + "/") and ("rcof" in k or "alert chain" in k)),
@@ -329,7 +353,15 @@ def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
                          "platform_loaded_p99_ms": _med([r["platform"]["p99_ms"] for r in runs]),
                          "loss": _med([r["loss"] for r in runs]),
                          "alerts": _med([float(len(r["alert"])) for r in runs]),
-                         "camera_frames_processed": _med([1.0 - r["camera_missed"] for r in runs]),
+                         "camera_frames_processed": _med([1.0 - _camera_missed(r["camera_counts"])
+                                                          for r in runs]),
+                         "camera_frames_processed_of_published": _med(
+                             [_processed_of_published(r["camera_counts"]) for r in runs]),
+                         "camera_rate_hz": _med([r["camera_counts"].get("camera_rate_hz",
+                                                                        float("nan"))
+                                                 for r in runs]),
+                         # the last run's frames: processed, missing by stamp, decimated, stale
+                         "camera_counts": runs[-1]["camera_counts"],
                          "cpu_percent": runs[-1]["cpu_percent"],
                          "model_inputs_dropped": _med([_node(r, "alert_chain", "model_inputs_dropped")
                                                        for r in runs])}
@@ -376,7 +408,12 @@ def _print(label: str, s: dict[str, Any]) -> None:
           f"idle under SCHED_FIFO p99 {s['platform_idle_fifo_p99_ms']:.2f}; during the graph p99 "
           f"{s['platform_loaded_p99_ms']:.2f} ms")
     print(f"loss {s['loss']:.4f}; alerts per run {s['alerts']:.0f}; camera frames processed "
-          f"{100 * s['camera_frames_processed']:.1f} %; "
+          f"{100 * s['camera_frames_processed']:.1f} %"
+          + (f", {100 * s['camera_frames_processed_of_published']:.1f} % of those the camera "
+             f"published (camera at {s['camera_rate_hz']:.1f} fps; last run: "
+             + ", ".join(f"{k} {v:.0f}" for k, v in s["camera_counts"].items()
+                         if k not in ("frame_decimation", "camera_rate_hz")) + ")"
+             if s.get("camera_counts") else "") + "; "
           + (f"model inputs dropped {s['model_inputs_dropped']:.0f}; " if s.get("model_process")
              else "") + "CPU % (last run): "
           + ", ".join(f"{k} {v}" for k, v in s["cpu_percent"].items()))
@@ -483,6 +520,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         "alert_arrival_p99_ms_100hz": r3(a["alert_arrival"][99]) if a else None,
         "alert_arrival_p99_ms_100hz_camera": r3(c["alert_arrival"][99]) if c else None,
         "camera_frames_processed": r3(c["camera_frames_processed"]) if c else None,
+        "camera_frames_processed_of_published":
+            r3(c["camera_frames_processed_of_published"]) if c else None,
+        "camera_rate_hz": r3(c["camera_rate_hz"]) if c else None,
         "camera_decimation": args.camera_decimation,
         "loss_1khz": r3(k["loss"]) if k else None,
         "rcof_p99_ms_1khz": r3(k["rcof_arrival_node_p99_ms"] if fused else k["rcof_state_node_p99_ms"])

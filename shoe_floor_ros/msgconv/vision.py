@@ -10,6 +10,7 @@ images are read back with ``np.frombuffer`` (no copy for rclpy's array.array).
 from __future__ import annotations
 
 import array
+import struct
 from types import SimpleNamespace
 from typing import Any
 
@@ -64,6 +65,32 @@ def build_image(types: Any, img: np.ndarray, stamp_ns: int, frame_id: str = "cam
     data = np.ascontiguousarray(img).ravel() if rb else _bytes_u8(img)
     return types.Image(header=header_msg(types, stamp_ns, frame_id), height=h, width=w,
                        encoding="mono8", is_bigendian=0, step=w, data=data)
+
+
+IMAGE_TYPE = "sensor_msgs/msg/Image"
+
+
+def image_to_cdr(img: np.ndarray, stamp_ns: int, frame_id: str = "camera_optical") -> bytes:
+    """A mono8 sensor_msgs/Image serialized (CDR) for ``Publisher.publish(bytes)``: one copy of
+    the pixels, no rclpy message (whose conversion costs ~1 ms per 1 MiB frame)."""
+    from shoe_floor_ros.bag.typestore import typestore
+
+    msg = build_image(rosbags_vision_types(), img, stamp_ns, frame_id)
+    return bytes(typestore().serialize_cdr(msg, IMAGE_TYPE))
+
+
+def image_from_cdr(raw: bytes | memoryview) -> Any:
+    """A serialized sensor_msgs/Image (a raw subscription's bytes) as a rosbags message whose
+    ``data`` is a view of ``raw`` (no copy; rclpy's deserialisation copies 1 MiB in ~1.3 ms).
+    Malformed bytes raise ValueError."""
+    from rosbags.serde import SerdeError
+
+    from shoe_floor_ros.bag.typestore import typestore
+
+    try:
+        return typestore().deserialize_cdr(raw, IMAGE_TYPE)
+    except (SerdeError, struct.error, IndexError, UnicodeDecodeError) as exc:
+        raise ValueError(f"malformed serialized Image: {exc}") from exc
 
 
 def _bytes_u8(img: np.ndarray) -> array.array:

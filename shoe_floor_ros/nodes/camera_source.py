@@ -33,7 +33,7 @@ from rclpy.node import Node
 from shoe_floor_ros.config import ConfigError
 from shoe_floor_ros.core.vision.camera_model import CameraModel
 from shoe_floor_ros.core.vision.render import walking_sequence
-from shoe_floor_ros.msgconv.vision import build_camera_info, build_image, rclpy_vision_types
+from shoe_floor_ros.msgconv.vision import build_camera_info, image_to_cdr, rclpy_vision_types
 from shoe_floor_ros.ros.diagnostics import ERROR, WARN, Diagnostics, Status
 from shoe_floor_ros.ros.discovery import wait_matched
 from shoe_floor_ros.ros.fastdds_profile import ensure_profile
@@ -167,7 +167,8 @@ class CameraSource(Node):
                 self.dropped_size += 1
                 continue
             try:
-                self.pub.publish(build_image(self.types, img, stamp_ns, self.cfg.frame_id))
+                # serialized here (rosbags CDR, ~0.1 ms): an rclpy message costs ~1 ms per frame
+                self.pub.publish(image_to_cdr(img, stamp_ns, self.cfg.frame_id))
             except Exception:  # rclpy raises RCLError once Ctrl-C has shut the context down
                 if rclpy.ok():
                     raise

@@ -82,6 +82,9 @@ class Processor:
         self.outputs: tuple[str, ...] = ()
         #: per input topic, a subscription queue depth other than the contract QoS's
         self.queue_depth: dict[str, int] = {}
+        #: input topics a live node takes serialized (``raw=True``: the decoder gets the CDR
+        #: bytes, no rclpy message is built), for large messages (camera frames)
+        self.raw_inputs: frozenset[str] = frozenset()
         self.malformed = Malformed()
         #: where the processor's occasional log lines go (the live node prints them)
         self.log: Callable[[str], None] = _ignore

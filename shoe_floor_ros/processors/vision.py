@@ -31,6 +31,7 @@ from shoe_floor_ros.msgconv.vision import (
     build_markers,
     camera_from_info,
     compressed_to_numpy,
+    image_from_cdr,
     image_to_numpy,
     published_contour,
     published_slip_fraction,
@@ -54,6 +55,9 @@ class VisionProcessor(Processor):
         self.types = rclpy_vision_types() if live else rosbags_vision_types()
         self.pipe = VisionPipeline(cfg.camera, make_sole_layout(cfg.layout), cfg.vision)
         self.decoders = {RAW: self._decode_raw}
+        if live:     # frames taken serialized: decoded as a view of the bytes (no copy)
+            self.decoders[RAW] = self._decode_raw_cdr
+            self.raw_inputs = frozenset({RAW})
         if live:     # the newest frames, not a backlog (the recorder keeps its own queue)
             if not (isinstance(cfg.image_queue_depth, int) and cfg.image_queue_depth >= 1):
                 raise ValueError(f"image_queue_depth must be an integer >= 1, got "
@@ -96,6 +100,9 @@ class VisionProcessor(Processor):
 
     def _decode_raw(self, msg: Any) -> Stamped[np.ndarray]:
         return self._fit(stamp_to_ns(msg.header.stamp), image_to_numpy(msg))
+
+    def _decode_raw_cdr(self, raw: bytes) -> Stamped[np.ndarray]:
+        return self._decode_raw(image_from_cdr(raw))
 
     def _decode_compressed(self, msg: Any) -> Stamped[np.ndarray]:
         return self._fit(stamp_to_ns(msg.header.stamp), compressed_to_numpy(msg))

@@ -81,7 +81,7 @@ class ProcessorNode(Node):
         self._first_taken_ns: int | None = None
         self.subs = [self.create_subscription(
             message_class(contract_topic(t).msgtype), t, functools.partial(self._on_message, t),
-            self._qos(t)) for t in self.proc.inputs]
+            self._qos(t), raw=t in self.proc.raw_inputs) for t in self.proc.inputs]
         period = float(getattr(self.cfg, "diagnostics_period_s", self.diagnostics_period_s))
         self.diag = Diagnostics(self, period, hardware_id=self.hardware_id.format(foot=self.foot))
         self.diag.add(self.proc.diag_name, self._diagnose)

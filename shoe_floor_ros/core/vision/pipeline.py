@@ -73,7 +73,7 @@ class ContourExtractorConfig:
     max_frame_lag_s: float = 0.05
     # live: the image subscription's queue [frames]; small, so a busy extractor takes the newest
     # frames (the qos.py image class keeps 30 = 270 ms, for recorders, which must lose none)
-    image_queue_depth: int = 2
+    image_queue_depth: int = 5
     opencv_threads: int = 1             # cv2.setNumThreads for the process (0 = leave as is)
     markers_rate_hz: float = 15.0
     use_camera_info: bool = True
