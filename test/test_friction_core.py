@@ -97,11 +97,12 @@ def test_numba_matches_numpy_reference():
         assert np.max(np.abs(ra.friction_x_n - rb.friction_x_n)) <= 1e-9
 
 
-def test_collective_step_energy_change_is_the_energys() -> None:
+def test_collective_step_lowers_the_energy_and_survives_tiny_slips() -> None:
     """Consistency check of the collective step's closed form (its smooth energy terms exactly
     quadratic in the common move t, the Coulomb terms summed over the moving beams): a step
-    it takes lowers the reference's full energy E(p); a step it refuses moves nothing; and the
-    numba kernel takes the same decisions, bit for bit."""
+    it takes lowers the reference's full energy E(p); a step it refuses moves nothing; the
+    numba kernel takes the same decisions, bit for bit; a beam that only just slipped (huge
+    Coulomb curvature) gives no division by zero and no NaN."""
     from shoe_floor_ros.core.friction import solver_numba, solver_numpy
 
     net = _net()
@@ -130,6 +131,18 @@ def test_collective_step_energy_change_is_the_energys() -> None:
             refused += 1
             assert np.array_equal(qx, px) and np.array_equal(qy, py), trial
     assert taken > 20, (taken, refused)
+    # a beam that only just slipped (1e-300 m .. 1e-20 m): its Coulomb curvature cap / |d| is
+    # huge (or inf); the step stays finite or is refused, never a division by zero or a NaN
+    for tiny in (1e-20, 1e-160, 1e-300, 5e-324):
+        prx, pry = np.zeros(n), np.zeros(n)
+        px, py = rng.normal(0, 1e-5, n), rng.normal(0, 1e-5, n)
+        px[0], py[0] = tiny, 0.0
+        args = (prx, pry, MU * net.fz_n, net.nb_indptr, net.nb_index, net.kb_n_per_m,
+                net.ke_n_per_m, 30.0, -10.0)
+        for mod in (solver_numpy, solver_numba):
+            qx, qy = px.copy(), py.copy()
+            mod.collective_step(qx, qy, *args, np.zeros(n, np.int64))
+            assert np.all(np.isfinite(qx)) and np.all(np.isfinite(qy)), (tiny, mod.__name__)
 
 
 @pytest.mark.parametrize("ratio", [0.1, 0.5, 0.9, 0.99])

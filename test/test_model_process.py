@@ -354,17 +354,21 @@ def test_model_process_that_ends_is_reported_with_its_exit_code(tmp_path: Path) 
                        chain_params={"model_process": True}) as g:
             assert spin_until(lambda: chain_state().startswith("process"), 60), chain_state()
             (pid,) = child_pids(g.procs["/left/alert_chain"].pid)
-            os.kill(pid, signal.SIGTERM)
+            # ended while inputs stream, so the reader sees its link close before it exits
+            # (either order is reported with the exit code)
+            timer = threading.Timer(0.5, os.kill, (pid, signal.SIGTERM))
+            timer.start()
             g.replay(f"bag:{BAGS[0]}", 100.0, 2.0, lambda: ex.spin_once(timeout_sec=0.02),
                      lambda: probe.last_ns)
+            timer.join()
             assert spin_until(lambda: "exited with code" in chain_state(), 30), chain_state()
             g.check_alive()
     finally:
         ex.shutdown()
         probe.destroy_node()
         rclpy.try_shutdown()
-    assert chain_state().startswith("inline (model process closed its link, exited with code"), \
-        chain_state()
+    assert re.fullmatch(r"inline \(model process (closed its link, )?exited with code -?\d+\)",
+                        chain_state()), chain_state()
     assert probe.records["/left/friction/field"], "no fields inline after the model process died"
 
 

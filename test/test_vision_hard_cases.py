@@ -201,31 +201,47 @@ def test_explicit_frame_decimation_is_counted_not_missed() -> None:
 
 
 def test_live_extractor_skips_stale_frames_and_counts_them() -> None:
-    """Live, a frame older than max_frame_lag_s when its turn comes is skipped and counted
-    (stale_frames_skipped), not processed: a busy extractor catches up to the newest frames;
-    0 processes every frame; offline (no clock) nothing is stale."""
-    from shoe_floor_ros.core.interfaces import Stamped
+    """Live, a frame that waited in the subscription queue longer than max_frame_lag_s (take
+    time - DDS receive time, whatever clock its stamp is on: a replayed bag's old stamps do
+    not count) is skipped and counted (stale_frames_skipped), not decoded: a busy extractor
+    catches up to the newest frames; 0, or offline, processes every frame. A real node's
+    message path, called directly."""
+    import time
+
+    import rclpy
+
     from shoe_floor_ros.core.vision.pipeline import ContourExtractorConfig
+    from shoe_floor_ros.msgconv.vision import image_to_cdr
+    from shoe_floor_ros.nodes.contour_extractor import ContourExtractor
     from shoe_floor_ros.processors.vision import RAW, VisionProcessor
 
-    for lag_s, live, expect in ((0.05, True, [False, False, True, True]),
-                                (0.0, True, [True] * 4), (0.05, False, [True] * 4)):
-        proc = VisionProcessor(ContourExtractorConfig(max_frame_lag_s=lag_s), "left", live=live)
-        img = np.zeros((proc.pipe.camera.height_px, proc.pipe.camera.width_px), np.uint8)
-        now = 10 * DT_NS + 1_000_000_000
-        # two frames 0.2 s and 0.06 s old at their turn, then two fresh ones
-        stamps = [now - 200_000_000, now - 60_000_000, now - 10_000_000, now - 1_000_000]
-        outs = [proc.step(RAW, Stamped(s, img), now if live else None) for s in stamps]
-        assert [bool(o) for o in outs] == expect, (lag_s, live)
-        h = proc.health().values
-        assert h["stale_frames_skipped"] == expect.count(False)
-        assert h["frames"] == expect.count(True)
+    assert VisionProcessor(ContourExtractorConfig(), "left").max_queue_wait_s == {RAW: 0.05}
+    assert VisionProcessor(ContourExtractorConfig(max_frame_lag_s=0.0), "left").max_queue_wait_s == {}
+    assert VisionProcessor(ContourExtractorConfig(), "left", live=False).max_queue_wait_s == {}
+    rclpy.init(args=[])
+    try:
+        node = ContourExtractor()
+        try:
+            cam = node.proc.pipe.camera
+            old_stamp = 1_000_000_000          # a replayed bag's stamp, years before now
+            raw = image_to_cdr(np.zeros((cam.height_px, cam.width_px), np.uint8), old_stamp)
+            now = time.time_ns()
+            for waited_s in (0.2, 0.06, 0.001, 0.0):
+                node._on_message(RAW, raw, {"source_timestamp": old_stamp,
+                                            "received_timestamp": now - int(waited_s * 1e9)})
+            h = node.proc.health().values
+            assert (h["stale_frames_skipped"], h["frames"]) == (2, 2), h
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
     with pytest.raises(ValueError, match="max_frame_lag_s"):
         VisionProcessor(ContourExtractorConfig(max_frame_lag_s=-1.0), "left", live=False)
     # live, the image queue is the configured short one (a recorder's stays the image class's)
     assert VisionProcessor(ContourExtractorConfig(), "left").queue_depth == {RAW: 5}
-    with pytest.raises(ValueError, match="image_queue_depth"):
-        VisionProcessor(ContourExtractorConfig(image_queue_depth=0), "left")
+    for bad in (0, True):
+        with pytest.raises(ValueError, match="image_queue_depth"):
+            VisionProcessor(ContourExtractorConfig(image_queue_depth=bad), "left")
 
 
 def test_opencv_threads_is_applied_and_checked() -> None:

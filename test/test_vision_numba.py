@@ -167,7 +167,11 @@ def test_point_matching_matches_the_k_d_tree_reference() -> None:
     g = np.arange(6) * step
     pred = np.array([[x, y] for y in g for x in g])
     mid = np.concatenate([g[:-1] + step / 2, g])
-    det = rng.permutation(np.array([[x, y] for y in mid for x in mid]))
+    # edge midpoints (2 predictions equidistant) and cell centres (4), no lattice point: every
+    # prediction sees 4 equidistant midpoints, every detection 2 or 4 equidistant predictions
+    on = set(g.tolist())
+    det = rng.permutation(np.array([[x, y] for y in mid for x in mid
+                                    if not (x in on and y in on)]))
     for mutual in (False, True):
         li, di = match_points_nb(pred, det, 1.5 * step, mutual)
         rli, rdi = (identify_dots(det, pred, 1.5 * step, use_numba=False) if mutual

@@ -324,10 +324,12 @@ class AlertChain(Node):
             if code is None:
                 if now > kill_at:
                     proc.kill()
+                    kill_at = math.inf          # killed: reported as such once reaped
                 left.append((proc, kill_at))
             elif self.models_state.endswith(f"{CLOSED_LINK})"):
-                self.models_state = (f"inline (model process closed its link, exited with "
-                                     f"code {code})")
+                end = (f"killed after {EXIT_GRACE_S:g} s" if kill_at == math.inf
+                       else f"exited with code {code}")
+                self.models_state = f"inline (model process {CLOSED_LINK}, {end})"
                 self.get_logger().error(self.models_state)
         self._exited = left
 

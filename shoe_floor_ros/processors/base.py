@@ -85,6 +85,11 @@ class Processor:
         #: input topics a live node takes serialized (``raw=True``: the decoder gets the CDR
         #: bytes, no rclpy message is built), for large messages (camera frames)
         self.raw_inputs: frozenset[str] = frozenset()
+        #: per input topic, the longest a live message may have waited in the subscription
+        #: queue (take time - DDS receive time, one clock, whatever its stamps) before it is
+        #: skipped as stale (:meth:`skip_stale`, ``stale``) instead of decoded
+        self.max_queue_wait_s: dict[str, float] = {}
+        self.stale = 0
         self.malformed = Malformed()
         #: where the processor's occasional log lines go (the live node prints them)
         self.log: Callable[[str], None] = _ignore
@@ -99,6 +104,11 @@ class Processor:
         return contract_topic(name).resolved(self.foot)
 
     # ------------------------------------------------------------------ steps
+    def skip_stale(self, topic: str, waited_s: float) -> None:
+        """A live message of ``topic`` waited ``waited_s`` in its queue, longer than its
+        ``max_queue_wait_s``: counted (``stale``), not decoded."""
+        self.stale += 1
+
     def decode(self, topic: str, msg: Any) -> Any:
         """Core value of an input message, or ``None`` (counted) if it is malformed."""
         try:

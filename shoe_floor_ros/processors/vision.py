@@ -59,7 +59,8 @@ class VisionProcessor(Processor):
             self.decoders[RAW] = self._decode_raw_cdr
             self.raw_inputs = frozenset({RAW})
         if live:     # the newest frames, not a backlog (the recorder keeps its own queue)
-            if not (isinstance(cfg.image_queue_depth, int) and cfg.image_queue_depth >= 1):
+            if (not isinstance(cfg.image_queue_depth, int) or isinstance(cfg.image_queue_depth, bool)
+                    or cfg.image_queue_depth < 1):
                 raise ValueError(f"image_queue_depth must be an integer >= 1, got "
                                  f"{cfg.image_queue_depth!r}")
             self.queue_depth = {RAW: cfg.image_queue_depth}
@@ -70,12 +71,13 @@ class VisionProcessor(Processor):
         self.outputs = (CONTOUR, DOTS, MARKERS) if live else (CONTOUR, DOTS)
         self.contact_frame = f"{foot}_contact"
         self.frames = self.invalid = self.gaps = self.rescaled = self.info_ignored = 0
-        self.arrived = self.decimated = self.stale = 0
+        self.arrived = self.decimated = 0
         if cfg.frame_decimation < 1:
             raise ValueError(f"frame_decimation must be >= 1, got {cfg.frame_decimation}")
         if not cfg.max_frame_lag_s >= 0:
             raise ValueError(f"max_frame_lag_s must be >= 0, got {cfg.max_frame_lag_s}")
-        self._max_lag_ns = round(cfg.max_frame_lag_s * 1e9)
+        if live and cfg.max_frame_lag_s > 0:  # a frame that waited longer: its contour would
+            self.max_queue_wait_s = {RAW: cfg.max_frame_lag_s}   # be too old to use
         if (not isinstance(cfg.opencv_threads, int) or isinstance(cfg.opencv_threads, bool)
                 or cfg.opencv_threads < 0):
             raise ValueError(f"opencv_threads must be an integer >= 0, got {cfg.opencv_threads!r}")
@@ -126,10 +128,6 @@ class VisionProcessor(Processor):
         if (self.arrived - 1) % self.cfg.frame_decimation:   # explicit decimation (reported)
             self.decimated += 1
             return []
-        if (self.live and now_ns is not None and self._max_lag_ns > 0
-                and now_ns - frame.stamp_ns > self._max_lag_ns):
-            self.stale += 1                 # its contour would be too old to use: the next
-            return []                       # frame in the queue is newer
         try:
             res = self.pipe.process(frame.value, frame.stamp_ns)
         except DECODE_ERRORS as exc:       # an image the pipeline cannot take: malformed
@@ -182,6 +180,9 @@ class VisionProcessor(Processor):
         if self.malformed.count:
             h.warning = (f"{self.malformed.count} malformed messages dropped, last: "
                          f"{self.malformed.last_error}")
+        elif self.stale > self.frames:
+            h.warning = (f"{self.stale} frames skipped as stale against {self.frames} processed: "
+                         "the extractor does not keep up with the camera")
         return h
 
     def banner(self) -> str:

@@ -1,8 +1,9 @@
 """Numba kernel of the beam-spring solver (SFI Algorithm 1), ``@njit(cache=True, nogil=True)``.
 
 Statement for statement the algorithm of :mod:`.solver_numpy` (the plain reference, see its
-docstring for the formulation): the same functions, compiled, except that
-:func:`solve_increment` skips the beams that provably stay stuck (exact: the same iterates bit
+docstring for the formulation): the same functions, compiled (the reference's ``energy``, the
+definition of E, is not needed here: the collective step's energy change is in closed form),
+except that :func:`solve_increment` skips the beams that provably stay stuck (exact: the same iterates bit
 for bit, see its docstring). Tests keep them agreeing: to 1e-9
 (``test/test_friction_core.py::test_numba_matches_numpy_reference``) and bit for bit over
 stateful sequences (``test/test_friction_frame.py``).
@@ -72,15 +73,19 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
         w = cap[i] / s                 # cap |d + t| curves as cap / |d| across d
         ux_ = dx / s
         uy_ = dy / s
-        hxx += w * (1.0 - ux_ * ux_)
+        hxx += w * uy_ * uy_           # w (I - u u^T), its diagonal never negative
         hxy -= w * ux_ * uy_
-        hyy += w * (1.0 - uy_ * uy_)
+        hyy += w * ux_ * ux_
     d = kb * n_s * (1.0 - n_s / n) + ke * e_st
     if not d > 0.0:
         return False
     axx = d + hxx                      # t = H^-1 g, H the energy's Hessian along the move
     ayy = d + hyy
-    det = axx * ayy - hxy * hxy
+    # det H >= d^2 > 0 (hxx hyy >= hxy^2 up to rounding: a beam that only just slipped has a
+    # huge cap / |d| and the products lose every digit); not finite: no step
+    det = d * d + d * (hxx + hyy) + max(hxx * hyy - hxy * hxy, 0.0)
+    if not (det > 0.0 and det < math.inf):
+        return False
     tx = (ayy * gx - hxy * gy) / det
     ty = (axx * gy - hxy * gx) / det
     # E(p + t 1_S) - E(p) along the step, halved up to twice until it decreases: the smooth

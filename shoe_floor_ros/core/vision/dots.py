@@ -257,7 +257,8 @@ class Registration:
         return len(self.layout_index)
 
 
-#: equidistant points :func:`_nearest` resolves exactly (more at one distance: not in 2-D data)
+#: equidistant points :func:`_nearest` resolves exactly (a lattice's 4; more at one distance,
+#: e.g. duplicated detections, can pick another index than the numba kernel's lowest)
 TIE_CANDIDATES = 4
 
 

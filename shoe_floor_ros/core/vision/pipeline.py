@@ -66,10 +66,11 @@ class ContourExtractorConfig:
     foot: str = "left"
     frame_rate_hz: float = 112.0        # nominal camera rate (gap / loss estimate)
     frame_decimation: int = 1           # process 1 frame in N (explicit, reported; 1 = every frame)
-    # live: a frame older than this [s] when its turn comes is skipped (counted,
-    # stale_frames_skipped) so a busy extractor catches up to the newest frames instead of
-    # working through its queue; = the pressure model's contour_max_age_s, beyond which a
-    # contour is not used anyway (0 = process every frame however late)
+    # live: a frame that waited longer than this [s] in the subscription queue (take time - DDS
+    # receive time: independent of the stamps' clock, e.g. a replayed bag's) is skipped,
+    # counted (stale_frames_skipped), so a busy extractor catches up to the newest frames
+    # instead of working through its queue; = the pressure model's contour_max_age_s, beyond
+    # which a contour is not used anyway (0 = process every frame however late)
     max_frame_lag_s: float = 0.05
     # live: the image subscription's queue [frames]; small, so a busy extractor takes the newest
     # frames (the qos.py image class keeps 30 = 270 ms, for recorders, which must lose none)
