@@ -105,12 +105,10 @@ def _camera_counts(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> dict
     out = {**{k: b[k] - a[k] for k in CAMERA_COUNTERS},
            "frame_decimation": max(b.get("frame_decimation", 1.0), 1.0)}
     if len(cam) >= 2 and cam[-1][0] > cam[0][0] and tb > ta:
-        # what the camera itself published (the emulated camera falls behind its 112 fps
-        # when its core is short; a hardware camera does not), as rates: each node's counters
-        # over its own reports' window
+        # what the camera itself published meanwhile (the emulated camera falls behind its
+        # 112 fps when its core is short; a hardware camera does not)
         out["camera_published"] = cam[-1][1] - cam[0][1]
         out["camera_rate_hz"] = out["camera_published"] / ((cam[-1][0] - cam[0][0]) / 1e9)
-        out["processed_rate_hz"] = out["frames"] / ((tb - ta) / 1e9)
     return out
 
 
@@ -124,10 +122,11 @@ def _camera_missed(counts: dict[str, float]) -> float:
 
 
 def _processed_of_published(counts: dict[str, float]) -> float:
-    """The extractor's frame rate / the rate due of the frames the camera published (nan if
-    unknown)."""
-    due = counts.get("camera_rate_hz", 0.0) / counts.get("frame_decimation", 1.0)
-    return min(counts["processed_rate_hz"] / due, 1.0) if due > 0 else float("nan")
+    """The extractor's frames / the frames due of those the camera published (nan if unknown;
+    each node's counters over its own first and last report, which the two nodes send at
+    different times: within about one report period of frames, ~5 % of a 20 s run)."""
+    due = counts.get("camera_published", 0.0) / counts.get("frame_decimation", 1.0)
+    return min(counts["frames"] / due, 1.0) if due > 0 else float("nan")
 
 
 def _latency_values(m: Any) -> dict[str, dict[str, float]]:
@@ -415,8 +414,7 @@ def _print(label: str, s: dict[str, Any]) -> None:
           + (f", {100 * s['camera_frames_processed_of_published']:.1f} % of those the camera "
              f"published (camera at {s['camera_rate_hz']:.1f} fps; last run: "
              + ", ".join(f"{k} {v:.0f}" for k, v in s["camera_counts"].items()
-                         if k not in ("frame_decimation", "camera_rate_hz",
-                                      "processed_rate_hz")) + ")"
+                         if k not in ("frame_decimation", "camera_rate_hz")) + ")"
              if s.get("camera_counts") else "") + "; "
           + (f"model inputs dropped {s['model_inputs_dropped']:.0f}; " if s.get("model_process")
              else "") + "CPU % (last run): "
