@@ -265,8 +265,9 @@ TIE_CANDIDATES = 4
 def _sq_dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Squared distances of paired rows, in :func:`.vision_numba.match_points_nb`'s arithmetic
     (dx * dx + dy * dy), so its comparisons and ties are the same."""
-    d = b - a
-    return d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
+    d: np.ndarray = b - a
+    out: np.ndarray = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
+    return out
 
 
 def _nearest(tree: cKDTree, pts: np.ndarray, upper: float = np.inf
