@@ -40,9 +40,9 @@ Latencies (host clock, docs/topics.md "Clocks"):
   wrench, hence one RCOF state).
 - **camera frames processed** = contour_extractor's frames / the frames due: (frames + frames
   missed by stamp + frames skipped by the explicit ``--camera-decimation`` N + frames skipped as
-  stale, ``max_frame_lag_s``) / N, i.e. of the nominal 112 fps; also of the frames the camera
-  node published meanwhile (``camera_frames_processed_of_published``; the emulated camera falls
-  behind its 112 fps when its core is short, ``camera_rate_hz``).
+  stale, ``max_frame_lag_s``) / N, i.e. of the nominal 112 fps; beside it the rate the camera
+  node itself published at (``camera_rate_hz``: the emulated camera falls behind its 112 fps
+  when its core is short; a hardware camera does not).
 - **CPU per node** = user+system time of each process over the run / wall time (100 % = one core).
 
 Last stdout line: JSON with ``alert_arrival_p50_ms_100hz``, ``alert_arrival_p99_ms_100hz``,
@@ -105,8 +105,9 @@ def _camera_counts(diags: list[tuple[int, dict[str, dict[str, float]]]]) -> dict
     out = {**{k: b[k] - a[k] for k in CAMERA_COUNTERS},
            "frame_decimation": max(b.get("frame_decimation", 1.0), 1.0)}
     if len(cam) >= 2 and cam[-1][0] > cam[0][0] and tb > ta:
-        # what the camera itself published meanwhile (the emulated camera falls behind its
-        # 112 fps when its core is short; a hardware camera does not)
+        # the camera's own rate (the emulated camera falls behind its 112 fps when its core is
+        # short; a hardware camera does not); a share of its frames would need the two nodes'
+        # counters over the same window, which their reports are not
         out["camera_published"] = cam[-1][1] - cam[0][1]
         out["camera_rate_hz"] = out["camera_published"] / ((cam[-1][0] - cam[0][0]) / 1e9)
     return out
@@ -119,14 +120,6 @@ def _camera_missed(counts: dict[str, float]) -> float:
         return float("nan")
     due = sum(counts[k] for k in CAMERA_COUNTERS) / counts["frame_decimation"]
     return 1.0 - counts["frames"] / due if due > 0 else float("nan")
-
-
-def _processed_of_published(counts: dict[str, float]) -> float:
-    """The extractor's frames / the frames due of those the camera published (nan if unknown;
-    each node's counters over its own first and last report, which the two nodes send at
-    different times: within about one report period of frames, ~5 % of a 20 s run)."""
-    due = counts.get("camera_published", 0.0) / counts.get("frame_decimation", 1.0)
-    return min(counts["frames"] / due, 1.0) if due > 0 else float("nan")
 
 
 def _latency_values(m: Any) -> dict[str, dict[str, float]]:
@@ -357,8 +350,6 @@ def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
                          "alerts": _med([float(len(r["alert"])) for r in runs]),
                          "camera_frames_processed": _med([1.0 - _camera_missed(r["camera_counts"])
                                                           for r in runs]),
-                         "camera_frames_processed_of_published": _med(
-                             [_processed_of_published(r["camera_counts"]) for r in runs]),
                          "camera_rate_hz": _med([r["camera_counts"].get("camera_rate_hz",
                                                                         float("nan"))
                                                  for r in runs]),
@@ -411,8 +402,7 @@ def _print(label: str, s: dict[str, Any]) -> None:
           f"{s['platform_loaded_p99_ms']:.2f} ms")
     print(f"loss {s['loss']:.4f}; alerts per run {s['alerts']:.0f}; camera frames processed "
           f"{100 * s['camera_frames_processed']:.1f} %"
-          + (f", {100 * s['camera_frames_processed_of_published']:.1f} % of those the camera "
-             f"published (camera at {s['camera_rate_hz']:.1f} fps; last run: "
+          + (f" (the camera itself at {s['camera_rate_hz']:.1f} fps; last run: "
              + ", ".join(f"{k} {v:.0f}" for k, v in s["camera_counts"].items()
                          if k not in ("frame_decimation", "camera_rate_hz")) + ")"
              if s.get("camera_counts") else "") + "; "
@@ -522,8 +512,6 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         "alert_arrival_p99_ms_100hz": r3(a["alert_arrival"][99]) if a else None,
         "alert_arrival_p99_ms_100hz_camera": r3(c["alert_arrival"][99]) if c else None,
         "camera_frames_processed": r3(c["camera_frames_processed"]) if c else None,
-        "camera_frames_processed_of_published":
-            r3(c["camera_frames_processed_of_published"]) if c else None,
         "camera_rate_hz": r3(c["camera_rate_hz"]) if c else None,
         "camera_decimation": args.camera_decimation,
         "loss_1khz": r3(k["loss"]) if k else None,
