@@ -314,6 +314,60 @@ def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
     assert not _alive(pid), "the hung model process was not killed"
 
 
+@pytest.mark.skipif(not BAGS[0].exists(), reason="committed bag missing")
+def test_model_process_takes_the_nodes_remaps(tmp_path: Path) -> None:
+    """The graph file remaps the chain's slip/alerts: the model process's alerts (SOURCE_MODEL)
+    land on the remapped topic beside the reader's (fused), none on the original; its executor
+    thread's scheduling is on its /diagnostics."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from shoe_floor_msgs.msg import SlipAlert
+
+    from shoe_floor_ros.ros.livegraph import LiveGraph
+    from shoe_floor_ros.ros.probe import Probe
+    from shoe_floor_ros.ros.qos import for_topic
+
+    rclpy.init(args=[])
+    probe = Probe({"/left/slip/alerts": lambda m: m.source,
+                   "/left/friction/field": lambda m: m.valid, "/diagnostics": _diag})
+    remapped: list[int] = []        # not a contract name: subscribed as the alerts are
+    probe.create_subscription(SlipAlert, "/left/exo/slip_alerts",
+                              lambda m: remapped.append(m.source), for_topic("/left/slip/alerts"))
+    ex = SingleThreadedExecutor()
+    ex.add_node(probe)
+
+    def spin_until(cond: Any, timeout_s: float) -> bool:
+        deadline = time.monotonic() + timeout_s
+        while not cond() and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        return bool(cond())
+
+    def models_status() -> dict[str, str]:
+        reports = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
+                   if n.endswith("alert_chain_models: alert chain models")]
+        return reports[-1] if reports else {}
+
+    try:
+        with LiveGraph(tmp_path, "left", "soap", fused=True, chain_params={"model_process": True},
+                       remaps=("/left/alert_chain slip/alerts:=exo/slip_alerts",)) as g:
+            # both publishers of the remapped topic (reader and model process) are matched
+            assert spin_until(lambda: probe.count_publishers("/left/exo/slip_alerts") == 2, 60), \
+                probe.count_publishers("/left/exo/slip_alerts")
+            assert spin_until(lambda: bool(models_status()), 30), "no model process diagnostics"
+            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, lambda: ex.spin_once(timeout_sec=0.02),
+                     lambda: probe.last_ns)
+            g.check_alive()
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        rclpy.try_shutdown()
+    sources = set(remapped)
+    assert sources == {SlipAlert.SOURCE_MODEL, SlipAlert.SOURCE_FUSED}, sources
+    assert not probe.records["/left/slip/alerts"]
+    assert probe.records["/left/friction/field"], "the fields are not remapped"
+    assert "executor_scheduling" in models_status(), models_status()
+
+
 def _alive(pid: int) -> bool:
     try:
         stat = Path(f"/proc/{pid}/stat").read_text()

@@ -81,6 +81,7 @@ from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.publish import publish_output
 from shoe_floor_ros.ros.qos import for_topic
 from shoe_floor_ros.ros.realtime import set_thread_realtime
+from shoe_floor_ros.ros.remaps import helper_ros_args
 from shoe_floor_ros.ros.runner import run_node
 from shoe_floor_ros.topics import topic as contract_topic
 
@@ -236,9 +237,10 @@ class AlertChain(Node):
         """Start the model process and wait for it; on failure the models stay inline."""
         log = self.get_logger()
         mine, theirs = socket_pair()
+        helper = f"{self.get_name()}_models"
         cmd = [sys.executable, "-m", "shoe_floor_ros.nodes.alert_chain_models",
-               "--fd", str(theirs.fileno()), "--name", f"{self.get_name()}_models",
-               "--namespace", self.get_namespace()]
+               "--fd", str(theirs.fileno()), "--name", helper, "--namespace", self.get_namespace(),
+               *helper_ros_args(sys.argv, self.get_name(), helper)]   # this node's remaps
         try:     # its own session: a Ctrl-C of the graph reaches it through its input's end only
             proc = subprocess.Popen(cmd, pass_fds=(theirs.fileno(),), start_new_session=True)
         except OSError as exc:
@@ -249,9 +251,11 @@ class AlertChain(Node):
             return
         theirs.close()
         feed = ModelFeed(mine)
+        # the model process's executor thread as this node's, below its model thread
+        executor_rt = max(min(self.cfg.executor_rt_priority, self.cfg.model_rt_priority - 1), 0)
         feed.send_control(ModelsInit(self.cfg.chain, self.foot, self._layout,
                                      self.cfg.model_rt_priority, tuple(self.cfg.model_cpus),
-                                     self.cfg.diagnostics_period_s))
+                                     self.cfg.diagnostics_period_s, executor_rt))
         deadline = time.monotonic() + self.cfg.model_start_timeout_s
         ready = b""
         with selectors.DefaultSelector() as sel:

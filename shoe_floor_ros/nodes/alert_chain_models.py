@@ -7,12 +7,15 @@ through the same :class:`~shoe_floor_ros.processors.alert_chain.AlertChainCore` 
 inline chain (pressure, friction, the model's slip alerts) and publishes ``slip/alerts`` first,
 then ``pressure/field`` and ``friction/field``; the reader keeps RCOF and the fused detector.
 That thread runs under SCHED_FIFO ``model_rt_priority`` (below the reader's, so on a shared CPU
-the reader always goes first) on ``model_cpus``. ``/diagnostics``: the pressure and slip
-processors' health and the stages of this side (``link`` = datagram arrival -> input taken here,
-``pressure_compute``, ``friction_compute``, ``alert_publish``, ``arrival_to_alert``,
-``arrival_to_field``). The process starts at normal scheduling on every CPU, whatever the thread
-that started it ran under. It ends when the reader's end of the socket closes (the alert chain
-stopped or died), with exit code 1 if its thread failed (the error in its log).
+the reader always goes first) on ``model_cpus``, the process's executor thread (/diagnostics)
+under the node's ``executor_rt_priority`` (kept below the model thread's) on the same CPUs.
+``/diagnostics``: the pressure and slip processors' health and the stages of this side (``link``
+= datagram arrival -> input taken here, ``pressure_compute``, ``friction_compute``,
+``alert_publish``, ``arrival_to_alert``, ``arrival_to_field``). Its ``--ros-args`` are the
+node's topic remaps (:mod:`shoe_floor_ros.ros.remaps`), so its topics land where the node's do.
+The process starts at normal scheduling on every CPU, whatever the thread that started it ran
+under. It ends when the reader's end of the socket closes (the alert chain stopped or died),
+with exit code 1 if its thread failed (the error in its log).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import traceback
 from typing import Any
 
 from rclpy.node import Node
+from rclpy.utilities import remove_ros_args
 
 from shoe_floor_ros.core.latency import StageStats
 from shoe_floor_ros.processors.alert_chain import ChainOutput
@@ -78,6 +82,10 @@ class AlertChainModels(Node):
         gc.collect()
         gc.freeze()
         sys.setswitchinterval(GIL_SWITCH_S)
+        # this (the executor's) thread below the model thread it starts, as in the alert chain:
+        # holding the GIL it then is not preempted by other processes while the model waits
+        self.executor_scheduling = set_thread_realtime(init.executor_rt_priority, init.rt_cpus,
+                                                       self.get_logger())
         self._thread = threading.Thread(target=self._run, name="alert_chain_models", daemon=True)
         self._thread.start()
 
@@ -133,6 +141,7 @@ class AlertChainModels(Node):
         st.set("inputs", self.inputs)
         st.set("alerts", self.alerts)
         st.set("scheduling", self.scheduling)
+        st.set("executor_scheduling", self.executor_scheduling)
         for stage_stats in (self.stages, self.core.stages):
             for k, v in stage_stats.summary().items():
                 st.set(k, v)
@@ -152,7 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fd", type=int, required=True, help="the inherited model-link socket")
     ap.add_argument("--name", required=True)
     ap.add_argument("--namespace", default="")
-    args = ap.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = ap.parse_args(remove_ros_args(["alert_chain_models", *argv])[1:])
     set_normal_scheduling()     # not what the thread that started it ran under
     sock = socket.socket(fileno=args.fd)
     inbox = ModelInbox(sock)
@@ -170,7 +180,8 @@ def main(argv: list[str] | None = None) -> int:
         nodes.append(AlertChainModels(inbox, init, args.name, args.namespace))
         return nodes[0]
 
-    code = spin_nodes([make], args=[])
+    # the starting node's topic remaps (its --ros-args, ros/remaps.py), nothing else of its own
+    code = spin_nodes([make], args=["alert_chain_models", *argv])
     return code or max((n.exit_code for n in nodes), default=0)
 
 

@@ -68,6 +68,9 @@ class ModelsInit:
     rt_priority: int = 10
     rt_cpus: tuple[int, ...] = (-1,)
     diagnostics_period_s: float = 1.0
+    #: the model process's executor thread (its /diagnostics; it shares the GIL with the model
+    #: thread) under SCHED_FIFO this, below ``rt_priority``, on ``rt_cpus`` (0 = normal)
+    executor_rt_priority: int = 0
 
 
 def socket_pair() -> tuple[socket.socket, socket.socket]:

@@ -10,6 +10,7 @@ The params file holds, besides each node's ``ros__parameters``, a pseudo-node en
         background_nodes: ["/left/contour_extractor"]         # optional: run these niced
         background_nice: 10                                   # their nice increment (1..19)
         background_cpus: [0]                                  # optional: and pinned to these CPUs
+        remaps: ["/left/rcof_monitor rcof/state:=/exo/left/rcof"]  # optional: "<fqn> <from>:=<to>"
 
 ``nodes`` entries are ``<type>:<fully qualified name>[@<group>]``; ``<type>`` is a module of
 :mod:`shoe_floor_ros.nodes` exposing ``NODE_CLASS`` and ``main``. Nodes that name the same
@@ -25,7 +26,10 @@ device that ends with code 0 has streamed all it had, and when every device has,
 the cores are short, e.g. the 112 fps camera pipeline on 2 cores; ``shoe-floor bench latency
 --camera-nice``); a group is niced only if all its members are. ``background_cpus`` also pins
 those processes to the listed CPUs (e.g. the camera on CPU 0, the fused ``alert_chain``'s reader
-thread on CPU 1 by its ``rt_cpus``: config/graph_fast_camera.yaml).
+thread on CPU 1 by its ``rt_cpus``: config/graph_fast_camera.yaml). ``remaps`` remap a node's
+topics (``-r <from>:=<to>`` on its command line; relative names resolve in its namespace) for a
+node in a process of its own (not in a ``@group`` nor with ``--single-process``: rules are per
+process); the fused ``alert_chain`` hands its rules on to its model process.
 """
 
 from __future__ import annotations
@@ -67,6 +71,8 @@ class GraphSpec:
     devices: tuple[tuple[str, ...], ...]
     niceness: dict[str, int] = field(default_factory=dict)   # fqn -> nice increment
     background_cpus: tuple[int, ...] = ()                    # CPUs of the background processes
+    #: fqn -> the node's ROS remap rules (``from:=to``), from the graph entry's ``remaps``
+    remaps: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def nice_of(self, fqns: list[str]) -> int:
         """Nice increment of a process running ``fqns``: 0 unless every one is in the background."""
@@ -110,7 +116,36 @@ def load_graph(path: str | Path) -> GraphSpec:
     if dup:
         raise ConfigError(f"{path}: node names used twice: {sorted(dup)}")
     return GraphSpec(path, specs, tuple(tuple(shlex.split(d)) for d in devices),
-                     parse_niceness(graph, fqns, path), parse_cpus(graph, path))
+                     parse_niceness(graph, fqns, path), parse_cpus(graph, path),
+                     parse_remaps(graph, specs, path))
+
+
+def parse_remaps(graph: dict, specs: tuple[NodeSpec, ...], path: Path) -> dict[str, tuple[str, ...]]:
+    """``remaps``: entries ``"<fqn> <from>:=<to>"`` (a node's topic remapped, as ``--ros-args -r``
+    would; e.g. ``"/left/alert_chain slip/alerts:=/exo/left/slip_alerts"``) -> {fqn: rules}.
+    Only for a node in a process of its own: remap rules are per process."""
+    entries = graph.get("remaps") or []
+    if not isinstance(entries, list) or not all(isinstance(e, str) for e in entries):
+        raise ConfigError(f"{path}: {GRAPH_KEY}.remaps must be a list of '<fqn> <from>:=<to>' strings")
+    by_fqn = {s.fqn: s for s in specs}
+    out: dict[str, list[str]] = {}
+    for e in entries:
+        fqn, _, rule = e.strip().partition(" ")
+        rule = rule.strip()
+        lhs, sep, rhs = rule.partition(":=")
+        if not sep or not lhs or not rhs or " " in rule:
+            raise ConfigError(f"{path}: {GRAPH_KEY}.remaps entry {e!r} is not '<fqn> <from>:=<to>'")
+        if lhs.startswith("__"):
+            raise ConfigError(f"{path}: {GRAPH_KEY}.remaps entry {e!r}: the node's name and "
+                              "namespace come from 'nodes'")
+        spec = by_fqn.get(fqn)
+        if spec is None:
+            raise ConfigError(f"{path}: {GRAPH_KEY}.remaps entry {e!r} names a node not in 'nodes'")
+        if spec.group:
+            raise ConfigError(f"{path}: {GRAPH_KEY}.remaps entry {e!r}: {fqn} shares process "
+                              f"group {spec.group!r}, and remap rules apply to a whole process")
+        out.setdefault(fqn, []).append(rule)
+    return {k: tuple(v) for k, v in out.items()}
 
 
 def parse_cpus(graph: dict, path: Path) -> tuple[int, ...]:
@@ -159,10 +194,10 @@ def _child_setup(nice: int, cpus: tuple[int, ...] = ()) -> Callable[[], None]:
     return setup
 
 
-def node_command(spec: NodeSpec, params_file: Path) -> list[str]:
+def node_command(spec: NodeSpec, params_file: Path, remaps: tuple[str, ...] = ()) -> list[str]:
     return [sys.executable, "-m", f"shoe_floor_ros.nodes.{spec.node_type}", "--ros-args",
             "-r", f"__node:={spec.name}", "-r", f"__ns:={spec.namespace}",
-            "--params-file", str(params_file)]
+            *(a for rule in remaps for a in ("-r", rule)), "--params-file", str(params_file)]
 
 
 def device_command(argv: tuple[str, ...]) -> list[str]:
@@ -214,13 +249,17 @@ class Supervisor:
 def start_nodes(sup: Supervisor, spec: GraphSpec, params_file: Path, single_process: bool) -> None:
     """One process per node, one per ``@group``, or (``single_process``) one for all."""
     if single_process:
+        if spec.remaps:
+            raise ConfigError(f"{spec.params_file}: {GRAPH_KEY}.remaps needs a process per node "
+                              f"(remapped: {sorted(spec.remaps)}); not with --single-process")
         sup.start("all nodes (single process)", group_command(params_file))
         return
     started: set[str] = set()
     for node in spec.nodes:
         if not node.group:
             nice = spec.nice_of([node.fqn])
-            sup.start(f"node {node.fqn} ({node.node_type})", node_command(node, params_file),
+            sup.start(f"node {node.fqn} ({node.node_type})",
+                      node_command(node, params_file, spec.remaps.get(node.fqn, ())),
                       nice=nice, cpus=spec.background_cpus if nice else ())
         elif node.group not in started:
             started.add(node.group)

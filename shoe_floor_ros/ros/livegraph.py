@@ -21,6 +21,7 @@ from shoe_floor_ros.ros.launcher import (
     Supervisor,
     device_command,
     group_command,
+    load_graph,
     node_command,
     wait_for_nodes,
 )
@@ -65,7 +66,8 @@ class LiveGraph:
                  single_process: bool = False, group_models: bool = False,
                  camera_nice: int = 0, fused: bool = False,
                  camera_cpus: tuple[int, ...] = (), camera_decimation: int = 1,
-                 chain_params: dict[str, Any] | None = None) -> None:
+                 chain_params: dict[str, Any] | None = None,
+                 remaps: tuple[str, ...] = ()) -> None:
         self.workdir = workdir
         self.foot = foot
         self.ft_port, self.psecr_port = free_udp_port(), free_udp_port()
@@ -113,9 +115,13 @@ class LiveGraph:
             graph.update(background_nodes=sorted(self.niceness), background_nice=camera_nice)
         if self.camera_cpus:
             graph.update(background_cpus=list(self.camera_cpus))
+        if remaps:      # "<fqn> <from>:=<to>" (launcher ``remaps``)
+            graph.update(remaps=list(remaps))
         params["/shoe_floor_graph"] = {"ros__parameters": graph}
         self.params_file = workdir / "params.yaml"
         self.params_file.write_text(yaml.safe_dump(params, sort_keys=False))
+        # as the launcher reads the graph entry's remaps (validated there)
+        self.remaps = load_graph(self.params_file).remaps if remaps else {}
         self.sup = Supervisor()
         self.procs: dict[str, Any] = {}
         self.devices: list[Any] = []
@@ -130,7 +136,8 @@ class LiveGraph:
                                            log=self.workdir / f"{g}.log")
         for n in [] if self.single_process else [n for n in self.nodes if not n.group]:
             camera = n.node_type in ("camera_source", "contour_extractor")
-            self.procs[n.fqn] = self.sup.start(f"node {n.fqn}", node_command(n, self.params_file),
+            cmd = node_command(n, self.params_file, self.remaps.get(n.fqn, ()))
+            self.procs[n.fqn] = self.sup.start(f"node {n.fqn}", cmd,
                                                log=self.workdir / f"{n.name}.log",
                                                nice=self.niceness.get(n.fqn, 0),
                                                cpus=self.camera_cpus if camera else ())
