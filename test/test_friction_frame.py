@@ -125,6 +125,7 @@ def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective:
     from shoe_floor_ros.core.friction import solver_numba, solver_numpy
 
     cfg = FrictionSolverConfig(relaxation=relaxation, collective=collective)
+    skipped = 0
     for f, fx, fy in _frames()[:9]:
         net = build_network(f, HARD_SOLE)
         if net.n_beams < 2 or abs(complex(fx, fy)) >= MU * net.total_normal_n:
@@ -140,7 +141,10 @@ def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective:
                                 cfg.max_iterations, collective)
             out.append((r, px, py))
         (ra, pxa, pya), (rb, pxb, pyb) = out
-        assert ra == rb and np.array_equal(pxa, pxb) and np.array_equal(pya, pyb)
+        assert ra[:3] == rb[:3] and np.array_equal(pxa, pxb) and np.array_equal(pya, pyb)
+        assert rb[3] == 0
+        skipped += ra[3]
+    assert skipped > 0, "no beam update was skipped: the test would not see a wrong skip"
     sa = StatefulFrictionSolver(FrictionSolverConfig(relaxation=relaxation, collective=collective))
     sb = StatefulFrictionSolver(FrictionSolverConfig(relaxation=relaxation, collective=collective,
                                                      backend="numpy"))

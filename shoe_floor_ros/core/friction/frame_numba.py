@@ -261,8 +261,8 @@ def stateful_step(fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, x_m: np.n
     px = np.zeros(n)
     py = np.zeros(n)
     ordered = carry_sorted(keys, prev_keys, prev_dx, prev_dy, carry, px, py)
-    it, err, unconv = solve_ramp(px, py, fz, indptr, nbr, kb, ke, f0x, f0y, fx, fy, n_steps, mu,
-                                 omega, tol_n, max_iter, collective)
+    it, err, unconv, _skipped = solve_ramp(px, py, fz, indptr, nbr, kb, ke, f0x, f0y, fx, fy,
+                                           n_steps, mu, omega, tol_n, max_iter, collective)
     ffx, ffy, dxm, dym, stick, cap_sum, dx_n, dy_n, margin, total_margin = state_from_tips(
         px, py, fz, indptr, nbr, kb, ke, fx, fy, mu, tol_n)
     bfx, bfy = ffx, ffy

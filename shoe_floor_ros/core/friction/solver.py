@@ -227,10 +227,9 @@ def solve_ramp_frame(net: BeamNetwork, fx_n: float, fy_n: float, mu: float,
     py = np.zeros(net.n_beams)
     kern = BACKENDS[cfg.backend]
     tol = cfg.tolerance_for(demand, mu * net.total_normal_n, net.n_beams)
-    it, err, unconv = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index,
-                                      net.kb_n_per_m, net.ke_n_per_m, 0.0, 0.0, fx_n, fy_n,
-                                      n_steps, mu, cfg.relaxation, tol,
-                                      cfg.max_iterations, cfg.collective)
+    it, err, unconv, _skipped = kern.solve_ramp(
+        px, py, net.fz_n, net.nb_indptr, net.nb_index, net.kb_n_per_m, net.ke_n_per_m, 0.0, 0.0,
+        fx_n, fy_n, n_steps, mu, cfg.relaxation, tol, cfg.max_iterations, cfg.collective)
     return _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err), tol, unconv == 0)
 
 
@@ -289,10 +288,10 @@ class StatefulFrictionSolver:
         dx, dy = self._carried(net)
         px, py = -dx, -dy                      # root at 0: tip = root - delta
         kern = BACKENDS[cfg.backend]
-        it, err, unconv = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index,
-                                          net.kb_n_per_m, net.ke_n_per_m, f0x, f0y, fx_n, fy_n,
-                                          cfg.substeps, mu, cfg.relaxation, tol,
-                                          cfg.max_iterations, cfg.collective)
+        it, err, unconv, _skipped = kern.solve_ramp(
+            px, py, net.fz_n, net.nb_indptr, net.nb_index, net.kb_n_per_m, net.ke_n_per_m, f0x,
+            f0y, fx_n, fy_n, cfg.substeps, mu, cfg.relaxation, tol, cfg.max_iterations,
+            cfg.collective)
         res = _state_from_tips(net, px, py, fx_n, fy_n, mu, int(it), float(err), tol,
                                unconv == 0)
         self._store(res)

@@ -115,10 +115,11 @@ def collective_step(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
 def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.ndarray,
                     fz: np.ndarray, indptr: np.ndarray, nbr: np.ndarray, kb: float, ke: float,
                     fx: float, fy: float, mu: float, omega: float, tol_n: float, max_iter: int,
-                    collective: bool) -> tuple[int, float]:
+                    collective: bool) -> tuple[int, float, int]:
     """One load increment at total friction (fx, fy), from reference tips (prx, pry).
 
-    Updates ``px, py`` in place; returns (sweeps, last sweep's max K_i |dp^i| [N]).
+    Updates ``px, py`` in place; returns (sweeps, last sweep's max K_i |dp^i| [N], beam updates
+    skipped as provably stuck).
 
     The reference's sweeps, with shortcuts that leave every value bit for bit the same: the
     sum of the tips for the next sweep's U and the count of slipping beams that the collective
@@ -159,6 +160,7 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
     eps_w = (kb + 4.0 * ke) * (1e-10 + 1e-14 * n)
     err = 0.0
     it = 0
+    skipped = 0
     sx = 0.0
     sy = 0.0
     for i in range(n):
@@ -178,6 +180,8 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
             if not kk > 0.0 or thr[i] > kbg * upath + keg * nq[i] + allowance:
                 sx += px[i]            # unchanged, at its reference
                 sy += py[i]
+                if kk > 0.0:
+                    skipped += 1
                 continue
             lo = indptr[i]
             hi = indptr[i + 1]
@@ -235,30 +239,33 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
             for i in range(n):
                 sx += px[i]
                 sy += py[i]
-    return it, err
+    return it, err, skipped
 
 
 @njit(cache=True, nogil=True)
 def solve_ramp(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarray,
                nbr: np.ndarray, kb: float, ke: float, f0x: float, f0y: float, f1x: float,
                f1y: float, n_steps: int, mu: float, omega: float, tol_n: float, max_iter: int,
-               collective: bool) -> tuple[int, float, int]:
+               collective: bool) -> tuple[int, float, int, int]:
     """Ramp the total friction from F0 to F1 in ``n_steps`` equal increments (Algorithm 1, l. 2-4).
 
-    Returns (total sweeps, last increment's error [N], increments that hit ``max_iter``).
+    Returns (total sweeps, last increment's error [N], increments that hit ``max_iter``, beam
+    updates skipped as provably stuck: 0 in the reference, which evaluates every beam).
     """
     total = 0
     err = 0.0
     unconverged = 0
+    skipped = 0
     for s in range(1, n_steps + 1):
         a = s / n_steps
         fx = f0x + a * (f1x - f0x)
         fy = f0y + a * (f1y - f0y)
         prx = px.copy()
         pry = py.copy()
-        it, err = solve_increment(px, py, prx, pry, fz, indptr, nbr, kb, ke, fx, fy, mu, omega,
+        it, err, sk = solve_increment(px, py, prx, pry, fz, indptr, nbr, kb, ke, fx, fy, mu, omega,
                                   tol_n, max_iter, collective)
         total += it
+        skipped += sk
         if err > tol_n:
             unconverged += 1
-    return total, err, unconverged
+    return total, err, unconverged, skipped

@@ -223,14 +223,16 @@ def solve_increment(px: np.ndarray, py: np.ndarray, prx: np.ndarray, pry: np.nda
 def solve_ramp(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarray,
                nbr: np.ndarray, kb: float, ke: float, f0x: float, f0y: float, f1x: float,
                f1y: float, n_steps: int, mu: float, omega: float, tol_n: float, max_iter: int,
-               collective: bool) -> tuple[int, float, int]:
+               collective: bool) -> tuple[int, float, int, int]:
     """Ramp the total friction from F0 to F1 in ``n_steps`` equal increments (Algorithm 1, l. 2-4).
 
-    Returns (total sweeps, last increment's error [N], increments that hit ``max_iter``).
+    Returns (total sweeps, last increment's error [N], increments that hit ``max_iter``, beam
+    updates skipped as provably stuck: 0 in the reference, which evaluates every beam).
     """
     total = 0
     err = 0.0
     unconverged = 0
+    skipped = 0
     for s in range(1, n_steps + 1):
         a = s / n_steps
         fx = f0x + a * (f1x - f0x)
@@ -242,4 +244,4 @@ def solve_ramp(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarra
         total += it
         if err > tol_n:
             unconverged += 1
-    return total, err, unconverged
+    return total, err, unconverged, skipped
