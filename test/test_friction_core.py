@@ -76,11 +76,11 @@ def test_network_from_pressure_field():
     assert (coarse.values.sum() * coarse.grid.cell_area_m2) == pytest.approx(300.0)
 
 
-def test_numba_matches_numpy_reference():
+def test_numba_matches_pure_python_reference():
     net = _net()
     for fx, fy in ((-60.0, -10.0), (-140.0, 20.0)):
         a = solve_ramp_frame(net, fx, fy, MU, FrictionSolverConfig(backend="numba"))
-        b = solve_ramp_frame(net, fx, fy, MU, FrictionSolverConfig(backend="numpy"))
+        b = solve_ramp_frame(net, fx, fy, MU, FrictionSolverConfig(backend="python"))
         assert 0.0 < a.slip_fraction < 1.0
         assert a.iterations == b.iterations
         for x, y in ((a.friction_x_n, b.friction_x_n), (a.friction_y_n, b.friction_y_n),
@@ -89,7 +89,7 @@ def test_numba_matches_numpy_reference():
         assert np.array_equal(a.stick, b.stick)
     # stateful mode too, over a few frames
     sa = StatefulFrictionSolver(FrictionSolverConfig(backend="numba"))
-    sb = StatefulFrictionSolver(FrictionSolverConfig(backend="numpy"))
+    sb = StatefulFrictionSolver(FrictionSolverConfig(backend="python"))
     for k in range(4):
         f = -40.0 * (k + 1)
         ra, rb = sa.step(net, f, 5.0, MU), sb.step(net, f, 5.0, MU)
@@ -103,7 +103,7 @@ def test_collective_step_lowers_the_energy_and_survives_tiny_slips() -> None:
     it takes lowers the reference's full energy E(p); a step it refuses moves nothing; the
     numba kernel takes the same decisions, bit for bit; a beam that only just slipped (huge
     Coulomb curvature) gives no division by zero and no NaN."""
-    from shoe_floor_ros.core.friction import solver_numba, solver_numpy
+    from shoe_floor_ros.core.friction import solver_numba, solver_python
 
     net = _net()
     n = net.n_beams
@@ -118,15 +118,15 @@ def test_collective_step_lowers_the_energy_and_survives_tiny_slips() -> None:
         cap = MU * net.fz_n * rng.uniform(0.2, 2.0)
         fx, fy = rng.normal(0, 50.0, 2)
         args = (prx, pry, cap, net.nb_indptr, net.nb_index, net.kb_n_per_m, net.ke_n_per_m, fx, fy)
-        e0 = solver_numpy.energy(px, py, *args)
+        e0 = solver_python.energy(px, py, *args)
         qx, qy = px.copy(), py.copy()
         rx, ry = px.copy(), py.copy()
-        moved = solver_numpy.collective_step(qx, qy, *args, np.zeros(n, np.int64))
+        moved = solver_python.collective_step(qx, qy, *args, np.zeros(n, np.int64))
         moved_nb = solver_numba.collective_step(rx, ry, *args, np.zeros(n, np.int64))
         assert moved == moved_nb and np.array_equal(qx, rx) and np.array_equal(qy, ry), trial
         if moved:
             taken += 1
-            assert solver_numpy.energy(qx, qy, *args) < e0 + 1e-12 * abs(e0), trial
+            assert solver_python.energy(qx, qy, *args) < e0 + 1e-12 * abs(e0), trial
         else:
             refused += 1
             assert np.array_equal(qx, px) and np.array_equal(qy, py), trial
@@ -139,7 +139,7 @@ def test_collective_step_lowers_the_energy_and_survives_tiny_slips() -> None:
         px[0], py[0] = tiny, 0.0
         args = (prx, pry, MU * net.fz_n, net.nb_indptr, net.nb_index, net.kb_n_per_m,
                 net.ke_n_per_m, 30.0, -10.0)
-        for mod in (solver_numpy, solver_numba):
+        for mod in (solver_python, solver_numba):
             qx, qy = px.copy(), py.copy()
             mod.collective_step(qx, qy, *args, np.zeros(n, np.int64))
             assert np.all(np.isfinite(qx)) and np.all(np.isfinite(qy)), (tiny, mod.__name__)

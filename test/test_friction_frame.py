@@ -76,7 +76,7 @@ def test_pairwise_sum_is_numpys() -> None:
 
 def test_compiled_stateful_frames_equal_numpy_reference() -> None:
     sa = StatefulFrictionSolver(FrictionSolverConfig(backend="numba"))
-    sb = StatefulFrictionSolver(FrictionSolverConfig(backend="numpy"))
+    sb = StatefulFrictionSolver(FrictionSolverConfig(backend="python"))
     kinds = set()
     for f, fx, fy in _frames():
         na = build_network(f, HARD_SOLE, backend="numba")
@@ -99,11 +99,11 @@ def test_compiled_stateful_frames_equal_numpy_reference() -> None:
     assert {"global", "partial"} <= kinds          # the sequence exercises both regimes
 
 
-def test_compiled_predictor_alerts_equal_numpy_reference() -> None:
+def test_compiled_predictor_alerts_equal_reference() -> None:
     """The predictor over a slipping stance: the same alerts with either backend."""
     _t, rcof, fz = gait_profiles("delayed_slip")
     alerts = {}
-    for backend in ("numba", "numpy"):
+    for backend in ("numba", "python"):
         cfg = SlipPredictorConfig(mu_static=0.11, mu_dynamic=0.09,
                                   solver=FrictionSolverConfig(backend=backend))
         pred = SlipPredictor(cfg)
@@ -113,7 +113,7 @@ def test_compiled_predictor_alerts_equal_numpy_reference() -> None:
             _res, al = pred.update(k, f, s.fx_n, s.fy_n, s.fz_n)
             got += [(a.type, a.stamp_ns, a.source, a.sequence) for a in al]
         alerts[backend] = got
-    assert alerts["numba"] and alerts["numba"] == alerts["numpy"]
+    assert alerts["numba"] and alerts["numba"] == alerts["python"]
 
 
 @pytest.mark.parametrize("relaxation,collective", [(1.3, True), (1.9, True), (0.6, False),
@@ -122,7 +122,7 @@ def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective:
     """The compiled sweep skips beams that provably stay stuck (solver_numba.solve_increment);
     over a stance and over the paper's ramp the iterates are the reference's bit for bit, at
     relaxations that move a beam's own last step into its bound (|1 - omega|) both ways."""
-    from shoe_floor_ros.core.friction import solver_numba, solver_numpy
+    from shoe_floor_ros.core.friction import solver_numba, solver_python
 
     cfg = FrictionSolverConfig(relaxation=relaxation, collective=collective)
     skipped = 0
@@ -131,7 +131,7 @@ def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective:
         if net.n_beams < 2 or abs(complex(fx, fy)) >= MU * net.total_normal_n:
             continue
         out = []
-        for kern in (solver_numba, solver_numpy):
+        for kern in (solver_numba, solver_python):
             px = np.zeros(net.n_beams)
             py = np.zeros(net.n_beams)
             r = kern.solve_ramp(px, py, net.fz_n, net.nb_indptr, net.nb_index, net.kb_n_per_m,
@@ -147,7 +147,7 @@ def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective:
     assert skipped > 0, "no beam update was skipped: the test would not see a wrong skip"
     sa = StatefulFrictionSolver(FrictionSolverConfig(relaxation=relaxation, collective=collective))
     sb = StatefulFrictionSolver(FrictionSolverConfig(relaxation=relaxation, collective=collective,
-                                                     backend="numpy"))
+                                                     backend="python"))
     for f, fx, fy in _frames():
         net = build_network(f, HARD_SOLE)
         ra, rb = sa.step(net, fx, fy, MU), sb.step(net, fx, fy, MU)
@@ -176,7 +176,7 @@ def test_compiled_carry_of_beams_out_of_key_order_equals_numpy_reference() -> No
                           y_m=net.y_m[perm], fz_n=net.fz_n[perm], nb_indptr=indptr, nb_index=nbr)
 
     sa = StatefulFrictionSolver(FrictionSolverConfig(backend="numba"))
-    sb = StatefulFrictionSolver(FrictionSolverConfig(backend="numpy"))
+    sb = StatefulFrictionSolver(FrictionSolverConfig(backend="python"))
     for f, fx, fy in _frames()[:8]:
         net = build_network(f, HARD_SOLE)
         if net.n_beams > 1:

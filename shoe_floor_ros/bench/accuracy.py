@@ -59,7 +59,7 @@ def friction_rows(tmp: Path) -> list[dict[str, Any]]:
     from shoe_floor_ros.bench import friction
 
     with contextlib.redirect_stdout(io.StringIO()):
-        friction.main(["--out", str(tmp), "--frames", "30", "--numpy-frames", "2"])
+        friction.main(["--out", str(tmp), "--frames", "30", "--reference-frames", "2"])
     rows = []
     with (tmp / "friction_bench.csv").open() as fh:
         for r in csv.DictReader(fh):

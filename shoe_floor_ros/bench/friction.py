@@ -14,11 +14,13 @@ Sweeps (each against a converged reference computed in the same run):
    whose direction rotates (error vs 32 sub-steps);
 4. relaxation omega and the collective step: sweeps and time to converge (90 % of capacity);
 5. the live default (stateful mode) over a 100-frame loading sequence at N ~ 1500: ms/frame
-   (median; the mean is printed too), force-balance error, and the same frames with the plain
-   NumPy reference (same algorithm in Python loops) for the numba speed-up.
+   (median; the mean is printed too), force-balance error, and the same frames with the
+   pure-Python reference (``backend="python"``: the same algorithm in Python loops) for the
+   numba speed-up.
 
 Writes ``friction_bench.csv`` and ``friction_bench.png`` to ``--out``. Last stdout line: JSON with
-``ms_per_frame_1500_beams``, ``numba_speedup_vs_numpy``, ``force_balance_rel_error`` and more.
+``ms_per_frame_1500_beams``, ``numba_speedup_vs_pure_python``, ``force_balance_rel_error`` and
+more.
 """
 
 from __future__ import annotations
@@ -130,8 +132,8 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=Path("out/bench_friction"))
     ap.add_argument("--frames", type=int, default=100, help="frames of the live sequence")
-    ap.add_argument("--numpy-frames", type=int, default=6,
-                    help="frames of that sequence also run with the NumPy reference")
+    ap.add_argument("--reference-frames", type=int, default=6,
+                    help="frames of that sequence also run with the pure-Python reference")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     warm_up()
@@ -228,13 +230,13 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
             print(f"{om:6.2f} {col!s:>10} {r['ms']:9.2f} {res.iterations:7d} {r['seq_ms']:10.3f} "
                   f"{r['seq_sweeps']:10.1f}")
 
-    # 5. live default, numba vs the NumPy reference (same frames, same algorithm)
+    # 5. live default, numba vs the pure-Python reference (same frames, same algorithm)
     res_nb, ts_nb = _run_sequence(net, seq, default)
-    k = min(args.numpy_frames, len(seq))
+    k = min(args.reference_frames, len(seq))
     k0 = len(seq) // 3                          # frames with partial slip
     timed = seq[k0:k0 + k]
     st_nb = StatefulFrictionSolver(default)
-    st_np = StatefulFrictionSolver(replace(default, backend="numpy"))
+    st_np = StatefulFrictionSolver(replace(default, backend="python"))
     t_nb = t_np = 0.0
     agree = 0.0
     for fx, fy in seq[:k0]:                     # same state for both before timing
@@ -266,7 +268,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
           f"{all(r.converged for r in res_nb)}")
     print(f"  force balance max rel error {balance:.2e} (solver residual before the stick-beam "
           f"correction {solver_res:.2e})")
-    print(f"  numba {1e3 * t_nb / k:.3f} ms/frame vs NumPy reference {1e3 * t_np / k:.1f} "
+    print(f"  numba {1e3 * t_nb / k:.3f} ms/frame vs the pure-Python reference {1e3 * t_np / k:.1f} "
           f"ms/frame on {k} frames: x{speedup:.0f} (max |diff| {agree:.1e} N)")
 
     with (args.out / "friction_bench.csv").open("w", newline="") as fh:
@@ -279,10 +281,10 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
     print(json.dumps({
         "ms_per_frame_1500_beams": round(ms, 4), "mean_ms_per_frame_1500_beams": round(ms_mean, 4),
         "beams": n1500,
-        "numba_speedup_vs_numpy": round(speedup, 1),
+        "numba_speedup_vs_pure_python": round(speedup, 1),
         "force_balance_rel_error": float(f"{balance:.3e}"),
         "solver_residual_rel": float(f"{solver_res:.3e}"),
-        "numba_numpy_max_diff_n": float(f"{agree:.3e}"),
+        "numba_pure_python_max_diff_n": float(f"{agree:.3e}"),
         "p95_ms_per_frame_1500_beams": round(1e3 * float(np.percentile(ts_nb, 95)), 4),
         "targets_met": bool(ms <= 2.0 and speedup >= 30.0),
     }))

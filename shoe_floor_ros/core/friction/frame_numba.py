@@ -8,8 +8,8 @@ the ``numba`` backend, compiled, so a frame costs one call for the beams and one
   :func:`~shoe_floor_ros.core.friction.network.build_network`;
 - :func:`stateful_step`: carried deflections by cell key (one merge walk: the beams come in key
   order), the load increments (:func:`.solver_numba.solve_ramp`), the state from the tips, the
-  stored state for the next frame and the balance-corrected friction; its NumPy reference is
-  the same solver with ``backend="numpy"`` (``_carried``, ``_state_from_tips``, ``_store``,
+  stored state for the next frame and the balance-corrected friction; its reference is the
+  same solver with ``backend="python"`` (``_carried``, ``_state_from_tips``, ``_store``,
   ``_rebalance``). Whether the correction applies is decided in Python
   (``solver._rebalances`` on CPython's ``math.hypot``, which libm's differs from in the last bit).
 

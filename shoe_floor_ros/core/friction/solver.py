@@ -1,7 +1,8 @@
 """Driver of the beam-spring friction solver: per-frame ramp (the paper) or stateful (live).
 
-SFI Sec. 3.2, Algorithm 1; the kernel is in :mod:`.solver_numba` (default) and its plain
-reference :mod:`.solver_numpy`. Guarantees of the returned state (docs/friction.md, MODELS
+SFI Sec. 3.2, Algorithm 1; the kernel is in :mod:`.solver_numba` (default) and its pure-Python
+reference :mod:`.solver_python` (backend ``"python"``: the network and the state around it in
+NumPy, the solver in Python loops). Guarantees of the returned state (docs/friction.md, MODELS
 Sec. 3), whatever the mode:
 
 - global slip exactly when |F_f| >= mu sum f_z^i (and |F_f| > 0): decided before solving, so
@@ -22,12 +23,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shoe_floor_ros.core.friction import frame_numba, solver_numba, solver_numpy
+from shoe_floor_ros.core.friction import frame_numba, solver_numba, solver_python
 from shoe_floor_ros.core.friction.material import SoleMaterial
 from shoe_floor_ros.core.friction.network import BeamNetwork, build_network
 from shoe_floor_ros.core.interfaces import GridField, GridSpec
 
-BACKENDS = {"numba": solver_numba, "numpy": solver_numpy}
+BACKENDS = {"numba": solver_numba, "python": solver_python}
 
 
 @dataclass
@@ -42,7 +43,7 @@ class FrictionSolverConfig:
     max_ramp_steps: int = 200        # ramp mode: cap on increments per frame
     substeps: int = 1                # stateful mode: increments from the previous to this F_f
     collective: bool = True          # collective (rigid-mode) step after each sweep
-    backend: str = "numba"           # "numba" or "numpy" (reference)
+    backend: str = "numba"           # "numba" or "python" (the pure-Python reference)
 
     def __post_init__(self) -> None:
         if not (0.0 < self.relaxation < 2.0):

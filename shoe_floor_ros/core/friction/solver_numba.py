@@ -1,6 +1,6 @@
 """Numba kernel of the beam-spring solver (SFI Algorithm 1), ``@njit(cache=True, nogil=True)``.
 
-Statement for statement the algorithm of :mod:`.solver_numpy` (the plain reference, see its
+Statement for statement the algorithm of :mod:`.solver_python` (the plain reference, see its
 docstring for the formulation): the same functions, compiled (the reference's ``energy``, the
 definition of E, is not needed here: the collective step's energy change is in closed form),
 except that :func:`solve_increment` skips the beams that provably stay stuck (exact: the same iterates bit
