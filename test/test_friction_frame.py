@@ -1,6 +1,7 @@
-"""The compiled per-frame friction step (core/friction/frame_numba.py) agrees with its NumPy
-reference: the beams of a field exactly, the stateful solver's frames over a stance (carried
-deflections, patches that grow, shrink and jump) bit for bit, and the predictor's alerts."""
+"""The compiled per-frame friction step (core/friction/frame_numba.py) agrees with its references:
+the beams of a field exactly with the NumPy network builder, the stateful solver's frames over a
+stance (carried deflections, patches that grow, shrink and jump) bit for bit with the
+pure-Python solver (``backend="python"``), and the predictor's alerts."""
 
 from __future__ import annotations
 
@@ -74,7 +75,7 @@ def test_pairwise_sum_is_numpys() -> None:
         assert pairwise_sum(a, 0, n) == a.sum()
 
 
-def test_compiled_stateful_frames_equal_numpy_reference() -> None:
+def test_compiled_stateful_frames_equal_pure_python_reference() -> None:
     sa = StatefulFrictionSolver(FrictionSolverConfig(backend="numba"))
     sb = StatefulFrictionSolver(FrictionSolverConfig(backend="python"))
     kinds = set()
@@ -156,7 +157,7 @@ def test_compiled_stuck_skipping_changes_no_value(relaxation: float, collective:
         assert np.array_equal(ra.deflection_y_m, rb.deflection_y_m)
 
 
-def test_compiled_carry_of_beams_out_of_key_order_equals_numpy_reference() -> None:
+def test_compiled_carry_of_beams_out_of_key_order_equals_pure_python_reference() -> None:
     """A network built by hand with its beams not in key order (build_network's always are):
     the compiled step's searched carry and sorted store agree with the reference bit for bit."""
     from dataclasses import replace as dc_replace

@@ -236,25 +236,25 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
     k0 = len(seq) // 3                          # frames with partial slip
     timed = seq[k0:k0 + k]
     st_nb = StatefulFrictionSolver(default)
-    st_np = StatefulFrictionSolver(replace(default, backend="python"))
-    t_nb = t_np = 0.0
+    st_py = StatefulFrictionSolver(replace(default, backend="python"))
+    t_nb = t_py = 0.0
     agree = 0.0
     for fx, fy in seq[:k0]:                     # same state for both before timing
         st_nb.step(net, fx, fy, MU)
-        st_np._keys, st_np._dx, st_np._dy = st_nb._keys, st_nb._dx.copy(), st_nb._dy.copy()
-        st_np._f_prev, st_np._cell_size_m = st_nb._f_prev, st_nb._cell_size_m
+        st_py._keys, st_py._dx, st_py._dy = st_nb._keys, st_nb._dx.copy(), st_nb._dy.copy()
+        st_py._f_prev, st_py._cell_size_m = st_nb._f_prev, st_nb._cell_size_m
     for fx, fy in timed:
         t0 = time.perf_counter()
         a = st_nb.step(net, fx, fy, MU)
         t1 = time.perf_counter()
-        b = st_np.step(net, fx, fy, MU)
+        b = st_py.step(net, fx, fy, MU)
         t2 = time.perf_counter()
         t_nb += t1 - t0
-        t_np += t2 - t1
+        t_py += t2 - t1
         agree = max(agree, float(np.max(np.abs(a.friction_x_n - b.friction_x_n))))
     ms = 1e3 * float(np.median(ts_nb))          # robust on a shared machine; mean also shown
     ms_mean = 1e3 * float(np.mean(ts_nb))
-    speedup = t_np / max(t_nb, 1e-12)
+    speedup = t_py / max(t_nb, 1e-12)
     balance = max(_sum_balance(r) for r in res_nb if not r.global_slip and r.demand_n > 1.0)
     solver_res = max(_balance(r) for r in res_nb if not r.global_slip and r.demand_n > 1.0)
     slip_max = max(r.slip_fraction for r in res_nb if not r.global_slip)
@@ -268,7 +268,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench friction")
           f"{all(r.converged for r in res_nb)}")
     print(f"  force balance max rel error {balance:.2e} (solver residual before the stick-beam "
           f"correction {solver_res:.2e})")
-    print(f"  numba {1e3 * t_nb / k:.3f} ms/frame vs the pure-Python reference {1e3 * t_np / k:.1f} "
+    print(f"  numba {1e3 * t_nb / k:.3f} ms/frame vs the pure-Python reference {1e3 * t_py / k:.1f} "
           f"ms/frame on {k} frames: x{speedup:.0f} (max |diff| {agree:.1e} N)")
 
     with (args.out / "friction_bench.csv").open("w", newline="") as fh:

@@ -3,9 +3,9 @@
 Statement for statement the algorithm of :mod:`.solver_python` (the plain reference, see its
 docstring for the formulation): the same functions, compiled (the reference's ``energy``, the
 definition of E, is not needed here: the collective step's energy change is in closed form),
-except that :func:`solve_increment` skips the beams that provably stay stuck (exact: the same iterates bit
-for bit, see its docstring). Tests keep them agreeing: to 1e-9
-(``test/test_friction_core.py::test_numba_matches_numpy_reference``) and bit for bit over
+except that :func:`solve_increment` skips the beams that provably stay stuck (exact: the same
+iterates bit for bit, see its docstring). Tests keep them agreeing: to 1e-9
+(``test/test_friction_core.py::test_numba_matches_pure_python_reference``) and bit for bit over
 stateful sequences (``test/test_friction_frame.py``).
 """
 

@@ -1,4 +1,4 @@
-"""Plain NumPy / Python-loop reference of the beam-spring solver (SFI Algorithm 1).
+"""Pure-Python reference of the beam-spring solver (SFI Algorithm 1): Python loops over the beams.
 
 The same algorithm, statement for statement, as :mod:`.solver_numba` (tests check they agree:
 to 1e-9, and bit for bit over stateful sequences); it is the baseline of
