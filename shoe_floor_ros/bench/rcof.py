@@ -5,8 +5,10 @@ The recording: the left foot of the Rajagopal et al. (2016) OpenSim walking tria
 ``--minutes`` of walking. Measured in the same run: the vectorised offline analysis
 (:func:`~shoe_floor_ros.core.rcof.offline.analyze_record`: gated RCOF, numba event state machine,
 per-step summaries), the same with the 20 Hz zero-lag filter, and the baseline, the streaming
-monitor of the live node fed sample by sample. Optionally (``--bag-seconds``) the whole
-``analyze`` pipeline over an MCAP bag, bag decoding included. Last stdout line: one JSON object.
+monitor of the live node fed sample by sample (pure Python per sample; best of ``--repeat`` as
+the offline runs, on the first ``--stream-seconds`` and scaled to the recording's length).
+Optionally (``--bag-seconds``) the whole ``analyze`` pipeline over an MCAP bag, bag decoding
+included. Last stdout line: one JSON object.
 """
 
 from __future__ import annotations
@@ -81,7 +83,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench rcof") -> 
         for i in range(n_stream):
             m.update(int(t_ns[i]), f[i, 0], f[i, 1], f[i, 2])
 
-    wall_stream = best_of(stream, 1) * len(t) / n_stream
+    # best of --repeat like the offline runs; timed on the first --stream-seconds and scaled to
+    # the whole recording (its cost per sample does not depend on the length)
+    wall_stream = best_of(stream, a.repeat) * len(t) / n_stream
     x_off, x_filt, x_stream = dur / wall_off, dur / wall_filt, dur / wall_stream
     rows = [("offline (vectorised + numba events)", wall_off, x_off),
             ("offline + 20 Hz zero-lag filter", wall_filt, x_filt),

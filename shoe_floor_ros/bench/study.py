@@ -16,8 +16,8 @@ the cluster's start-up is reported apart.
 - scheduler round trip: wall per no-op task of ``--noop`` tasks through the same 1-worker client.
 
 This machine is shared (2 cores for several engineers at once): the load average before and after
-is printed and in the JSON (``shared_machine``); the 2-worker ratio is bounded by the cores the
-other processes leave free.
+is printed and in the JSON (``shared_machine``); the bench takes no idle baseline, so a 2-worker
+ratio below x2 is not attributed to the other processes' load.
 """
 
 from __future__ import annotations
