@@ -47,7 +47,7 @@ def _graph(tmp_path: Path, remaps: object, nodes: list[str] | None = None) -> Pa
 
 def test_graph_remaps_reach_the_nodes_command_line(tmp_path: Path) -> None:
     spec = load_graph(_graph(tmp_path, ["/left/rcof_monitor rcof/state:=/exo/left/rcof",
-                                        "/left/rcof_monitor  rcof/alerts:=/exo/left/alerts"]))
+                                        "/left/rcof_monitor\t rcof/alerts:=/exo/left/alerts"]))
     assert spec.remaps == {"/left/rcof_monitor": ("rcof/state:=/exo/left/rcof",
                                                   "rcof/alerts:=/exo/left/alerts")}
     node = next(n for n in spec.nodes if n.fqn == "/left/rcof_monitor")
@@ -63,6 +63,10 @@ def test_graph_remaps_reach_the_nodes_command_line(tmp_path: Path) -> None:
     (["/left/rcof_monitor a:=b c:=d"], None, "is not '<fqn> <from>:=<to>'"),
     (["/left/nope a:=b"], None, "names a node not in 'nodes'"),
     (["/left/rcof_monitor __ns:=/x"], None, "come from 'nodes'"),
+    (["/left/rcof_monitor rcof_monitor:__node:=x"], None, "come from 'nodes'"),
+    (["/left/rcof_monitor a:=b:=c"], None, "is not '<fqn> <from>:=<to>'"),
+    (["/left/rcof_monitor a:=b\tc"], None, "is not '<fqn> <from>:=<to>'"),
+    (["/left/rcof_monitor\ta:="], None, "is not '<fqn> <from>:=<to>'"),
     (["/left/rcof_monitor a:=b"], ["rcof_monitor:/left/rcof_monitor@g", "ft_driver:/left/ft_driver@g"],
      "shares process group 'g'"),
     ("a:=b", None, "must be a list"),
@@ -82,3 +86,28 @@ def test_remaps_are_refused_in_a_single_process(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="needs a process per node"):
         start_nodes(sup, spec, spec.params_file, single_process=True)
     assert not sup.children
+
+
+def test_one_word_topics_private_names_and_prefixes() -> None:
+    rules = ["alerts:=/x", "alert_chain:status:=/y", "other:alerts:=/z", "~/alerts:=/exo/a",
+             "slip/alerts:=~/mine", "alert_chain:__ns:=/n", ":=x", "nosep"]
+    assert rules_for_helper(rules, "alert_chain", "alert_chain_models", "/left/alert_chain") == [
+        "alerts:=/x", "alert_chain_models:status:=/y", "/left/alert_chain/alerts:=/exo/a",
+        "slip/alerts:=/left/alert_chain/mine"]
+    # without the node's full name a private name cannot be written out: not handed on
+    assert rules_for_helper(["~/a:=/b", "c:=d"], "n", "n_models") == ["c:=d"]
+
+
+@pytest.mark.parametrize(("executor", "worker", "expected"), [(1, 10, 1), (5, 1, 0), (1, 0, 0),
+                                                              (0, 10, 0), (20, 10, 9)])
+def test_helper_executor_stays_below_its_worker(executor: int, worker: int, expected: int) -> None:
+    from shoe_floor_ros.ros.realtime import helper_executor_priority
+
+    assert helper_executor_priority(executor, worker) == expected
+
+
+def test_old_friction_backend_name_says_it_was_renamed() -> None:
+    from shoe_floor_ros.core.friction.solver import FrictionSolverConfig
+
+    with pytest.raises(ValueError, match="'numpy' was renamed 'python'"):
+        FrictionSolverConfig(backend="numpy")

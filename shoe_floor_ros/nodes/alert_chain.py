@@ -80,7 +80,7 @@ from shoe_floor_ros.ros.msgtypes import message_class
 from shoe_floor_ros.ros.params import declare_config
 from shoe_floor_ros.ros.publish import publish_output
 from shoe_floor_ros.ros.qos import for_topic
-from shoe_floor_ros.ros.realtime import set_thread_realtime
+from shoe_floor_ros.ros.realtime import helper_executor_priority, set_thread_realtime
 from shoe_floor_ros.ros.remaps import helper_ros_args
 from shoe_floor_ros.ros.runner import run_node
 from shoe_floor_ros.topics import topic as contract_topic
@@ -240,7 +240,8 @@ class AlertChain(Node):
         helper = f"{self.get_name()}_models"
         cmd = [sys.executable, "-m", "shoe_floor_ros.nodes.alert_chain_models",
                "--fd", str(theirs.fileno()), "--name", helper, "--namespace", self.get_namespace(),
-               *helper_ros_args(sys.argv, self.get_name(), helper)]   # this node's remaps
+               *helper_ros_args(sys.argv, self.get_name(), helper,   # this node's remaps
+                                self.get_fully_qualified_name())]
         try:     # its own session: a Ctrl-C of the graph reaches it through its input's end only
             proc = subprocess.Popen(cmd, pass_fds=(theirs.fileno(),), start_new_session=True)
         except OSError as exc:
@@ -251,8 +252,8 @@ class AlertChain(Node):
             return
         theirs.close()
         feed = ModelFeed(mine)
-        # the model process's executor thread as this node's, below its model thread
-        executor_rt = max(min(self.cfg.executor_rt_priority, self.cfg.model_rt_priority - 1), 0)
+        executor_rt = helper_executor_priority(self.cfg.executor_rt_priority,
+                                               self.cfg.model_rt_priority)
         feed.send_control(ModelsInit(self.cfg.chain, self.foot, self._layout,
                                      self.cfg.model_rt_priority, tuple(self.cfg.model_cpus),
                                      self.cfg.diagnostics_period_s, executor_rt))

@@ -47,6 +47,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shoe_floor_ros.config import ConfigError, load_params_file
+from shoe_floor_ros.ros.remaps import NAME_RULES, split_rule
 
 GRAPH_KEY = "/shoe_floor_graph"
 _PR_SET_PDEATHSIG = 1
@@ -130,12 +131,12 @@ def parse_remaps(graph: dict, specs: tuple[NodeSpec, ...], path: Path) -> dict[s
     by_fqn = {s.fqn: s for s in specs}
     out: dict[str, list[str]] = {}
     for e in entries:
-        fqn, _, rule = e.strip().partition(" ")
-        rule = rule.strip()
-        lhs, sep, rhs = rule.partition(":=")
-        if not sep or not lhs or not rhs or " " in rule:
+        parts = e.split(maxsplit=1)
+        fqn, rule = (parts[0], parts[1].strip()) if len(parts) == 2 else (e.strip(), "")
+        _node, lhs, rhs = split_rule(rule)
+        if not lhs or not rhs or ":=" in rhs or any(c.isspace() for c in rule):
             raise ConfigError(f"{path}: {GRAPH_KEY}.remaps entry {e!r} is not '<fqn> <from>:=<to>'")
-        if lhs.startswith("__"):
+        if lhs in NAME_RULES:
             raise ConfigError(f"{path}: {GRAPH_KEY}.remaps entry {e!r}: the node's name and "
                               "namespace come from 'nodes'")
         spec = by_fqn.get(fqn)

@@ -13,6 +13,7 @@ from typing import Any
 
 import yaml
 
+from shoe_floor_ros.config import ConfigError
 from shoe_floor_ros.core.friction.floors import floor_overrides
 from shoe_floor_ros.resources import config_file
 from shoe_floor_ros.ros.fastgraph import fused_entry
@@ -120,8 +121,11 @@ class LiveGraph:
         params["/shoe_floor_graph"] = {"ros__parameters": graph}
         self.params_file = workdir / "params.yaml"
         self.params_file.write_text(yaml.safe_dump(params, sort_keys=False))
-        # as the launcher reads the graph entry's remaps (validated there)
+        # as the launcher reads the graph entry's remaps (validated there; per process)
         self.remaps = load_graph(self.params_file).remaps if remaps else {}
+        if self.remaps and single_process:
+            raise ConfigError(f"{self.params_file}: remaps need a process per node, not "
+                              "single_process")
         self.sup = Supervisor()
         self.procs: dict[str, Any] = {}
         self.devices: list[Any] = []

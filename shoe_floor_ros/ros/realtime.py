@@ -28,6 +28,13 @@ def set_normal_scheduling() -> None:
             pass
 
 
+def helper_executor_priority(executor_priority: int, worker_priority: int) -> int:
+    """SCHED_FIFO priority of a helper process's executor thread beside its worker thread at
+    ``worker_priority``: the node's ``executor_priority``, kept below the worker's (0 = normal
+    scheduling when the worker runs at normal scheduling, or at priority 1)."""
+    return max(min(executor_priority, worker_priority - 1), 0)
+
+
 def set_thread_realtime(priority: int, cpus: Sequence[int], logger: Any) -> str:
     """SCHED_FIFO ``priority`` (0 = leave the policy alone) and affinity to ``cpus`` (empty =
     any CPU) for the calling thread. Returns what was applied, for the node's startup line."""

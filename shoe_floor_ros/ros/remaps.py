@@ -7,7 +7,9 @@ helper's topics to land where the node's do, it also needs the node's topic rema
 syntax as rcl's: ``[<node name>:]<from>:=<to>``; a rule without a node prefix applies to every
 node of the process, one prefixed with the node's name is re-addressed to the helper, one for
 another node is not handed on, and the ``__node`` / ``__name`` / ``__ns`` rules are not either
-(the helper is named explicitly).
+(the helper is named explicitly). The rules are read from the process's command line
+(``sys.argv``, as ``shoe-floor graph`` and ``ros2 run`` give them), not from arguments a
+program passed to ``rclpy.init`` or a ``Node``'s ``cli_args``.
 """
 
 from __future__ import annotations
@@ -16,9 +18,10 @@ import re
 from collections.abc import Sequence
 
 REMAP_FLAGS = ("-r", "--remap")
-#: a node-name prefix (a valid node name followed by ':' that does not start '://')
-_NODE_PREFIX = re.compile(r"^(?P<node>[A-Za-z_][A-Za-z0-9_]*):(?!//)(?P<rule>.+)$")
-_NAME_RULES = ("__node", "__name", "__ns")
+#: a node-name prefix: a valid node name followed by ':' that starts neither '://' (a
+#: ``rostopic://`` URL) nor ':=' (then the name is the rule's topic: ``alerts:=/x``)
+_NODE_PREFIX = re.compile(r"^(?P<node>[A-Za-z_][A-Za-z0-9_]*):(?![/=])(?P<rule>.+)$")
+NAME_RULES = ("__node", "__name", "__ns")
 
 
 def remap_rules(argv: Sequence[str]) -> list[str]:
@@ -38,23 +41,41 @@ def remap_rules(argv: Sequence[str]) -> list[str]:
     return rules
 
 
-def rules_for_helper(rules: Sequence[str], node_name: str, helper_name: str) -> list[str]:
+def split_rule(rule: str) -> tuple[str | None, str, str]:
+    """``[<node>:]<from>:=<to>`` -> (node or None, from, to); from and to are "" if there is no
+    ``:=``."""
+    m = _NODE_PREFIX.match(rule)
+    body = rule if m is None else m["rule"]
+    lhs, sep, rhs = body.partition(":=")
+    return (None if m is None else m["node"]), (lhs if sep else ""), rhs
+
+
+def rules_for_helper(rules: Sequence[str], node_name: str, helper_name: str,
+                     node_fqn: str = "") -> list[str]:
     """``rules`` of node ``node_name``'s process as they apply to a helper node ``helper_name``
-    in a process of its own (see the module docstring)."""
+    in a process of its own (see the module docstring). A private name (``~``, ``~/x``) on
+    either side means the node's: it is written out as ``node_fqn`` (``/left/alert_chain``),
+    which in the helper would mean the helper's own (a rule with one is not handed on without
+    ``node_fqn``)."""
     out: list[str] = []
     for rule in rules:
-        m = _NODE_PREFIX.match(rule)
-        if m is not None:
-            if m["node"] != node_name:
-                continue                      # addressed to another node of the process
-            rule = m["rule"]
-        if rule.partition(":=")[0] in _NAME_RULES:
-            continue
-        out.append(f"{helper_name}:{rule}" if m is not None else rule)
+        node, lhs, rhs = split_rule(rule)
+        if (node is not None and node != node_name) or not lhs or lhs in NAME_RULES:
+            continue            # addressed to another node of the process, malformed, or a name
+        sides = [lhs, rhs]
+        for k, side in enumerate(sides):
+            if side == "~" or side.startswith("~/"):
+                if not node_fqn:
+                    break
+                sides[k] = node_fqn.rstrip("/") + side[1:]
+        else:
+            rule = ":=".join(sides)
+            out.append(f"{helper_name}:{rule}" if node is not None else rule)
     return out
 
 
-def helper_ros_args(argv: Sequence[str], node_name: str, helper_name: str) -> list[str]:
+def helper_ros_args(argv: Sequence[str], node_name: str, helper_name: str,
+                    node_fqn: str = "") -> list[str]:
     """``--ros-args -r …`` for the helper's command line (empty when there is nothing to hand on)."""
-    rules = rules_for_helper(remap_rules(argv), node_name, helper_name)
+    rules = rules_for_helper(remap_rules(argv), node_name, helper_name, node_fqn)
     return ["--ros-args", *(a for r in rules for a in ("-r", r))] if rules else []

@@ -59,7 +59,9 @@ class FrictionSolverConfig:
         if not (self.ramp_step_n > 0 and math.isfinite(self.ramp_step_n)):
             raise ValueError(f"ramp_step_n must be > 0, got {self.ramp_step_n}")
         if self.backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {self.backend!r}")
+            renamed = " ('numpy' was renamed 'python')" if self.backend == "numpy" else ""
+            raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got "
+                             f"{self.backend!r}{renamed}")
 
     def tolerance_for(self, demand_n: float, capacity_n: float, n_beams: int) -> float:
         """Effective E_thresh [N]: the tighter of the absolute and the load-relative one."""
