@@ -52,7 +52,11 @@ def test_dry_floor_config_gives_no_onset_on_the_same_bag(tmp_path: Path) -> None
 
 
 def test_bench_ends_with_one_json_line() -> None:
-    r = _cli("bench", "throughput", "--repeat", "1")
+    r = _cli("bench", "throughput", "--repeat", "1", "--all-bags")
     assert r.returncode == 0, r.stderr
     last = json.loads(r.stdout.strip().splitlines()[-1])
     assert last["x_realtime_no_camera"] > 0 and last["x_realtime_camera"] > 0
+    bags = {p.name for p in BAG.parent.iterdir() if (p / "metadata.yaml").is_file()}
+    assert {row["bag"] for row in last["per_bag"]} == bags
+    assert all(row["x_realtime_no_camera"] > 0 and row["decode_x_realtime"] > 0
+               for row in last["per_bag"])

@@ -24,6 +24,11 @@ Baselines in the same run: decode-only, the bag read and every message deseriali
 also per message vs as columns for the sensor topics; and end to end (read + decode + analyse, no
 camera) per message vs columns. The report stage (figures) is timed separately.
 
+``--all-bags``: also every committed bag (``bags/``), each on its own floor, serial, without the
+camera: x real time (best of ``--repeat`` passes) beside its decode-only baseline
+(``per_bag`` in the JSON): the soap bags are the costly case (most of the patch near the
+friction capacity), the dry walking bags the everyday one.
+
 Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` (the default path,
 serial; the same figures also as ``*_serial``), ``x_realtime_no_camera_threaded``,
 ``x_realtime_camera_threaded``, ``threads``,
@@ -45,11 +50,12 @@ import time
 from collections import defaultdict
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from shoe_floor_ros.bag.reader import BagReader
 from shoe_floor_ros.config import load_params_file
 from shoe_floor_ros.offline.column_feed import column_envelopes, iter_column_envelopes
+from shoe_floor_ros.offline.floor import AnalysisFloor, resolve
 from shoe_floor_ros.offline.pipeline import (
     THREADED_FEED_CHUNK,
     Envelope,
@@ -57,6 +63,7 @@ from shoe_floor_ros.offline.pipeline import (
     Stage,
     default_threads,
 )
+from shoe_floor_ros.offline.stages import build_stages
 from shoe_floor_ros.offline.threaded import describe_plan
 from shoe_floor_ros.resources import bags_dir, config_file
 
@@ -150,6 +157,49 @@ def _vision_split(stages: list[Stage]) -> tuple[int, float]:
     return 0, 0.0
 
 
+class _Setup(NamedTuple):
+    analysis: Callable[[], list[Stage]]     # builds the analysis stages afresh
+    inputs: list[str]                       # the bag's topics they read
+    floor: AnalysisFloor
+    params: dict[str, dict[str, Any]]       # the params with the floor's overrides
+    feet: list[str]
+
+
+def _setup(bag: Path, config: Path) -> _Setup:
+    """The analysis stages of ``bag`` on its own floor (and its recorded changes), as
+    ``shoe-floor analyze`` takes it."""
+    with BagReader(bag) as r:
+        all_topics = list(r.topics)
+    feet = sorted({t.split("/")[1] for t in all_topics if t.split("/")[1] in ("left", "right")})
+    cfg = load_params_file(config)
+    floor = resolve(None, bag, cfg, str(config), feet)
+    params = floor.params_for(cfg, feet)
+
+    def analysis() -> list[Stage]:
+        return build_stages(params, feet, ANALYSIS)
+
+    produced = Pipeline(analysis()).produced
+    wanted = {t for st in analysis() for t in st.inputs}
+    return _Setup(analysis, [t for t in all_topics if t in wanted and t not in produced], floor,
+                  params, feet)
+
+
+def _per_bag(config: Path, repeat: int) -> list[dict[str, Any]]:
+    """Every committed bag, no camera, serial: x real time beside its decode-only baseline."""
+    rows = []
+    for bag in sorted(p for p in bags_dir().iterdir() if (p / "metadata.yaml").is_file()):
+        analysis, inputs, floor, _, _ = _setup(bag, config)
+        sensor = [t for t in inputs if t not in CAMERA_TOPICS]
+        decode_s = _decode_s(bag)
+        envs, duration_s = _read(bag, sensor)
+        _time_pass(analysis, envs)                        # warm-up
+        wall = min(_time_pass(analysis, envs)[0] for _ in range(repeat))
+        rows.append({"bag": bag.name, "floor": floor.describe(), "recorded_s": round(duration_s, 3),
+                     "x_realtime_no_camera": round(duration_s / wall, 2),
+                     "decode_x_realtime": round(duration_s / decode_s, 2)})
+    return rows
+
+
 def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -160,28 +210,15 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
     ap.add_argument("--threads", type=int, default=2,
                     help="threads of the threaded passes (default 2; shoe-floor analyze runs "
                          f"{default_threads()} by default)")
+    ap.add_argument("--all-bags", action="store_true",
+                    help="also every committed bag, serial, without the camera (per_bag)")
     args = ap.parse_args(argv)
     args.bag = args.bag or bags_dir() / DEFAULT_BAG
     args.config = args.config or config_file("graph.yaml")
 
-    from shoe_floor_ros.offline.floor import resolve
-    from shoe_floor_ros.offline.stages import build_stages
-
     with BagReader(args.bag) as r:
-        all_topics = list(r.topics)
         n_messages = sum(r.message_counts.values())
-    feet = sorted({t.split("/")[1] for t in all_topics if t.split("/")[1] in ("left", "right")})
-    # the bag's own floor (and its recorded changes), as shoe-floor analyze takes it
-    cfg = load_params_file(args.config)
-    floor = resolve(None, args.bag, cfg, str(args.config), feet)
-    params = floor.params_for(cfg, feet)
-
-    def analysis() -> list[Stage]:
-        return build_stages(params, feet, ANALYSIS)
-
-    produced = Pipeline(analysis()).produced
-    wanted = {t for st in analysis() for t in st.inputs}
-    inputs = [t for t in all_topics if t in wanted and t not in produced]
+    analysis, inputs, floor, params, feet = _setup(args.bag, args.config)
     sensor = [t for t in inputs if t not in CAMERA_TOPICS]
     has_camera = any(t in CAMERA_TOPICS for t in inputs)
 
@@ -319,6 +356,15 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
                     "sensor_decode_messages_x_realtime": round(duration_s / msg_decode_s, 2),
                     "sensor_decode_columns_x_realtime": round(duration_s / col_decode_s, 2),
                     "report_ms": round(1e3 * report_s, 1)})
+    if args.all_bags:
+        per_bag = _per_bag(args.config, args.repeat)
+        print(f"\nevery committed bag, serial, no camera (best of {args.repeat} passes), each on its "
+              "own floor:")
+        print(f"{'bag':<22} {'recorded s':>10} {'x real time':>12} {'decode-only x':>14}  floor")
+        for row in per_bag:
+            print(f"{row['bag']:<22} {row['recorded_s']:>10.2f} {row['x_realtime_no_camera']:>12.2f} "
+                  f"{row['decode_x_realtime']:>14.2f}  {row['floor']}")
+        figures["per_bag"] = per_bag
     if vision:
         figures.update({f"vision_{k}": round(v, 3) for k, v in vision.items() if k != "frames"})
         figures["camera_deserialise_ms_per_frame"] = round(1e3 * cam_decode_s / vision["frames"], 3)
