@@ -248,69 +248,86 @@ def _diag(m) -> dict[str, dict[str, str]]:
     return {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}
 
 
-@pytest.mark.skipif(not BAGS[0].exists(), reason="committed bag missing")
-def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+class _Watch:
+    """A probe of ``topics`` on its own executor for a live test (rclpy up on enter, everything
+    torn down on exit): ``spin_until``, ``spin_once`` and the last ``/diagnostics`` status whose
+    name ends with a suffix."""
 
-    from shoe_floor_ros.ros.livegraph import LiveGraph
-    from shoe_floor_ros.ros.probe import Probe
+    def __init__(self, topics: dict[str, Any]) -> None:
+        self.topics = {**topics, "/diagnostics": _diag}
 
-    rclpy.init(args=[])
-    probe = Probe({"/left/slip/alerts": lambda m: m.source, "/left/friction/field": lambda m: m.valid,
-                   "/left/rcof/state": lambda m: m.rcof, "/diagnostics": _diag})
-    ex = SingleThreadedExecutor()
-    ex.add_node(probe)
+    def __enter__(self) -> _Watch:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
 
-    def spin_until(cond: Any, timeout_s: float) -> bool:
+        from shoe_floor_ros.ros.probe import Probe
+
+        rclpy.init(args=[])
+        self.probe = Probe(self.topics)
+        self.ex = SingleThreadedExecutor()
+        self.ex.add_node(self.probe)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        import rclpy
+
+        self.ex.shutdown()
+        self.probe.destroy_node()
+        rclpy.try_shutdown()
+
+    def spin_once(self) -> None:
+        self.ex.spin_once(timeout_sec=0.02)
+
+    def spin_until(self, cond: Any, timeout_s: float) -> bool:
         deadline = time.monotonic() + timeout_s
         while not cond() and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
+            self.ex.spin_once(timeout_sec=0.05)
         return bool(cond())
 
-    def chain_status() -> dict[str, str]:
-        reports = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
-                   if n.endswith("alert_chain: alert chain")]
+    def status(self, suffix: str) -> dict[str, str]:
+        reports = [d for _, ds in self.probe.records["/diagnostics"] for n, d in ds.items()
+                   if n.endswith(suffix)]
         return reports[-1] if reports else {}
 
-    try:
+
+@pytest.mark.skipif(not BAGS[0].exists(), reason="committed bag missing")
+def test_model_process_live_and_survives_it_hanging(tmp_path: Path) -> None:
+    from shoe_floor_ros.ros.livegraph import LiveGraph
+
+    chain = "alert_chain: alert chain"
+    with _Watch({"/left/slip/alerts": lambda m: m.source, "/left/friction/field": lambda m: m.valid,
+                 "/left/rcof/state": lambda m: m.rcof}) as w:
+        probe = w.probe
         with LiveGraph(tmp_path, "left", "soap", fused=True,
                        chain_params={"model_process": True}) as g:
-            assert spin_until(probe.matched, 60), "alert_chain did not come up on every topic"
-            assert spin_until(lambda: chain_status().get("model_process", "").startswith("process"),
-                              30), chain_status()
-            pid = int(re.findall(r"\d+", chain_status()["model_process"])[0])
-            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, lambda: ex.spin_once(timeout_sec=0.02),
-                     lambda: probe.last_ns)
-            models = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
-                      if n.endswith("alert_chain_models: alert chain models")]
-            reader_slip = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
-                           if n.endswith("alert_chain: slip")]
+            assert w.spin_until(probe.matched, 60), "alert_chain did not come up on every topic"
+            assert w.spin_until(lambda: w.status(chain).get("model_process", "").startswith(
+                "process"), 30), w.status(chain)
+            pid = int(re.findall(r"\d+", w.status(chain)["model_process"])[0])
+            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, w.spin_once, lambda: probe.last_ns)
+            models = w.status("alert_chain_models: alert chain models")
+            reader_slip = w.status("alert_chain: slip")
             fields_before = len(probe.records["/left/friction/field"])
             sources = {s for _, s in probe.records["/left/slip/alerts"]}
             # the model process hangs (stopped): the reader gives up on it once its inputs wait
             # longer than STALLED_S, and the chain goes on with the models inline
             os.kill(pid, signal.SIGSTOP)
-            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, lambda: ex.spin_once(timeout_sec=0.02),
-                     lambda: probe.last_ns)
-            assert spin_until(lambda: chain_status().get("model_process", "").startswith("inline"),
-                              30), chain_status()
+            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, w.spin_once, lambda: probe.last_ns)
+            assert w.spin_until(lambda: w.status(chain).get("model_process", "").startswith(
+                "inline"), 30), w.status(chain)
             g.check_alive()
             log = (tmp_path / "alert_chain.log").read_text()
-    finally:
-        ex.shutdown()
-        probe.destroy_node()
-        rclpy.try_shutdown()
+        state = w.status(chain)
     assert "models: process" in log, log
     assert fields_before > 50, log
-    assert models and int(models[-1]["inputs"]) > 100, models[-1:]
-    assert float(models[-1]["stage_friction_compute_n"]) > 0
+    assert models and int(models["inputs"]) > 100, models
+    assert float(models["stage_friction_compute_n"]) > 0
     # the reader's slip status: its fused detector, not zero counters of a model it does not run
-    assert reader_slip and "fused_alerts" in reader_slip[-1], reader_slip[-1:]
-    assert "solved" not in reader_slip[-1], reader_slip[-1]
+    assert reader_slip and "fused_alerts" in reader_slip, reader_slip
+    assert "solved" not in reader_slip, reader_slip
     assert len(sources) == 2, f"model and fused alerts expected, got sources {sources}"
     assert len(probe.records["/left/friction/field"]) > fields_before + 20, "no fields inline"
-    assert "stopped reading its input" in chain_status()["model_process"], chain_status()
+    assert "stopped reading its input" in state["model_process"], state
     assert not _alive(pid), "the hung model process was not killed"
 
 
@@ -319,53 +336,36 @@ def test_model_process_takes_the_nodes_remaps(tmp_path: Path) -> None:
     """The graph file remaps the chain's slip/alerts: the model process's alerts (SOURCE_MODEL)
     land on the remapped topic beside the reader's (fused), none on the original; its executor
     thread's scheduling is on its /diagnostics."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from shoe_floor_msgs.msg import SlipAlert
 
     from shoe_floor_ros.ros.livegraph import LiveGraph
-    from shoe_floor_ros.ros.probe import Probe
     from shoe_floor_ros.ros.qos import for_topic
 
-    rclpy.init(args=[])
-    probe = Probe({"/left/slip/alerts": lambda m: m.source,
-                   "/left/friction/field": lambda m: m.valid, "/diagnostics": _diag})
+    models = "alert_chain_models: alert chain models"
     remapped: list[int] = []        # not a contract name: subscribed as the alerts are
-    probe.create_subscription(SlipAlert, "/left/exo/slip_alerts",
-                              lambda m: remapped.append(m.source), for_topic("/left/slip/alerts"))
-    ex = SingleThreadedExecutor()
-    ex.add_node(probe)
+    with _Watch({"/left/slip/alerts": lambda m: m.source,
+                 "/left/friction/field": lambda m: m.valid}) as w:
+        def on_alert(m: Any) -> None:
+            remapped.append(m.source)
 
-    def spin_until(cond: Any, timeout_s: float) -> bool:
-        deadline = time.monotonic() + timeout_s
-        while not cond() and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
-        return bool(cond())
-
-    def models_status() -> dict[str, str]:
-        reports = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
-                   if n.endswith("alert_chain_models: alert chain models")]
-        return reports[-1] if reports else {}
-
-    try:
+        w.probe.create_subscription(SlipAlert, "/left/exo/slip_alerts", on_alert,
+                                    for_topic("/left/slip/alerts"))
         with LiveGraph(tmp_path, "left", "soap", fused=True, chain_params={"model_process": True},
                        remaps=("/left/alert_chain slip/alerts:=exo/slip_alerts",)) as g:
             # both publishers of the remapped topic (reader and model process) are matched
-            assert spin_until(lambda: probe.count_publishers("/left/exo/slip_alerts") == 2, 60), \
-                probe.count_publishers("/left/exo/slip_alerts")
-            assert spin_until(lambda: bool(models_status()), 30), "no model process diagnostics"
-            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, lambda: ex.spin_once(timeout_sec=0.02),
-                     lambda: probe.last_ns)
+            assert w.spin_until(lambda: w.probe.count_publishers("/left/exo/slip_alerts") == 2,
+                                60), w.probe.count_publishers("/left/exo/slip_alerts")
+            assert w.spin_until(lambda: bool(w.status(models)), 30), "no model process diagnostics"
+            g.replay(f"bag:{BAGS[0]}", 100.0, 4.0, w.spin_once, lambda: w.probe.last_ns)
             g.check_alive()
-    finally:
-        ex.shutdown()
-        probe.destroy_node()
-        rclpy.try_shutdown()
+        status = w.status(models)
+        original = list(w.probe.records["/left/slip/alerts"])
+        fields = len(w.probe.records["/left/friction/field"])
     sources = set(remapped)
     assert sources == {SlipAlert.SOURCE_MODEL, SlipAlert.SOURCE_FUSED}, sources
-    assert not probe.records["/left/slip/alerts"]
-    assert probe.records["/left/friction/field"], "the fields are not remapped"
-    assert "executor_scheduling" in models_status(), models_status()
+    assert not original
+    assert fields, "the fields are not remapped"
+    assert "executor_scheduling" in status, status
 
 
 def _alive(pid: int) -> bool:
@@ -381,49 +381,29 @@ def test_model_process_that_ends_is_reported_with_its_exit_code(tmp_path: Path) 
     """A model process that ends by itself (SIGTERM: it shuts down, closing its link before it
     exits) is reported with its exit code once reaped, not killed in its grace; the chain goes
     on with the models inline."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
     from shoe_floor_ros.ros.livegraph import LiveGraph, child_pids
-    from shoe_floor_ros.ros.probe import Probe
 
-    rclpy.init(args=[])
-    probe = Probe({"/left/friction/field": lambda m: m.valid, "/diagnostics": _diag})
-    ex = SingleThreadedExecutor()
-    ex.add_node(probe)
+    with _Watch({"/left/friction/field": lambda m: m.valid}) as w:
+        def chain_state() -> str:
+            return w.status("alert_chain: alert chain").get("model_process", "")
 
-    def chain_state() -> str:
-        reports = [d for _, ds in probe.records["/diagnostics"] for n, d in ds.items()
-                   if n.endswith("alert_chain: alert chain")]
-        return reports[-1].get("model_process", "") if reports else ""
-
-    def spin_until(cond: Any, timeout_s: float) -> bool:
-        deadline = time.monotonic() + timeout_s
-        while not cond() and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
-        return bool(cond())
-
-    try:
         with LiveGraph(tmp_path, "left", "soap", fused=True,
                        chain_params={"model_process": True}) as g:
-            assert spin_until(lambda: chain_state().startswith("process"), 60), chain_state()
+            assert w.spin_until(lambda: chain_state().startswith("process"), 60), chain_state()
             (pid,) = child_pids(g.procs["/left/alert_chain"].pid)
             # ended while inputs stream, so the reader sees its link close before it exits
             # (either order is reported with the exit code)
             timer = threading.Timer(0.5, os.kill, (pid, signal.SIGTERM))
             timer.start()
-            g.replay(f"bag:{BAGS[0]}", 100.0, 2.0, lambda: ex.spin_once(timeout_sec=0.02),
-                     lambda: probe.last_ns)
+            g.replay(f"bag:{BAGS[0]}", 100.0, 2.0, w.spin_once, lambda: w.probe.last_ns)
             timer.join()
-            assert spin_until(lambda: "exited with code" in chain_state(), 30), chain_state()
+            assert w.spin_until(lambda: "exited with code" in chain_state(), 30), chain_state()
             g.check_alive()
-    finally:
-        ex.shutdown()
-        probe.destroy_node()
-        rclpy.try_shutdown()
+        state = chain_state()
+        fields = len(w.probe.records["/left/friction/field"])
     assert re.fullmatch(r"inline \(model process (closed its link, )?exited with code -?\d+\)",
-                        chain_state()), chain_state()
-    assert probe.records["/left/friction/field"], "no fields inline after the model process died"
+                        state), state
+    assert fields, "no fields inline after the model process died"
 
 
 def test_model_process_ends_with_the_node(tmp_path: Path) -> None:
