@@ -37,7 +37,9 @@ Latencies (host clock, docs/topics.md "Clocks"):
   ``rcof_p99_ms_1khz`` is the fused chain's in-process arrival -> RCOF state published (the
   separate graph: rcof_monitor's publish - stamp).
 - **loss** = 1 - rcof states published / triggers the emulator sent (every trigger is one total
-  wrench, hence one RCOF state).
+  wrench, hence one RCOF state); the median over the runs, to 7 decimals (one trigger of a 20 s
+  run at 1 kHz is 5e-5), beside each run's loss and count of triggers lost (``loss_runs_*``,
+  ``lost_triggers_runs_*``).
 - **camera frames processed** = contour_extractor's frames / the frames due: (frames + frames
   missed by stamp + frames skipped by the explicit ``--camera-decimation`` N + frames skipped as
   stale, ``max_frame_lag_s``) / N, i.e. of the nominal 112 fps; beside it the rate the camera
@@ -269,6 +271,7 @@ def _figures(rec: dict, p: str, rate_hz: float, camera: bool, triggers: int, bas
                   if k.startswith(p.strip("/") + "/") and ("rcof" in k or "alert chain" in k)),
                  default=0.0)
     out["loss"] = (1.0 - n_rcof / triggers) if triggers else float("nan")
+    out["lost"] = float(triggers - n_rcof) if triggers else float("nan")
     return out
 
 
@@ -347,6 +350,8 @@ def summarise(runs: list[dict], graph: str) -> dict[str, Any]:
                                                             if r["platform_idle_fifo"].get("fifo")]),
                          "platform_loaded_p99_ms": _med([r["platform"]["p99_ms"] for r in runs]),
                          "loss": _med([r["loss"] for r in runs]),
+                         "loss_runs": [r["loss"] for r in runs],
+                         "lost_runs": [r["lost"] for r in runs],
                          "alerts": _med([float(len(r["alert"])) for r in runs]),
                          "camera_frames_processed": _med([1.0 - _camera_missed(r["camera_counts"])
                                                           for r in runs]),
@@ -400,7 +405,9 @@ def _print(label: str, s: dict[str, Any]) -> None:
           f"{s['platform_idle_before_p99_ms']:.2f}, after {s['platform_idle_after_p99_ms']:.2f}); "
           f"idle under SCHED_FIFO p99 {s['platform_idle_fifo_p99_ms']:.2f}; during the graph p99 "
           f"{s['platform_loaded_p99_ms']:.2f} ms")
-    print(f"loss {s['loss']:.4f}; alerts per run {s['alerts']:.0f}; camera frames processed "
+    lost = ", ".join("?" if not np.isfinite(x) else f"{x:.0f}" for x in s["lost_runs"])
+    print(f"loss {s['loss']:.6f} (median; triggers lost per run: {lost}); alerts per run "
+          f"{s['alerts']:.0f}; camera frames processed "
           f"{100 * s['camera_frames_processed']:.1f} %"
           + (f" (the camera itself at {s['camera_rate_hz']:.1f} fps; last run: "
              + ", ".join(f"{k} {v:.0f}" for k, v in s["camera_counts"].items()
@@ -488,6 +495,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     def r3(x: float) -> float | None:
         return round(x, 3) if np.isfinite(x) else None
 
+    def r_loss(x: float) -> float | None:        # 1e-7: one trigger of a 20 s run at 1 kHz shows
+        return round(x, 7) if np.isfinite(x) else None
+
     out: dict[str, Any] = {"graph": args.graph, "runs": args.runs, "duration_s": args.duration_s}
     for label, s in results.items():
         idle = s["platform_idle_p99_ms"]
@@ -498,7 +508,9 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
             for q in (50, 99):
                 out[f"{key}_p{q}_ms_{label}"] = r3(s[key][q])
             out[f"{key}_p99_x_idle_{label}"] = r3(s[key][99] / idle)
-        out[f"loss_{label}"] = r3(s["loss"])
+        out[f"loss_{label}"] = r_loss(s["loss"])      # a fraction: not to 3 decimals
+        out[f"loss_runs_{label}"] = [r_loss(x) for x in s["loss_runs"]]
+        out[f"lost_triggers_runs_{label}"] = [x if np.isfinite(x) else None for x in s["lost_runs"]]
         out[f"alerts_{label}"] = s["alerts"]
         out[f"rcof_node_p99_ms_{label}"] = r3(s["rcof_state_node_p99_ms"])
         out[f"rcof_arrival_node_p99_ms_{label}"] = r3(s["rcof_arrival_node_p99_ms"])
@@ -514,7 +526,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
         "camera_frames_processed": r3(c["camera_frames_processed"]) if c else None,
         "camera_rate_hz": r3(c["camera_rate_hz"]) if c else None,
         "camera_decimation": args.camera_decimation,
-        "loss_1khz": r3(k["loss"]) if k else None,
+        "loss_1khz": r_loss(k["loss"]) if k else None,
         "rcof_p99_ms_1khz": r3(k["rcof_arrival_node_p99_ms"] if fused else k["rcof_state_node_p99_ms"])
         if k else None,
         "platform_idle_p99_ms": r3(_med([s["platform_idle_p99_ms"] for s in results.values()])),
