@@ -262,8 +262,8 @@ def solve_ramp(px: np.ndarray, py: np.ndarray, fz: np.ndarray, indptr: np.ndarra
         fy = f0y + a * (f1y - f0y)
         prx = px.copy()
         pry = py.copy()
-        it, err, sk = solve_increment(px, py, prx, pry, fz, indptr, nbr, kb, ke, fx, fy, mu, omega,
-                                  tol_n, max_iter, collective)
+        it, err, sk = solve_increment(px, py, prx, pry, fz, indptr, nbr, kb, ke, fx, fy, mu,
+                                      omega, tol_n, max_iter, collective)
         total += it
         skipped += sk
         if err > tol_n:
