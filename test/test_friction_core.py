@@ -347,3 +347,8 @@ def test_solver_config_rejects_bad_options_at_construction(field, value, needle)
 def test_solver_config_accepts_numpy_integers() -> None:
     cfg = FrictionSolverConfig(max_iterations=np.int64(5), substeps=np.int32(2))
     assert cfg.max_iterations == 5 and cfg.substeps == 2
+
+
+def test_old_backend_name_says_it_was_renamed() -> None:
+    with pytest.raises(ValueError, match="'numpy' was renamed 'python'"):
+        FrictionSolverConfig(backend="numpy")

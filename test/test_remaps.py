@@ -104,10 +104,3 @@ def test_helper_executor_stays_below_its_worker(executor: int, worker: int, expe
     from shoe_floor_ros.ros.realtime import helper_executor_priority
 
     assert helper_executor_priority(executor, worker) == expected
-
-
-def test_old_friction_backend_name_says_it_was_renamed() -> None:
-    from shoe_floor_ros.core.friction.solver import FrictionSolverConfig
-
-    with pytest.raises(ValueError, match="'numpy' was renamed 'python'"):
-        FrictionSolverConfig(backend="numpy")

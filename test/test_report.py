@@ -58,5 +58,5 @@ def test_bench_ends_with_one_json_line() -> None:
     assert last["x_realtime_no_camera"] > 0 and last["x_realtime_camera"] > 0
     bags = {p.name for p in BAG.parent.iterdir() if (p / "metadata.yaml").is_file()}
     assert {row["bag"] for row in last["per_bag"]} == bags
-    assert all(row["x_realtime_no_camera"] > 0 and row["decode_x_realtime"] > 0
+    assert all(row["x_realtime_no_camera"] > 0 and row["decode_sensor_x_realtime"] > 0
                for row in last["per_bag"])

@@ -25,8 +25,8 @@ also per message vs as columns for the sensor topics; and end to end (read + dec
 camera) per message vs columns. The report stage (figures) is timed separately.
 
 ``--all-bags``: also every committed bag (``bags/``), each on its own floor, serial, without the
-camera: x real time (best of ``--repeat`` passes) beside its decode-only baseline
-(``per_bag`` in the JSON): the soap bags are the costly case (most of the patch near the
+camera: x real time (best of ``--repeat`` passes) beside the decode-only baseline of the same
+(sensor) topics (``per_bag`` in the JSON): the soap bags are the costly case (most of the patch near the
 friction capacity), the dry walking bags the everyday one.
 
 Last stdout line: JSON with ``x_realtime_no_camera``, ``x_realtime_camera`` (the default path,
@@ -190,13 +190,13 @@ def _per_bag(config: Path, repeat: int) -> list[dict[str, Any]]:
     for bag in sorted(p for p in bags_dir().iterdir() if (p / "metadata.yaml").is_file()):
         analysis, inputs, floor, _, _ = _setup(bag, config)
         sensor = [t for t in inputs if t not in CAMERA_TOPICS]
-        decode_s = _decode_s(bag)
+        decode_s = _decode_s(bag, sensor)      # the same topics as the pass: no camera frames
         envs, duration_s = _read(bag, sensor)
         _time_pass(analysis, envs)                        # warm-up
         wall = min(_time_pass(analysis, envs)[0] for _ in range(repeat))
         rows.append({"bag": bag.name, "floor": floor.describe(), "recorded_s": round(duration_s, 3),
                      "x_realtime_no_camera": round(duration_s / wall, 2),
-                     "decode_x_realtime": round(duration_s / decode_s, 2)})
+                     "decode_sensor_x_realtime": round(duration_s / decode_s, 2)})
     return rows
 
 
@@ -363,7 +363,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench throughput
         print(f"{'bag':<22} {'recorded s':>10} {'x real time':>12} {'decode-only x':>14}  floor")
         for row in per_bag:
             print(f"{row['bag']:<22} {row['recorded_s']:>10.2f} {row['x_realtime_no_camera']:>12.2f} "
-                  f"{row['decode_x_realtime']:>14.2f}  {row['floor']}")
+                  f"{row['decode_sensor_x_realtime']:>14.2f}  {row['floor']}")
         figures["per_bag"] = per_bag
     if vision:
         figures.update({f"vision_{k}": round(v, 3) for k, v in vision.items() if k != "frames"})
