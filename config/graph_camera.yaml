@@ -43,7 +43,7 @@
     frame_rate_hz: 112.0
     frame_decimation: 1         # process 1 frame in N (explicit; /diagnostics decimated_frames)
     image_queue_depth: 5        # image frames queued for the extractor: the newest, not a backlog (a recorder keeps 30)
-    max_frame_lag_s: 0.05       # a frame older than this when its turn comes is skipped (stale_frames_skipped): a busy extractor catches up instead of working through its queue (0 = never)
+    max_frame_lag_s: 0.05       # a frame that waited longer than this in its queue (take time - DDS receive time) is skipped (stale_frames_skipped): a busy extractor catches up instead of working through its queue (0 = never)
     opencv_threads: 1           # cv2.setNumThreads of the process (0 = leave the process's setting as it is)
     markers_rate_hz: 15.0
     use_camera_info: true

@@ -224,13 +224,19 @@ def test_live_extractor_skips_stale_frames_and_counts_them() -> None:
         try:
             cam = node.proc.pipe.camera
             old_stamp = 1_000_000_000          # a replayed bag's stamp, years before now
-            raw = image_to_cdr(np.zeros((cam.height_px, cam.width_px), np.uint8), old_stamp)
+            period_ns = round(1e9 / node.proc.cfg.frame_rate_hz)
+            img = np.zeros((cam.height_px, cam.width_px), np.uint8)
             now = time.time_ns()
-            for waited_s in (0.2, 0.06, 0.001, 0.0):
-                node._on_message(RAW, raw, {"source_timestamp": old_stamp,
-                                            "received_timestamp": now - int(waited_s * 1e9)})
+            # consecutive frames: the skipped ones arrived, so they are not "missing by stamp";
+            # a receive time of 0 (a transport that does not set it) is never judged stale
+            for k, waited_s in enumerate((0.0, 0.2, 0.06, 0.001, 0.0, None)):
+                stamp = old_stamp + k * period_ns
+                rx = 0 if waited_s is None else now - int(waited_s * 1e9)
+                node._on_message(RAW, image_to_cdr(img, stamp),
+                                 {"source_timestamp": stamp, "received_timestamp": rx})
             h = node.proc.health().values
-            assert (h["stale_frames_skipped"], h["frames"]) == (2, 2), h
+            assert (h["stale_frames_skipped"], h["frames"]) == (2, 4), h
+            assert h["missing_frames_by_stamp"] == 0, h
         finally:
             node.destroy_node()
     finally:

@@ -406,7 +406,7 @@ def _print(label: str, s: dict[str, Any]) -> None:
           f"idle under SCHED_FIFO p99 {s['platform_idle_fifo_p99_ms']:.2f}; during the graph p99 "
           f"{s['platform_loaded_p99_ms']:.2f} ms")
     lost = ", ".join("?" if not np.isfinite(x) else f"{x:.0f}" for x in s["lost_runs"])
-    print(f"loss {s['loss']:.6f} (median; triggers lost per run: {lost}); alerts per run "
+    print(f"loss {s['loss']:.7f} (median; triggers lost per run: {lost}); alerts per run "
           f"{s['alerts']:.0f}; camera frames processed "
           f"{100 * s['camera_frames_processed']:.1f} %"
           + (f" (the camera itself at {s['camera_rate_hz']:.1f} fps; last run: "
@@ -495,7 +495,7 @@ def main(argv: list[str] | None = None, prog: str = "shoe-floor bench latency") 
     def r3(x: float) -> float | None:
         return round(x, 3) if np.isfinite(x) else None
 
-    def r_loss(x: float) -> float | None:        # 1e-7: one trigger of a 20 s run at 1 kHz shows
+    def r_loss(x: float) -> float | None:        # one trigger of a 20 s run at 1 kHz is 5e-5
         return round(x, 7) if np.isfinite(x) else None
 
     out: dict[str, Any] = {"graph": args.graph, "runs": args.runs, "duration_s": args.duration_s}

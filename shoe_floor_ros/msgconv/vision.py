@@ -71,8 +71,9 @@ IMAGE_TYPE = "sensor_msgs/msg/Image"
 
 
 def image_to_cdr(img: np.ndarray, stamp_ns: int, frame_id: str = "camera_optical") -> bytes:
-    """A mono8 sensor_msgs/Image serialized (CDR) for ``Publisher.publish(bytes)``: one copy of
-    the pixels, no rclpy message (whose conversion costs ~1 ms per 1 MiB frame)."""
+    """A mono8 sensor_msgs/Image serialized (CDR) for ``Publisher.publish(bytes)``: two copies of
+    the pixels (into the CDR buffer, then ``bytes``, which rclpy's raw publish takes), no rclpy
+    message (whose conversion costs ~1 ms per 1 MiB frame)."""
     from shoe_floor_ros.bag.typestore import typestore
 
     msg = build_image(rosbags_vision_types(), img, stamp_ns, frame_id)

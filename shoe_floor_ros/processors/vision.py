@@ -86,6 +86,7 @@ class VisionProcessor(Processor):
             # CPU than it saves and competes with the other stages / the alert chain's core
             cv2.setNumThreads(cfg.opencv_threads)
         self.process_s = 0.0
+        self._stale_since_frame = 0     # frames skipped as stale since the last one stepped
         self._last_stamp_ns: int | None = None
         self._last_marker = 0.0
 
@@ -121,8 +122,9 @@ class VisionProcessor(Processor):
         # frames that never arrived, by stamp gaps (decimated ones did arrive)
         if self._last_stamp_ns is not None and self.cfg.frame_rate_hz > 0:
             gap = (frame.stamp_ns - self._last_stamp_ns) * 1e-9 * self.cfg.frame_rate_hz
-            if gap > 1.5:
-                self.gaps += round(gap) - 1
+            if gap > 1.5:         # frames skipped as stale since did arrive: not missing
+                self.gaps += max(round(gap) - 1 - self._stale_since_frame, 0)
+        self._stale_since_frame = 0
         self._last_stamp_ns = frame.stamp_ns
         self.arrived += 1
         if (self.arrived - 1) % self.cfg.frame_decimation:   # explicit decimation (reported)
@@ -144,6 +146,10 @@ class VisionProcessor(Processor):
                 self._last_marker = now
                 out.append((MARKERS, res))
         return out
+
+    def skip_stale(self, topic: str, waited_s: float) -> None:
+        super().skip_stale(topic, waited_s)
+        self._stale_since_frame += 1
 
     def _use_camera(self, cam: CameraModel) -> None:
         base = self.cfg.camera

@@ -119,8 +119,9 @@ class ProcessorNode(Node):
         st = self.stages
         st.add_ns(f"dds_hop_{_short(topic)}", taken - info["source_timestamp"])
         limit = self.proc.max_queue_wait_s.get(topic)
-        if limit is not None and taken - info["received_timestamp"] > limit * 1e9:
-            self.proc.skip_stale(topic, (taken - info["received_timestamp"]) / 1e9)
+        received = info["received_timestamp"]    # 0: not set by the transport, never stale
+        if limit is not None and received > 0 and taken - received > limit * 1e9:
+            self.proc.skip_stale(topic, (taken - received) / 1e9)
             return
         if self._first_taken_ns is None:
             self._first_taken_ns = taken
